@@ -1,0 +1,29 @@
+"""hri: a simulator for social human-robot interaction learning.
+
+Scenes (``hri.make``) are PettingZoo Parallel envs in which tutors demonstrate,
+point, gaze and give feedback to a robot learner.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata as _metadata
+
+from hri.errors import HRIError, OptionError, PluginLoadError, ScenarioError, UnknownPluginError
+from hri.make import make, make_aec, scene_ids
+
+try:
+    __version__ = _metadata.version("hri-sim")
+except _metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+    __version__ = "0+unknown"
+
+__all__ = [
+    "HRIError",
+    "OptionError",
+    "PluginLoadError",
+    "ScenarioError",
+    "UnknownPluginError",
+    "__version__",
+    "make",
+    "make_aec",
+    "scene_ids",
+]

@@ -1,0 +1,115 @@
+"""Social cues as the robot perceives them: rays, directions and feedback.
+
+A tutor *decides* to point at referent ``k``; the scene's body turns that into a
+ray from the tutor's hand toward the referent, rotated by angular motor noise.
+The robot never receives ``k``: it receives the ray (origin and unit direction)
+and has to work out what it refers to (joint attention).
+
+Geometry works in 2-D (grid scenes) and 3-D (tabletop). Angles are radians.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+__all__ = [
+    "FEEDBACK_VALUES",
+    "NO_REFERENT",
+    "angle_between",
+    "cue_space",
+    "feedback_index",
+    "noisy_direction",
+    "ray_to",
+    "referent_angles",
+    "tutor_action_space",
+]
+
+#: feedback action index -> evaluative value (index 1 is "no feedback")
+FEEDBACK_VALUES = (-1, 0, +1)
+#: point/gaze action 0 means "at nothing"; referent k is action k + 1
+NO_REFERENT = 0
+
+
+def feedback_index(value: int) -> int:
+    """The tutor-action index of an evaluative value in {-1, 0, +1}."""
+    return FEEDBACK_VALUES.index(int(np.sign(value)))
+
+
+def tutor_action_space(n_referents: int, n_robot_actions: int) -> spaces.Dict:
+    """The one structured cue action every tutor takes each step.
+
+    ``point``/``gaze``: 0 = nothing, ``k + 1`` = referent ``k``.
+    ``feedback``: index into :data:`FEEDBACK_VALUES` (0 = -1, 1 = none, 2 = +1).
+    ``demo``: 0 = not demonstrating, ``a + 1`` = drive the robot with action ``a``.
+    """
+    return spaces.Dict(
+        {
+            "point": spaces.Discrete(n_referents + 1),
+            "gaze": spaces.Discrete(n_referents + 1),
+            "feedback": spaces.Discrete(3),
+            "demo": spaces.Discrete(n_robot_actions + 1),
+        }
+    )
+
+
+def cue_space(n_tutors: int, dim: int, extent: float) -> spaces.Box:
+    """Perceived rays, one row per tutor: ``[active, origin (dim), direction (dim)]``."""
+    low = np.concatenate([[0.0], np.full(dim, -extent), np.full(dim, -1.0)]).astype(np.float32)
+    high = np.concatenate([[1.0], np.full(dim, extent), np.full(dim, 1.0)]).astype(np.float32)
+    return spaces.Box(np.tile(low, (n_tutors, 1)), np.tile(high, (n_tutors, 1)), dtype=np.float32)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v)
+    if n < 1e-12:
+        raise ValueError("a cue direction needs distinct origin and target")
+    return v / n
+
+
+def ray_to(origin: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Unit direction from ``origin`` to ``target`` (both shape ``(dim,)``)."""
+    return _unit(np.asarray(target, float) - np.asarray(origin, float))
+
+
+def noisy_direction(direction: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """Rotate a unit ``direction`` by an angle drawn from ``N(0, sigma)`` (radians).
+
+    In 2-D the rotation is in the plane; in 3-D it is about a random axis
+    perpendicular to ``direction``, so in both cases the angle between the true
+    and the noisy direction is ``|N(0, sigma)|``. Always draws from ``rng`` (even
+    with ``sigma == 0``) so that turning noise on or off does not shift the
+    other random streams of a scene.
+    """
+    d = _unit(np.asarray(direction, float))
+    angle = rng.normal(0.0, 1.0) * sigma
+    if d.shape == (2,):
+        c, s = np.cos(angle), np.sin(angle)
+        return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    if d.shape == (3,):
+        helper = rng.normal(size=3)
+        axis = helper - helper.dot(d) * d
+        if np.linalg.norm(axis) < 1e-9:  # pragma: no cover - measure-zero draw
+            axis = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+        axis = _unit(axis)
+        return np.cos(angle) * d + np.sin(angle) * axis
+    raise ValueError(f"directions must be 2-D or 3-D, got shape {d.shape}")
+
+
+def angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle in radians between two vectors."""
+    cos = float(np.dot(_unit(np.asarray(a, float)), _unit(np.asarray(b, float))))
+    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def referent_angles(origin: np.ndarray, direction: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Angle between a ray and the direction from its origin to each point.
+
+    ``points``: ``(n, dim)``. Returns ``(n,)`` radians; a point at the origin gets ``pi``.
+    """
+    origin = np.asarray(origin, float)
+    d = _unit(np.asarray(direction, float))
+    diff = np.asarray(points, float) - origin
+    norms = np.linalg.norm(diff, axis=1)
+    cos = np.where(norms > 1e-12, diff @ d / np.maximum(norms, 1e-12), -1.0)
+    return np.arccos(np.clip(cos, -1.0, 1.0))

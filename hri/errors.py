@@ -1,0 +1,36 @@
+"""User-facing errors.
+
+Everything a user can get wrong (a scene id, an option, a scenario key, a file)
+raises an :class:`HRIError` subclass whose message says what was wrong, where,
+and what is expected. The CLI prints the message without a traceback and exits
+with :attr:`HRIError.exit_code`.
+"""
+
+from __future__ import annotations
+
+__all__ = ["HRIError", "UnknownPluginError", "OptionError", "PluginLoadError", "ScenarioError"]
+
+
+class HRIError(Exception):
+    """Base class of errors caused by user input."""
+
+    exit_code = 2
+
+
+class UnknownPluginError(HRIError, KeyError):
+    """A scene, tutor or learner id that no registry entry provides."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class OptionError(HRIError, ValueError):
+    """A scene, tutor or learner option that does not exist or has a wrong value."""
+
+
+class PluginLoadError(HRIError, ImportError):
+    """A plugin that cannot be imported or does not follow its protocol."""
+
+
+class ScenarioError(HRIError, ValueError):
+    """A scenario or study file that cannot be read or validated."""

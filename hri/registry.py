@@ -1,0 +1,135 @@
+"""One registry for scenes, tutors and learners, backed by entry points.
+
+Groups: ``hri.scenes``, ``hri.tutors``, ``hri.learners``. Values are
+``"module:attr"`` strings, imported only when the plugin is first used, so a
+broken plugin can never break ``import hri``. The project's own built-ins are
+declared in ``pyproject.toml`` exactly like a third party's.
+
+Set ``HRI_DISABLE_PLUGIN_AUTOLOAD=1`` to ignore every entry point that does not
+come from the ``hri-sim`` distribution itself (as pytest does with
+``PYTEST_DISABLE_PLUGIN_AUTOLOAD``). Plugins can also be named directly by a
+``"package.module:Attr"`` string, which works with autoloading off.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import metadata
+from typing import Any
+
+from hri.errors import PluginLoadError, UnknownPluginError
+
+__all__ = ["GROUPS", "Entry", "entries", "load", "load_object", "names", "register"]
+
+GROUPS = ("hri.scenes", "hri.tutors", "hri.learners")
+OWN_DISTRIBUTION = "hri-sim"
+DISABLE_ENV = "HRI_DISABLE_PLUGIN_AUTOLOAD"
+
+#: validators run on a plugin when it is loaded: group -> callable(obj, name)
+_validators: dict[str, Callable[[Any, str], None]] = {}
+#: plugins registered in-process (tests, notebooks): group -> name -> target
+_registered: dict[str, dict[str, str | Any]] = {g: {} for g in GROUPS}
+_cache: dict[tuple[str, str], Any] = {}
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One registered plugin: its id, its ``module:attr`` target and where it came from."""
+
+    name: str
+    target: str | Any
+    distribution: str
+
+
+def _autoload_disabled() -> bool:
+    return os.environ.get(DISABLE_ENV, "").strip() not in ("", "0", "false", "False")
+
+
+def entries(group: str) -> dict[str, Entry]:
+    """Every plugin of ``group`` by id, without importing any of them."""
+    if group not in GROUPS:
+        raise ValueError(f"unknown plugin group {group!r}; expected one of {GROUPS}")
+    found: dict[str, Entry] = {}
+    for ep in metadata.entry_points(group=group):
+        dist = ep.dist.name if ep.dist is not None else "?"
+        if _autoload_disabled() and dist != OWN_DISTRIBUTION:
+            continue
+        found[ep.name] = Entry(ep.name, ep.value, dist)
+    for name, target in _registered[group].items():
+        found[name] = Entry(name, target, "<registered>")
+    return dict(sorted(found.items()))
+
+
+def names(group: str) -> list[str]:
+    """The ids of every plugin in ``group``, sorted."""
+    return list(entries(group))
+
+
+def register(group: str, name: str, target: str | Any) -> None:
+    """Register a plugin in this process (a ``"module:attr"`` string or the object)."""
+    entries(group)  # validates the group
+    _registered[group][name] = target
+    _cache.pop((group, name), None)
+
+
+def unregister(group: str, name: str) -> None:
+    _registered[group].pop(name, None)
+    _cache.pop((group, name), None)
+
+
+def set_validator(group: str, validator: Callable[[Any, str], None]) -> None:
+    """Check every plugin of ``group`` when it loads (raise PluginLoadError if bad)."""
+    _validators[group] = validator
+
+
+def load_object(target: str, *, what: str = "plugin") -> Any:
+    """Import ``"package.module:attr"`` (attr may be dotted) with a clear error."""
+    if not isinstance(target, str) or ":" not in target:
+        raise PluginLoadError(f"{what} {target!r} is not of the form 'package.module:Attr'")
+    module_name, _, attr = target.partition(":")
+    try:
+        obj: Any = importlib.import_module(module_name)
+    except Exception as exc:  # a broken plugin must say which plugin it is
+        raise PluginLoadError(
+            f"{what} {target!r} failed to import module {module_name!r}: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
+    for part in attr.split("."):
+        try:
+            obj = getattr(obj, part)
+        except AttributeError:
+            raise PluginLoadError(
+                f"{what} {target!r}: module {module_name!r} has no attribute {attr!r}"
+            ) from None
+    return obj
+
+
+def load(group: str, name: str) -> Any:
+    """The object registered as ``name`` in ``group``, imported and validated.
+
+    ``name`` may also be a ``"package.module:Attr"`` string naming the object
+    directly. Unknown names raise :class:`UnknownPluginError` listing the known ids.
+    """
+    key = (group, name)
+    if key in _cache:
+        return _cache[key]
+    kind = group.split(".")[-1][:-1]  # "scene", "tutor", "learner"
+    known = entries(group)
+    if name in known:
+        target = known[name].target
+        obj = load_object(target, what=f"{kind} {name!r}") if isinstance(target, str) else target
+    elif ":" in name:
+        obj = load_object(name, what=kind)
+    else:
+        raise UnknownPluginError(
+            f"unknown {kind} {name!r}; known {kind}s: {', '.join(known) or '(none)'}"
+            f" (or give 'package.module:Attr')"
+        )
+    validator = _validators.get(group)
+    if validator is not None:
+        validator(obj, name)
+    _cache[key] = obj
+    return obj

@@ -1,0 +1,409 @@
+"""The social scene: a PettingZoo ParallelEnv with one robot and 0..N tutors.
+
+This base class is the *body* shared by every scene (grid, classic, tabletop):
+it turns each tutor's decision (point at k, gaze at k, feedback, demonstrate a)
+into what the robot perceives -- a ray with angular motor noise, a gaze
+direction with jitter, a feedback value -- after a configured delay, executes a
+demonstrated action for the robot (kinesthetic teaching), and counts every cue
+given (tutor effort). It never decides what a tutor says: that is the tutor
+policy in ``tutors/``.
+
+A subclass supplies the world: the robot's dynamics, the referents (objects and
+places a cue can refer to), the tutors' bodies, and an oracle that gives the
+ground truth a tutor may know (the current subgoal, the optimal actions, the
+task phase). See :class:`SocialScene` for the hooks.
+
+Timing (simultaneous moves): every agent acts on the observation of step t.
+A cue decided at step t is in the robot's observation returned by step
+``t + delay``; feedback a tutor decides at step t judges the robot action it saw
+(the one of step t-1), so with ``feedback_delay = d`` the feedback in the
+observation returned by step t judges the robot action of step ``t - 1 - d``.
+A demonstration at step t is executed at step t, in the state the tutor saw.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+from pydantic import BaseModel, ConfigDict, Field
+
+from hri.cues import FEEDBACK_VALUES, cue_space, noisy_direction, ray_to, tutor_action_space
+
+__all__ = ["CHANNELS", "Oracle", "SceneOptions", "SocialScene", "robot_id", "tutor_id"]
+
+ROBOT = "robot"
+#: cue channels, in the order effort is reported
+CHANNELS = ("demos", "pointing", "gaze", "feedback_pos", "feedback_neg")
+
+
+def robot_id() -> str:
+    return ROBOT
+
+
+def tutor_id(i: int) -> str:
+    return f"tutor_{i}"
+
+
+class SceneOptions(BaseModel):
+    """Options every social scene accepts (subclasses add their own)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    n_tutors: int = Field(1, ge=0, le=8, description="number of tutors in the scene")
+    point_noise: float = Field(
+        0.05, ge=0.0, le=3.2, description="std of the pointing ray's angular motor noise (rad)"
+    )
+    gaze_noise: float = Field(
+        0.15, ge=0.0, le=3.2, description="std of the gaze direction's angular jitter (rad)"
+    )
+    cue_delay: int = Field(0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived")
+    feedback_delay: int = Field(0, ge=0, le=50, description="steps before feedback is perceived")
+    max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
+    render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
+        None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"
+    )
+
+
+@dataclass
+class Oracle:
+    """Ground truth of the current state, as a privileged tutor may know it.
+
+    ``optimal``: ``(n_robot_actions,)`` bool, the actions on a shortest path to
+    the current subgoal. ``target``: referent index of the current subgoal's
+    focus (``-1``: none). ``phase``: index of the ground-truth task phase.
+    ``goal``: ``(max_subgoals, 2)`` int, the task as (what, where) referent
+    pairs, ``-1``-padded.
+    """
+
+    optimal: np.ndarray
+    target: int
+    phase: int
+    phase_name: str
+    goal: np.ndarray
+
+
+@dataclass
+class _Pending:
+    due: int
+    tutor: int
+    kind: str  # "point" | "gaze" | "feedback"
+    value: Any
+
+
+@dataclass
+class _TutorBody:
+    """Where a tutor's hand and head are and which way its head faces."""
+
+    hand: np.ndarray
+    head: np.ndarray
+    heading: np.ndarray  # unit vector
+    effort: dict[str, int] = field(default_factory=lambda: dict.fromkeys(CHANNELS, 0))
+
+
+class SocialScene(ParallelEnv):
+    """Base class of every scene. Subclasses set the class attributes and hooks."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array", "ansi", "human"],
+        "name": "social_scene",
+        "is_parallelizable": True,
+    }
+    Options: ClassVar[type[SceneOptions]] = SceneOptions
+    #: spatial dimension of cue geometry (2 or 3)
+    dim: ClassVar[int] = 2
+
+    # -- hooks for subclasses -------------------------------------------------
+    n_robot_actions: int
+    n_referents: int
+    max_phases: int
+    max_subgoals: int
+    extent: float  # |coordinate| bound of positions
+
+    def _make_world(self, rng: np.random.Generator) -> None:
+        raise NotImplementedError
+
+    def _robot_act(self, action: int) -> float:
+        """Execute one robot action; return the task reward."""
+        raise NotImplementedError
+
+    def _task_done(self) -> bool:
+        raise NotImplementedError
+
+    def _referent_positions(self) -> np.ndarray:
+        """``(n_referents, dim)`` current positions of everything a cue can refer to."""
+        raise NotImplementedError
+
+    def referent_names(self) -> list[str]:
+        raise NotImplementedError
+
+    def _tutor_body(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Initial (hand, head, heading) of tutor ``i`` after a reset."""
+        raise NotImplementedError
+
+    def _oracle(self) -> Oracle:
+        raise NotImplementedError
+
+    def _robot_position(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _robot_world_space(self) -> dict[str, spaces.Space]:
+        """The scene-specific part of the robot's observation space."""
+        return {}
+
+    def _robot_world_obs(self) -> dict[str, Any]:
+        return {}
+
+    def _render_rgb(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _render_ansi(self) -> str:
+        raise NotImplementedError
+
+    # -- construction ---------------------------------------------------------
+    def __init__(self, options: SceneOptions | None = None, **kwargs: Any) -> None:
+        if options is None:
+            options = self.Options(**kwargs)
+        elif kwargs:
+            options = options.model_copy(update=kwargs)
+        self.options = options
+        self.render_mode = options.render_mode
+        self.possible_agents = [ROBOT] + [tutor_id(i) for i in range(options.n_tutors)]
+        self.agents: list[str] = []
+        self.np_random, self.np_random_seed = seeding.np_random(None)
+        self._t = 0
+        self._world_ready = False
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one space object per agent, as PettingZoo asks
+    def observation_space(self, agent: str) -> spaces.Space:
+        n_t = self.options.n_tutors
+        if agent == ROBOT:
+            return spaces.Dict(
+                {
+                    **self._robot_world_space(),
+                    "point": cue_space(n_t, self.dim, self.extent),
+                    "gaze": cue_space(n_t, self.dim, self.extent),
+                    "feedback": spaces.Box(-1.0, 1.0, (n_t,), np.float32),
+                    "demonstrated": spaces.Discrete(2),
+                    "last_action": spaces.Discrete(self.n_robot_actions + 1),
+                }
+            )
+        self._check_tutor(agent)
+        ext = self.extent
+        return spaces.Dict(
+            {
+                "target": spaces.Discrete(self.n_referents + 1),
+                "optimal_actions": spaces.MultiBinary(self.n_robot_actions),
+                "last_action": spaces.Discrete(self.n_robot_actions + 1),
+                "last_action_optimal": spaces.Discrete(3),
+                "demonstrated": spaces.Discrete(2),
+                "phase": spaces.Discrete(self.max_phases),
+                "goal": spaces.Box(-1, self.n_referents, (self.max_subgoals, 2), np.int64),
+                "robot_position": spaces.Box(-ext, ext, (self.dim,), np.float32),
+                "referents": spaces.Box(-ext, ext, (self.n_referents, self.dim), np.float32),
+                "hand": spaces.Box(-ext, ext, (self.dim,), np.float32),
+            }
+        )
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019
+    def action_space(self, agent: str) -> spaces.Space:
+        if agent == ROBOT:
+            return spaces.Discrete(self.n_robot_actions)
+        self._check_tutor(agent)
+        return tutor_action_space(self.n_referents, self.n_robot_actions)
+
+    def _check_tutor(self, agent: str) -> None:
+        if agent not in self.possible_agents:
+            raise KeyError(f"unknown agent {agent!r}; agents: {self.possible_agents}")
+
+    # -- the episode ----------------------------------------------------------
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        if seed is not None or not self._world_ready:
+            self.np_random, self.np_random_seed = seeding.np_random(seed)
+        rng = self.np_random
+        self._make_world(rng)
+        self._world_ready = True
+        self.agents = list(self.possible_agents)
+        self._t = 0
+        self._queue: deque[_Pending] = deque()
+        self._bodies = []
+        for i in range(self.options.n_tutors):
+            hand, head, heading = self._tutor_body(i)
+            self._bodies.append(_TutorBody(np.asarray(hand, float), np.asarray(head, float), np.asarray(heading, float)))
+        self._last_action = -1
+        self._last_optimal = 0  # 0 none, 1 optimal, 2 not optimal
+        self._demonstrated = False
+        self._success = False
+        self._return = 0.0
+        self._clear_perceived()
+        self._oracle_now = self._oracle()
+        obs = {a: self._observe(a) for a in self.agents}
+        return obs, {a: self._info(a) for a in self.agents}
+
+    def _clear_perceived(self) -> None:
+        n_t, w = self.options.n_tutors, 1 + 2 * self.dim
+        self._seen_point = np.zeros((n_t, w), np.float32)
+        self._seen_gaze = np.zeros((n_t, w), np.float32)
+        self._seen_feedback = np.zeros(n_t, np.float32)
+
+    def step(self, actions: dict[str, Any]):
+        if not self.agents:
+            raise RuntimeError("step() called on a finished episode; call reset()")
+        opts = self.options
+        oracle_before = self._oracle_now
+        tutor_actions = {
+            i: actions.get(tutor_id(i)) for i in range(opts.n_tutors) if actions.get(tutor_id(i)) is not None
+        }
+
+        # 1. kinesthetic demonstration: the first demonstrating tutor drives the robot
+        robot_action = actions.get(ROBOT)
+        demonstrated = False
+        for i, act in tutor_actions.items():
+            if int(act["demo"]) > 0:
+                robot_action = int(act["demo"]) - 1
+                demonstrated = True
+                self._bodies[i].effort["demos"] += 1
+                break
+        if robot_action is None:
+            robot_action = 0  # a robot that gives no action waits (action 0 must be "wait"/no-op)
+        robot_action = int(robot_action)
+        if not 0 <= robot_action < self.n_robot_actions:
+            raise ValueError(f"robot action {robot_action} outside Discrete({self.n_robot_actions})")
+
+        # 2. the world moves
+        reward = float(self._robot_act(robot_action))
+        self._return += reward
+        self._last_action = robot_action
+        self._last_optimal = 1 if oracle_before.optimal[robot_action] else 2
+        self._demonstrated = demonstrated
+
+        # 3. cue physics: decisions become rays, delayed
+        referents = self._referent_positions()
+        for i, act in tutor_actions.items():
+            body = self._bodies[i]
+            point, gaze, fb = int(act["point"]), int(act["gaze"]), FEEDBACK_VALUES[int(act["feedback"])]
+            if gaze > 0:
+                true_dir = ray_to(body.head, referents[gaze - 1])
+                seen = noisy_direction(true_dir, opts.gaze_noise, self.np_random)
+                body.heading = seen  # the head turns where it looks
+                self._queue.append(_Pending(self._t + opts.cue_delay, i, "gaze", (body.head.copy(), seen)))
+                body.effort["gaze"] += 1
+            if point > 0:
+                true_dir = ray_to(body.hand, referents[point - 1])
+                seen = noisy_direction(true_dir, opts.point_noise, self.np_random)
+                self._queue.append(_Pending(self._t + opts.cue_delay, i, "point", (body.hand.copy(), seen)))
+                body.effort["pointing"] += 1
+            if fb != 0:
+                self._queue.append(_Pending(self._t + opts.feedback_delay, i, "feedback", fb))
+                body.effort["feedback_pos" if fb > 0 else "feedback_neg"] += 1
+
+        # 4. what arrives now is what the robot perceives this step
+        self._clear_perceived()
+        keep: deque[_Pending] = deque()
+        for p in self._queue:
+            if p.due > self._t:
+                keep.append(p)
+                continue
+            if p.kind == "feedback":
+                self._seen_feedback[p.tutor] = p.value
+            else:
+                origin, direction = p.value
+                row = np.concatenate([[1.0], origin, direction]).astype(np.float32)
+                (self._seen_point if p.kind == "point" else self._seen_gaze)[p.tutor] = row
+        self._queue = keep
+        self._t += 1
+
+        # 5. bookkeeping
+        done = bool(self._task_done())
+        self._success = done
+        truncated = (not done) and self._t >= opts.max_cycles
+        self._oracle_now = self._oracle()
+        agents = list(self.agents)
+        obs = {a: self._observe(a) for a in agents}
+        rewards = {a: reward for a in agents}  # cooperative: tutors share the task reward
+        terms = dict.fromkeys(agents, done)
+        truncs = dict.fromkeys(agents, truncated)
+        infos = {a: self._info(a) for a in agents}
+        if done or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terms, truncs, infos
+
+    # -- observations and infos --------------------------------------------------
+    def _observe(self, agent: str) -> dict[str, Any]:
+        last = self._last_action + 1
+        if agent == ROBOT:
+            ext = self.extent
+            return {
+                **self._robot_world_obs(),
+                "point": np.clip(self._seen_point, -ext, ext),
+                "gaze": np.clip(self._seen_gaze, -ext, ext),
+                "feedback": self._seen_feedback.copy(),
+                "demonstrated": int(self._demonstrated),
+                "last_action": last,
+            }
+        i = int(agent.split("_")[1])
+        o = self._oracle_now
+        return {
+            "target": o.target + 1,
+            "optimal_actions": o.optimal.astype(np.int8),
+            "last_action": last,
+            "last_action_optimal": self._last_optimal,
+            "demonstrated": int(self._demonstrated),
+            "phase": min(o.phase, self.max_phases - 1),
+            "goal": o.goal.astype(np.int64),
+            "robot_position": self._robot_position().astype(np.float32),
+            "referents": self._referent_positions().astype(np.float32),
+            "hand": self._bodies[i].hand.astype(np.float32),
+        }
+
+    def effort(self) -> dict[str, int]:
+        """Cues given so far this episode, summed over tutors, by channel."""
+        return {c: sum(b.effort[c] for b in self._bodies) for c in CHANNELS}
+
+    def _info(self, agent: str) -> dict[str, Any]:
+        o = self._oracle_now
+        info = {
+            "phase": o.phase,
+            "phase_name": o.phase_name,
+            "success": self._success,
+            "step": self._t,
+            "effort": self.effort(),
+        }
+        if agent == ROBOT:
+            info["executed_action"] = self._last_action
+        else:
+            info["own_effort"] = dict(self._bodies[int(agent.split("_")[1])].effort)
+        return info
+
+    # -- rendering ----------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            return None
+        if not self._world_ready:
+            raise RuntimeError("render() before reset()")
+        if self.render_mode == "rgb_array":
+            return self._render_rgb()
+        text = self._render_ansi()
+        if self.render_mode == "human":
+            print(text)
+            return None
+        return text
+
+    def close(self) -> None:
+        pass
+
+    # -- helpers for renderers ----------------------------------------------------
+    def perceived_cues(self) -> dict[str, np.ndarray]:
+        """What the robot perceives now: ``point``/``gaze`` rows ``[active, origin, dir]``."""
+        return {"point": self._seen_point.copy(), "gaze": self._seen_gaze.copy(), "feedback": self._seen_feedback.copy()}
+
+    def tutor_bodies(self) -> list[_TutorBody]:
+        return self._bodies

@@ -1,0 +1,313 @@
+"""The social grid world: rooms, objects, bins, named places, a robot and its tutors."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from gymnasium import spaces
+from pydantic import Field
+
+from hri.errors import OptionError
+from hri.scenes.base import Oracle, SceneOptions, SocialScene
+from hri.scenes.grid.layout import COLOURS, LAYOUTS, SHAPES, bfs_distances
+from hri.scenes.grid.tasks import Task
+
+__all__ = ["ACTIONS", "GridOptions", "GridScene"]
+
+#: robot actions; 0 must be the no-op (a robot that gives no action waits)
+ACTIONS = ("wait", "north", "south", "west", "east", "pick", "place")
+WAIT, NORTH, SOUTH, WEST, EAST, PICK, PLACE = range(7)
+MOVES = {NORTH: (0, -1), SOUTH: (0, 1), WEST: (-1, 0), EAST: (1, 0)}
+STEP_COST = 0.01
+MAX_OBJECTS = 6
+
+
+class GridOptions(SceneOptions):
+    layout: Literal["open", "two_rooms", "four_rooms"] = Field(
+        "two_rooms", description="the map: 'open' (7x7), 'two_rooms' (11x5), 'four_rooms' (11x11)"
+    )
+    task: Literal["fetch", "put", "sort", "sequence"] = Field("fetch", description="what the robot must do")
+    n_objects: int = Field(3, ge=1, le=MAX_OBJECTS, description="objects in the scene")
+    target: str | None = Field(None, description="fetch/put: the object, e.g. 'red ball' (default: the first)")
+    destination: str | None = Field(None, description="put: the container, e.g. 'blue bin'")
+    sequence_length: int = Field(2, ge=1, le=MAX_OBJECTS, description="sequence: placements in the sequence")
+    reward: Literal["sparse", "dense"] = Field(
+        "dense", description="'sparse': 1 on success; 'dense': +1 per subgoal, -0.01 per step"
+    )
+    object_layout: Literal["fixed", "random"] = Field(
+        "fixed", description="'fixed': objects placed by layout_seed; 'random': by each reset's seed"
+    )
+    layout_seed: int = Field(0, ge=0, description="seed of the fixed object placement")
+    random_start: bool = Field(False, description="start the robot on a random free cell")
+    view_radius: float | None = Field(None, gt=0, description="robot sees objects within this many cells (None: all)")
+    max_cycles: int = Field(100, ge=1, description="steps before the episode is truncated")
+
+
+class GridScene(SocialScene):
+    """A grid world with rooms; see :mod:`hri.scenes.grid` for the full spec."""
+
+    metadata = {**SocialScene.metadata, "name": "grid"}
+    Options = GridOptions
+    options: GridOptions
+
+    def __init__(self, options: GridOptions | None = None, **kwargs) -> None:
+        super().__init__(options, **kwargs)
+        o = self.options
+        self.layout = LAYOUTS[o.layout]
+        if o.n_tutors > len(self.layout.tutors):
+            raise OptionError(f"layout {o.layout!r} has room for at most {len(self.layout.tutors)} tutors, got n_tutors={o.n_tutors}")
+        self.width, self.height = self.layout.width, self.layout.height
+        self.extent = float(max(self.width, self.height))
+        self.object_names = [f"{COLOURS[i % 3]} {SHAPES[(i + i // 3) % 3]}" for i in range(o.n_objects)]
+        self.object_colour = np.array([i % 3 for i in range(o.n_objects)])
+        self.object_shape = np.array([(i + i // 3) % 3 for i in range(o.n_objects)])
+        self.place_names = [f"{c} bin" for c in COLOURS] + [name for name, _ in self.layout.locations]
+        self.place_cells = list(self.layout.bins) + [cell for _, cell in self.layout.locations]
+        self.n_bins = len(self.layout.bins)
+        self.n_referents = o.n_objects + len(self.place_names)
+        self.n_robot_actions = len(ACTIONS)
+        self.task = self._compile_task()
+        self.max_subgoals = MAX_OBJECTS
+        self.max_phases = 2 * MAX_OBJECTS + 1
+        # static map: robot walks on floor cells not occupied by a tutor's body
+        walls = self.layout.walls()
+        self.walkable = ~walls
+        for x, y in self.layout.tutors[: o.n_tutors]:
+            self.walkable[y, x] = False
+        special = set(self.place_cells) | {self.layout.robot}
+        self.free_cells = [
+            (x, y) for y in range(self.height) for x in range(self.width)
+            if self.walkable[y, x] and (x, y) not in special
+        ]
+        self._dist_cache: dict[tuple[int, int], np.ndarray] = {}
+        self._fixed_objects = self._place_objects(np.random.default_rng(o.layout_seed))
+
+    # -- the task -----------------------------------------------------------------
+    def _object_index(self, name: str, key: str) -> int:
+        if name not in self.object_names:
+            raise OptionError(f"{key}={name!r} is not an object of this scene; objects: {self.object_names}")
+        return self.object_names.index(name)
+
+    def _compile_task(self) -> Task:
+        o = self.options
+        place_of = {name: i for i, name in enumerate(self.place_names)}
+        home = place_of["home"]
+        what = self._object_index(o.target, "target") if o.target else 0
+        if o.task == "fetch":
+            return Task("fetch", ((what, home),), ordered=True)
+        if o.task == "put":
+            if o.destination is None:
+                where = (int(self.object_colour[what]) + 1) % self.n_bins
+            elif o.destination in place_of:
+                where = place_of[o.destination]
+            else:
+                raise OptionError(f"destination={o.destination!r} is not a place of this scene; places: {self.place_names}")
+            return Task("put", ((what, where),), ordered=True)
+        if o.task == "sort":
+            return Task("sort", tuple((i, int(self.object_colour[i])) for i in range(o.n_objects)), ordered=False)
+        if o.sequence_length > o.n_objects:
+            raise OptionError(f"sequence_length={o.sequence_length} needs at least as many objects, got n_objects={o.n_objects}")
+        n_places = len(self.place_names)
+        return Task("sequence", tuple((i, (i + 3) % n_places) for i in range(o.sequence_length)), ordered=True)
+
+    def _place_objects(self, rng: np.random.Generator) -> np.ndarray:
+        cells = rng.choice(len(self.free_cells), size=self.options.n_objects, replace=False)
+        return np.array([self.free_cells[c] for c in cells], dtype=np.int64)
+
+    # -- world state ----------------------------------------------------------------
+    def _make_world(self, rng: np.random.Generator) -> None:
+        o = self.options
+        self.obj_pos = self._fixed_objects.copy() if o.object_layout == "fixed" else self._place_objects(rng)
+        taken = {tuple(p) for p in self.obj_pos}
+        if o.random_start:
+            choices = [c for c in self.free_cells if c not in taken]
+            self.robot = np.array(choices[int(rng.integers(len(choices)))], dtype=np.int64)
+        else:
+            self.robot = np.array(self.layout.robot, dtype=np.int64)
+        self.held = -1
+        self.done_mask = np.zeros(len(self.task.subgoals), dtype=bool)
+
+    def _place_at(self, cell: tuple[int, int]) -> int:
+        try:
+            return self.place_cells.index(cell)
+        except ValueError:
+            return -1
+
+    def _subgoal_satisfied(self, j: int) -> bool:
+        what, where = self.task.subgoals[j]
+        return self.held != what and tuple(self.obj_pos[what]) == self.place_cells[where]
+
+    def _refresh_progress(self) -> int:
+        """Recompute which subgoals hold; return how many became newly done."""
+        before = int(self.done_mask.sum())
+        if self.task.ordered:
+            ok = True
+            for j in range(len(self.task.subgoals)):
+                ok = ok and self._subgoal_satisfied(j)
+                self.done_mask[j] = ok
+        else:
+            for j in range(len(self.task.subgoals)):
+                self.done_mask[j] = self._subgoal_satisfied(j)
+        return int(self.done_mask.sum()) - before
+
+    def _robot_act(self, action: int) -> float:
+        x, y = int(self.robot[0]), int(self.robot[1])
+        if action in MOVES:
+            dx, dy = MOVES[action]
+            if self.walkable[y + dy, x + dx]:
+                self.robot[:] = (x + dx, y + dy)
+                if self.held >= 0:
+                    self.obj_pos[self.held] = self.robot
+        elif action == PICK and self.held < 0:
+            here = np.flatnonzero((self.obj_pos[:, 0] == x) & (self.obj_pos[:, 1] == y))
+            if here.size:
+                self.held = int(here[0])
+        elif action == PLACE and self.held >= 0 and self._can_drop((x, y)):
+            self.held = -1
+        newly = self._refresh_progress()
+        if self.options.reward == "sparse":
+            return 1.0 if self._task_done() and newly > 0 else 0.0
+        return float(newly) - STEP_COST
+
+    def _can_drop(self, cell: tuple[int, int]) -> bool:
+        """Objects go anywhere in a bin or a named place; on bare floor one per cell."""
+        if self._place_at(cell) >= 0:
+            return True
+        others = [i for i in range(len(self.obj_pos)) if i != self.held and tuple(self.obj_pos[i]) == cell]
+        return not others
+
+    def _task_done(self) -> bool:
+        return bool(self.done_mask.all())
+
+    def _current_subgoal(self) -> int:
+        """Index of the subgoal the robot should work on now (-1: all done)."""
+        todo = np.flatnonzero(~self.done_mask)
+        if todo.size == 0:
+            return -1
+        if self.task.ordered:
+            return int(todo[0])
+        if self.held >= 0:  # sort: finish the one in hand if it is still to do
+            for j in todo:
+                if self.task.subgoals[j][0] == self.held:
+                    return int(j)
+        rx, ry = int(self.robot[0]), int(self.robot[1])
+        dists = [self._dist_to(tuple(self.obj_pos[self.task.subgoals[j][0]]))[ry, rx] for j in todo]
+        return int(todo[int(np.argmin(dists))])
+
+    def _dist_to(self, cell: tuple[int, int]) -> np.ndarray:
+        cell = (int(cell[0]), int(cell[1]))
+        d = self._dist_cache.get(cell)
+        if d is None:
+            d = self._dist_cache[cell] = bfs_distances(self.walkable, cell)
+        return d
+
+    def _moves_toward(self, cell: tuple[int, int]) -> np.ndarray:
+        optimal = np.zeros(self.n_robot_actions, dtype=bool)
+        dist = self._dist_to(cell)
+        x, y = int(self.robot[0]), int(self.robot[1])
+        here = dist[y, x]
+        for a, (dx, dy) in MOVES.items():
+            d = dist[y + dy, x + dx]
+            if self.walkable[y + dy, x + dx] and 0 <= d < here:
+                optimal[a] = True
+        return optimal
+
+    def _oracle(self) -> Oracle:
+        goal = np.full((self.max_subgoals, 2), -1, dtype=np.int64)
+        n_obj = self.options.n_objects
+        for j, (what, where) in enumerate(self.task.subgoals):
+            goal[j] = (what, n_obj + where)
+        j = self._current_subgoal()
+        optimal = np.zeros(self.n_robot_actions, dtype=bool)
+        if j < 0:
+            optimal[WAIT] = True
+            return Oracle(optimal, -1, 2 * len(self.task.subgoals), "done", goal)
+        what, where = self.task.subgoals[j]
+        rcell = (int(self.robot[0]), int(self.robot[1]))
+        if self.held == what:
+            target, phase, name = n_obj + where, 2 * j + 1, f"carry:{self.object_names[what]}->{self.place_names[where]}"
+            dest = self.place_cells[where]
+            if rcell == dest:
+                optimal[PLACE] = True
+            else:
+                optimal = self._moves_toward(dest)
+        else:
+            target, phase, name = what, 2 * j, f"reach:{self.object_names[what]}"
+            if self.held >= 0:  # holding the wrong object: put it down first
+                if self._can_drop(rcell):
+                    optimal[PLACE] = True
+                else:
+                    optimal = self._moves_toward(tuple(self.obj_pos[what]))
+            elif rcell == tuple(self.obj_pos[what]):
+                optimal[PICK] = True
+            else:
+                optimal = self._moves_toward(tuple(self.obj_pos[what]))
+        if not optimal.any():  # unreachable target (cannot happen on shipped layouts)
+            optimal[WAIT] = True
+        return Oracle(optimal, target, phase, name, goal)
+
+    # -- geometry -----------------------------------------------------------------
+    def _referent_positions(self) -> np.ndarray:
+        cells = np.concatenate([self.obj_pos, np.array(self.place_cells)], axis=0)
+        return cells.astype(float) + 0.5  # cell centres
+
+    def referent_names(self) -> list[str]:
+        return self.object_names + self.place_names
+
+    def _tutor_body(self, i: int):
+        cx, cy = self.layout.tutors[i]
+        head = np.array([cx + 0.5, cy + 0.5])
+        centre = np.array([self.width / 2, self.height / 2])
+        heading = centre - head
+        heading /= np.linalg.norm(heading)
+        right = np.array([-heading[1], heading[0]])
+        hand = head + 0.3 * heading + 0.25 * right
+        return hand, head, heading
+
+    def _robot_position(self) -> np.ndarray:
+        return self.robot.astype(float) + 0.5
+
+    # -- the robot's perception ---------------------------------------------------
+    def _robot_world_space(self) -> dict[str, spaces.Space]:
+        n = self.options.n_objects
+        size = float(max(self.width, self.height))
+        return {
+            "position": spaces.Box(0, size, (2,), np.int64),
+            "holding": spaces.Discrete(n + 1),
+            "objects": spaces.Box(-1.0, size, (n, 5), np.float32),
+            "places": spaces.Box(0.0, size, (len(self.place_cells), 3), np.float32),
+        }
+
+    def _visible(self) -> np.ndarray:
+        r = self.options.view_radius
+        if r is None:
+            return np.ones(len(self.obj_pos), dtype=bool)
+        return np.linalg.norm(self.obj_pos - self.robot, axis=1) <= r
+
+    def _robot_world_obs(self) -> dict:
+        vis = self._visible()
+        objects = np.full((len(self.obj_pos), 5), -1.0, dtype=np.float32)
+        objects[:, 2] = 0.0
+        objects[vis, 0:2] = self.obj_pos[vis]
+        objects[vis, 2] = 1.0
+        objects[vis, 3] = self.object_colour[vis]
+        objects[vis, 4] = self.object_shape[vis]
+        places = np.array([(x, y, k) for k, (x, y) in enumerate(self.place_cells)], dtype=np.float32)
+        return {
+            "position": self.robot.copy(),
+            "holding": self.held + 1,
+            "objects": objects,
+            "places": places,
+        }
+
+    # -- rendering ----------------------------------------------------------------
+    def _render_rgb(self) -> np.ndarray:
+        from hri.scenes.grid.render import render_rgb
+
+        return render_rgb(self)
+
+    def _render_ansi(self) -> str:
+        from hri.scenes.grid.render import render_ansi
+
+        return render_ansi(self)

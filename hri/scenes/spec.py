@@ -1,0 +1,59 @@
+"""Scene factories: what a ``hri.scenes`` entry point points at.
+
+A :class:`SceneFactory` binds a scene class to preset options (the task of a
+versioned id), validates user options with the class's pydantic ``Options``
+model, and turns validation failures into an :class:`~hri.errors.OptionError`
+that names the option and what is allowed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from pydantic import ValidationError
+
+from hri.errors import OptionError
+
+__all__ = ["SceneFactory", "describe_options", "validation_message"]
+
+
+def validation_message(exc: ValidationError, allowed: list[str], prefix: str = "") -> str:
+    """One line per problem: the option's name, what was given and what is expected."""
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"])
+        key = f"{prefix}{loc}" if loc else prefix.rstrip(".") or "(options)"
+        if err["type"] == "extra_forbidden":
+            lines.append(f"{key}: unknown option; allowed: {', '.join(allowed)}")
+        else:
+            lines.append(f"{key}: {err['msg']} (got {err.get('input')!r})")
+    return "; ".join(lines)
+
+
+def describe_options(model: type) -> list[tuple[str, str, Any, str]]:
+    """``(name, type, default, description)`` for every option of a pydantic model."""
+    rows = []
+    for name, f in model.model_fields.items():
+        ann = getattr(f.annotation, "__name__", None) or str(f.annotation).replace("typing.", "")
+        rows.append((name, ann, f.default, f.description or ""))
+    return rows
+
+
+@dataclass(frozen=True)
+class SceneFactory:
+    scene_class: type
+    presets: dict[str, Any]
+    description: str
+
+    def options_model(self) -> type:
+        return self.scene_class.Options
+
+    def __call__(self, **options: Any):
+        model = self.options_model()
+        merged = {**self.presets, **options}
+        try:
+            validated = model(**merged)
+        except ValidationError as exc:
+            raise OptionError(validation_message(exc, list(model.model_fields))) from None
+        return self.scene_class(validated)
