@@ -26,13 +26,13 @@ from __future__ import annotations
 import functools
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hri.cues import FEEDBACK_VALUES, cue_space, noisy_direction, ray_to, tutor_action_space
 
@@ -51,17 +51,20 @@ def tutor_id(i: int) -> str:
     return f"tutor_{i}"
 
 
+NonNegAngle = Annotated[float, Field(ge=0.0, le=3.2)]
+
+
 class SceneOptions(BaseModel):
     """Options every social scene accepts (subclasses add their own)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     n_tutors: int = Field(1, ge=0, le=8, description="number of tutors in the scene")
-    point_noise: float = Field(
-        0.05, ge=0.0, le=3.2, description="std of the pointing ray's angular motor noise (rad)"
+    point_noise: NonNegAngle | list[NonNegAngle] = Field(
+        0.05, description="std of the pointing ray's angular motor noise (rad); one value or one per tutor"
     )
-    gaze_noise: float = Field(
-        0.15, ge=0.0, le=3.2, description="std of the gaze direction's angular jitter (rad)"
+    gaze_noise: NonNegAngle | list[NonNegAngle] = Field(
+        0.15, description="std of the gaze direction's angular jitter (rad); one value or one per tutor"
     )
     cue_delay: int = Field(0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived")
     feedback_delay: int = Field(0, ge=0, le=50, description="steps before feedback is perceived")
@@ -69,6 +72,19 @@ class SceneOptions(BaseModel):
     render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
         None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"
     )
+
+    @model_validator(mode="after")
+    def _noise_per_tutor(self):
+        for key in ("point_noise", "gaze_noise"):
+            value = getattr(self, key)
+            if isinstance(value, list) and len(value) != self.n_tutors:
+                raise ValueError(f"{key} lists {len(value)} values for n_tutors={self.n_tutors}")
+        return self
+
+    def noise(self, key: str, tutor: int) -> float:
+        """The angular noise ``key`` ('point_noise'/'gaze_noise') of one tutor's body."""
+        value = getattr(self, key)
+        return float(value[tutor] if isinstance(value, list) else value)
 
 
 @dataclass
@@ -290,13 +306,13 @@ class SocialScene(ParallelEnv):
             point, gaze, fb = int(act["point"]), int(act["gaze"]), FEEDBACK_VALUES[int(act["feedback"])]
             if gaze > 0:
                 true_dir = ray_to(body.head, referents[gaze - 1])
-                seen = noisy_direction(true_dir, opts.gaze_noise, self.np_random)
+                seen = noisy_direction(true_dir, opts.noise("gaze_noise", i), self.np_random)
                 body.heading = seen  # the head turns where it looks
                 self._queue.append(_Pending(self._t + opts.cue_delay, i, "gaze", (body.head.copy(), seen)))
                 body.effort["gaze"] += 1
             if point > 0:
                 true_dir = ray_to(body.hand, referents[point - 1])
-                seen = noisy_direction(true_dir, opts.point_noise, self.np_random)
+                seen = noisy_direction(true_dir, opts.noise("point_noise", i), self.np_random)
                 self._queue.append(_Pending(self._t + opts.cue_delay, i, "point", (body.hand.copy(), seen)))
                 body.effort["pointing"] += 1
             if fb != 0:

@@ -56,13 +56,13 @@ def render_rgb(scene: GridScene) -> np.ndarray:
     if scene.held >= 0:
         colour = COLOUR_LIST[int(scene.object_colour[scene.held])]
         draw.ellipse((rx - 5, ry - 5, rx + 5, ry + 5), fill=colour)
-    cone = max(2.0 * scene.options.gaze_noise, 0.12)
     cues = scene.perceived_cues()
     length = float(max(w, h)) * 1.5
     for i, body in enumerate(scene.tutor_bodies()):
         hx, hy = _px(body.head)
         draw.ellipse((hx - 12, hy - 12, hx + 12, hy + 12), fill=TUTOR, outline=(120, 80, 20))
         g = cues["gaze"][i]
+        cone = max(2.0 * scene.options.noise("gaze_noise", i), 0.12)
         if g[0] > 0:
             origin, d = g[1:3], g[3:5]
             pts = [_px(origin)]
