@@ -24,7 +24,7 @@ from hri.errors import PluginLoadError, UnknownPluginError
 
 __all__ = ["GROUPS", "Entry", "entries", "load", "load_object", "names", "register"]
 
-GROUPS = ("hri.scenes", "hri.tutors", "hri.learners")
+GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters")
 OWN_DISTRIBUTION = "hri-sim"
 DISABLE_ENV = "HRI_DISABLE_PLUGIN_AUTOLOAD"
 
@@ -116,7 +116,7 @@ def load(group: str, name: str) -> Any:
     key = (group, name)
     if key in _cache:
         return _cache[key]
-    kind = group.split(".")[-1][:-1]  # "scene", "tutor", "learner"
+    kind = group.split(".")[-1][:-1]  # "scene", "tutor", "learner", "segmenter"
     known = entries(group)
     if name in known:
         target = known[name].target

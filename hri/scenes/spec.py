@@ -18,16 +18,18 @@ from hri.errors import OptionError
 __all__ = ["SceneFactory", "describe_options", "validation_message"]
 
 
-def validation_message(exc: ValidationError, allowed: list[str], prefix: str = "") -> str:
+def validation_message(exc: ValidationError, allowed: list[str], prefix: str = "", word: str = "option") -> str:
     """One line per problem: the option's name, what was given and what is expected."""
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"])
         key = f"{prefix}{loc}" if loc else prefix.rstrip(".") or "(options)"
         if err["type"] == "extra_forbidden":
-            lines.append(f"{key}: unknown option; allowed: {', '.join(allowed)}")
-        else:
+            lines.append(f"{key}: unknown {word}; allowed: {', '.join(allowed)}")
+        elif loc:
             lines.append(f"{key}: {err['msg']} (got {err.get('input')!r})")
+        else:  # a check across several options: the message says which
+            lines.append(f"{key}: {err['msg'].removeprefix('Value error, ')}")
     return "; ".join(lines)
 
 
@@ -35,7 +37,8 @@ def describe_options(model: type) -> list[tuple[str, str, Any, str]]:
     """``(name, type, default, description)`` for every option of a pydantic model."""
     rows = []
     for name, f in model.model_fields.items():
-        ann = getattr(f.annotation, "__name__", None) or str(f.annotation).replace("typing.", "")
+        ann = f.annotation
+        ann = ann.__name__ if isinstance(ann, type) else str(ann).replace("typing.", "")
         rows.append((name, ann, f.default, f.description or ""))
     return rows
 

@@ -1,0 +1,1 @@
+"""Imitation learning: segment demonstrations into skills and reproduce them."""

@@ -1,0 +1,340 @@
+"""Demonstrations: record them in the grid scene, save and load them.
+
+A *demonstration* here is what a learner records while a tutor drives it
+(kinesthetic teaching): per step, the robot's own features and the action that
+was executed. For scoring only, the recorder also keeps the scene's
+ground-truth phase of every step and the tutor's set of optimal actions; a
+learner must never fit on those.
+
+Recording (:func:`record_grid_demos`) uses a tiny oracle demonstrator written
+here, independent of the ``tutors`` package (agents never import tutors): each
+step it reads the privileged tutor observation's ``optimal_actions`` mask and
+drives the robot through the tutor's ``demo`` channel (``demo = a + 1``),
+choosing uniformly among the optimal actions with its own generator. Two
+imperfections can be switched on: random actions at a given rate, and
+hesitations (extra ``wait`` steps inserted at a given rate).
+
+Step convention: row ``t`` of a recorded demonstration is the state the robot
+was in *before* action ``t`` (``features[t]``), the ground-truth phase of that
+state (``phases[t]``), and the executed action (``actions[t]``). The terminal
+state is not a row, so the scene's one-step ``done`` phase never appears.
+
+Saving and loading (:func:`save_demos`, :func:`load_demos`) use an open format,
+a NumPy ``.npz`` archive with no pickled objects; see ``docs/demonstrations.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from hri.errors import HRIError
+
+__all__ = [
+    "FORMAT_VERSION",
+    "GRID_FEATURES",
+    "DemoFileError",
+    "GridDemos",
+    "load_demos",
+    "record_grid_demos",
+    "save_demos",
+]
+
+#: names of the columns of a grid demonstration's ``features``
+GRID_FEATURES = ("x", "y", "holding")
+#: version of the on-disk format written by :func:`save_demos`
+FORMAT_VERSION = 1
+_WAIT = 0
+_MOVE_ACTIONS = (0, 1, 2, 3, 4)  # wait, north, south, west, east
+
+
+class DemoFileError(HRIError, ValueError):
+    """A demonstrations file that cannot be read: names the file and what is expected."""
+
+
+@dataclass
+class GridDemos:
+    """Demonstrations recorded in a grid scene.
+
+    Attributes
+    ----------
+    features : list of ``(n_steps_i, 3)`` float arrays
+        Per step ``x``, ``y`` (cell coordinates) and ``holding`` (1.0 while the
+        robot holds an object, else 0.0), see :data:`GRID_FEATURES`.
+    phases : list of ``(n_steps_i,)`` int arrays
+        Ground-truth task phase of each step (scoring only).
+    actions : list of ``(n_steps_i,)`` int arrays
+        Executed robot action of each step (0 wait .. 6 place).
+    optimal : list of ``(n_steps_i, 7)`` bool arrays
+        The tutor's optimal-action mask in each step's state (scoring only).
+    observations : list of ``(n_steps_i, f)`` float arrays
+        A fuller state vector for behavioural cloning: ``x, y, holding`` then
+        the ``x, y`` of every object (``-1`` where not visible).
+    success : ``(n,)`` bool array
+        Whether each demonstration completed the task.
+    meta : dict
+        ``scene_id``, ``scene_options``, ``seed``, ``feature_names`` and the
+        demonstrator settings; JSON-serialisable.
+    """
+
+    features: list[np.ndarray]
+    phases: list[np.ndarray]
+    actions: list[np.ndarray]
+    optimal: list[np.ndarray]
+    observations: list[np.ndarray]
+    success: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.features)
+
+
+def _robot_state(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``(features (3,), observation (3 + 2 * n_objects,))`` of one robot observation."""
+    pos = np.asarray(obs["position"], dtype=float)
+    holding = 1.0 if int(obs["holding"]) > 0 else 0.0
+    feats = np.array([pos[0], pos[1], holding])
+    objects = np.asarray(obs["objects"], dtype=float)[:, :2].ravel()
+    return feats, np.concatenate([feats, objects])
+
+
+def _choose(
+    optimal: np.ndarray,
+    rng: np.random.Generator,
+    noise: float,
+    noise_pool: np.ndarray,
+) -> int:
+    """The oracle demonstrator's action: random with probability ``noise``, else optimal."""
+    if noise > 0 and rng.random() < noise:
+        return int(rng.choice(noise_pool))
+    return int(rng.choice(np.flatnonzero(optimal)))
+
+
+def record_grid_demos(
+    scene_id: str,
+    n: int,
+    seed: int,
+    scene_options: Mapping[str, Any] | None = None,
+    noise: float = 0.0,
+    hesitation: float = 0.0,
+    noise_actions: Literal["moves", "all"] = "moves",
+    max_steps: int | None = None,
+) -> GridDemos:
+    """Record ``n`` demonstrations of an oracle demonstrator in a grid scene.
+
+    Parameters
+    ----------
+    scene_id
+        A grid scene id, e.g. ``"grid/sort-v0"``.
+    n
+        Number of demonstrations (episodes).
+    seed
+        Seeds everything: episode ``i`` resets the scene with a seed and drives
+        it with a generator both spawned from ``numpy.random.SeedSequence(seed)``.
+    scene_options
+        Extra scene options (``layout``, ``n_objects``, ``max_cycles``, ...).
+        One tutor is always used (``n_tutors=1``) because it drives the robot.
+    noise
+        Probability, per step, that the demonstrator takes a uniformly random
+        action from ``noise_actions`` instead of an optimal one.
+    hesitation
+        Probability, per step, of an extra ``wait`` (a hesitation) before the
+        demonstrator acts; a hesitation is a step of its own.
+    noise_actions
+        ``"moves"``: random actions are wait or one of the four moves (a
+        demonstrator that wanders); ``"all"``: any of the 7 actions, so a
+        random ``place`` can drop the carried object.
+    max_steps
+        Stop a demonstration after this many steps (default: the scene's
+        ``max_cycles``).
+
+    Returns
+    -------
+    GridDemos
+    """
+    from hri import make  # local: keep `import agents` light
+
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    for name, rate in (("noise", noise), ("hesitation", hesitation)):
+        if not 0.0 <= rate < 1.0:
+            raise ValueError(f"{name} must be in [0, 1), got {rate}")
+    if noise_actions not in ("moves", "all"):
+        raise ValueError(f"noise_actions must be 'moves' or 'all', got {noise_actions!r}")
+    options = {**dict(scene_options or {}), "n_tutors": 1}
+    env = make(scene_id, **options)
+    n_actions = env.action_space("robot").n
+    pool = np.arange(n_actions) if noise_actions == "all" else np.array(_MOVE_ACTIONS)
+    limit = max_steps if max_steps is not None else env.options.max_cycles
+    children = np.random.SeedSequence(seed).spawn(n)
+
+    out = GridDemos([], [], [], [], [], np.zeros(n, dtype=bool))
+    for i, child in enumerate(children):
+        scene_seed = int(child.generate_state(1)[0])
+        rng = np.random.default_rng(child.spawn(1)[0])
+        obs, infos = env.reset(seed=scene_seed)
+        feats, phases, acts, opts, fulls = [], [], [], [], []
+        done = False
+        while not done and len(acts) < limit:
+            optimal = np.asarray(obs["tutor_0"]["optimal_actions"], dtype=bool)
+            if hesitation > 0 and rng.random() < hesitation:
+                action = _WAIT
+            else:
+                action = _choose(optimal, rng, noise, pool)
+            f, full = _robot_state(obs["robot"])
+            feats.append(f)
+            fulls.append(full)
+            phases.append(int(infos["robot"]["phase"]))
+            opts.append(optimal)
+            tutor = {"point": 0, "gaze": 0, "feedback": 1, "demo": action + 1}
+            obs, _, terms, truncs, infos = env.step({"robot": 0, "tutor_0": tutor})
+            acts.append(int(infos["robot"]["executed_action"]))
+            done = bool(terms["robot"] or truncs["robot"])
+            out.success[i] = bool(infos["robot"]["success"])
+        out.features.append(np.array(feats, dtype=float).reshape(-1, len(GRID_FEATURES)))
+        out.phases.append(np.array(phases, dtype=np.int64))
+        out.actions.append(np.array(acts, dtype=np.int64))
+        out.optimal.append(np.array(opts, dtype=bool).reshape(-1, n_actions))
+        out.observations.append(np.array(fulls, dtype=float))
+    env.close()
+    out.meta = {
+        "scene_id": scene_id,
+        "scene_options": options,
+        "seed": int(seed),
+        "feature_names": list(GRID_FEATURES),
+        "demonstrator": {"kind": "oracle", "noise": noise, "hesitation": hesitation, "noise_actions": noise_actions},
+    }
+    return out
+
+
+# -- the file format ------------------------------------------------------------------
+
+
+def save_demos(
+    path: str | Path,
+    demos: Sequence[np.ndarray],
+    phases: Sequence[np.ndarray] | None = None,
+    meta: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write demonstrations to ``path`` (``.npz``, no pickles; see docs/demonstrations.md).
+
+    Parameters
+    ----------
+    demos
+        ``n`` arrays, each ``(n_steps_i, n_features)`` float; all with the same
+        ``n_features``.
+    phases
+        Optional ``n`` arrays, each ``(n_steps_i,)`` int: ground-truth phases.
+    meta
+        JSON-serialisable metadata (scene id, feature names, seed, ...).
+
+    Returns
+    -------
+    The path written (NumPy adds ``.npz`` if it is missing; the returned path has it).
+    """
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
+    demos = [np.asarray(d, dtype=float) for d in demos]
+    if not demos:
+        raise ValueError("save_demos needs at least one demonstration")
+    widths = {d.shape[1] if d.ndim == 2 else -1 for d in demos}
+    if len(widths) != 1 or -1 in widths:
+        raise ValueError(f"every demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[d.shape for d in demos]}")
+    arrays: dict[str, np.ndarray] = {f"features_{i}": d for i, d in enumerate(demos)}
+    if phases is not None:
+        if len(phases) != len(demos):
+            raise ValueError(f"got {len(demos)} demonstrations but {len(phases)} phase arrays")
+        for i, (d, p) in enumerate(zip(demos, phases, strict=True)):
+            p = np.asarray(p, dtype=np.int64)
+            if p.shape != (len(d),):
+                raise ValueError(f"phases {i} has shape {p.shape}, expected ({len(d)},)")
+            arrays[f"phases_{i}"] = p
+    header = {
+        "format": "hri-demonstrations",
+        "version": FORMAT_VERSION,
+        "n_demos": len(demos),
+        "has_phases": phases is not None,
+        "meta": dict(meta or {}),
+    }
+    try:
+        text = json.dumps(header)
+    except TypeError as exc:
+        raise ValueError(f"meta must be JSON-serialisable: {exc}") from None
+    arrays["meta"] = np.array(text)
+    np.savez(path, **arrays)
+    return path
+
+
+def load_demos(path: str | Path) -> tuple[list[np.ndarray], list[np.ndarray] | None, dict[str, Any]]:
+    """Read a file written by :func:`save_demos`.
+
+    Returns
+    -------
+    demos : list of ``(n_steps_i, n_features)`` float arrays
+    phases : list of ``(n_steps_i,)`` int arrays, or None when the file has none
+    meta : dict, the metadata given to :func:`save_demos`
+
+    Raises
+    ------
+    DemoFileError
+        (a ``ValueError``) naming the file and what was expected, for a missing,
+        corrupt or foreign file.
+    """
+    path = Path(path)
+    expected = "an .npz archive written by agents.imitation.demos.save_demos (arrays features_<i>, phases_<i>, meta)"
+
+    def bad(why: str) -> DemoFileError:
+        return DemoFileError(f"{path}: {why}; expected {expected}")
+
+    if not path.is_file():
+        raise bad("no such file")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise bad("a single .npy array, not an .npz archive")
+            contents = {k: data[k] for k in data.files}
+    except DemoFileError:
+        raise
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise bad(f"cannot be read as .npz ({type(exc).__name__}: {exc})") from None
+    if "meta" not in contents:
+        raise bad("no 'meta' entry")
+    try:
+        header = json.loads(str(contents["meta"]))
+    except json.JSONDecodeError as exc:
+        raise bad(f"'meta' is not JSON ({exc})") from None
+    if not isinstance(header, dict) or header.get("format") != "hri-demonstrations":
+        raise bad("'meta' does not declare format 'hri-demonstrations'")
+    if header.get("version") != FORMAT_VERSION:
+        raise bad(f"format version {header.get('version')!r} is not supported (this reader reads {FORMAT_VERSION})")
+    n = header.get("n_demos")
+    if not isinstance(n, int) or n < 1:
+        raise bad(f"'n_demos' is {n!r}, expected a positive integer")
+    demos: list[np.ndarray] = []
+    phases: list[np.ndarray] | None = [] if header.get("has_phases") else None
+    for i in range(n):
+        key = f"features_{i}"
+        if key not in contents:
+            raise bad(f"missing array {key!r} (n_demos is {n})")
+        d = contents[key]
+        if d.ndim != 2 or not np.issubdtype(d.dtype, np.number):
+            raise bad(f"{key!r} has shape {d.shape} and dtype {d.dtype}, expected a 2-D numeric array")
+        demos.append(d.astype(float))
+        if phases is not None:
+            pkey = f"phases_{i}"
+            if pkey not in contents:
+                raise bad(f"missing array {pkey!r}")
+            p = contents[pkey]
+            if p.shape != (len(d),) or not np.issubdtype(p.dtype, np.integer):
+                raise bad(f"{pkey!r} has shape {p.shape} and dtype {p.dtype}, expected ({len(d)},) integers")
+            phases.append(p.astype(np.int64))
+    if len({d.shape[1] for d in demos}) != 1:
+        raise bad("demonstrations have different numbers of features")
+    return demos, phases, dict(header.get("meta", {}))

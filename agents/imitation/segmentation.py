@@ -1,0 +1,421 @@
+"""HMM segmentation of demonstrations into skills (hmmlearn's GaussianHMM underneath).
+
+:class:`HMMSegmenter` fits one hidden Markov model to a set of demonstrations
+of the same task. With the default left-right topology, state ``k`` can only
+stay or move on to ``k + 1``, so every demonstration walks through the states
+in the same order and state ``k`` names the same skill in every demonstration:
+segments are aligned across demonstrations by construction.
+
+Features. A demonstration is recorded as ``(n_steps, n_features)``: positions
+(the columns in ``position_dims``) and state such as holding or a gripper
+opening (the other columns). Raw positions change all the time, and a
+piecewise-constant Gaussian model of them keeps gaining likelihood from more
+states, so by default the segmenter models *velocities* of the positions
+(forward differences, ``v[t] = p[t + 1] - p[t]``, last row 0) and the *levels*
+of the state columns, each standardised over the training set. Switch the
+position levels on with ``features=("position", "velocity", "state")``.
+
+Model selection. With ``n_states=None`` the number of states is chosen among
+``min_states .. max_states`` by ``criterion``:
+
+* ``"bic"``: ``-2 log p(X) + k log N``;
+* ``"icl"`` (default): the integrated completed likelihood,
+  ``-2 log p(X, Z*) + k log N`` with ``Z*`` the Viterbi path (Biernacki,
+  Celeux & Govaert, 2000, in its classification form). It is BIC plus a
+  penalty for states whose assignment is uncertain, so it prefers states
+  that are well separated in time -- what a segment is -- over splitting a
+  movement into overlapping sub-regimes.
+
+``k`` counts free parameters (left-right: ``n - 1`` transition parameters, the
+start state is fixed; ergodic: ``n(n - 1) + n - 1``; plus the Gaussians'
+means and variances) and ``N`` is the number of time steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+from hmmlearn.hmm import GaussianHMM
+
+__all__ = ["HMMSegmenter", "derive_features"]
+
+FeatureKind = Literal["position", "velocity", "state"]
+_KINDS = ("position", "velocity", "state")
+
+
+def _position_dims(n_features: int, position_dims: Sequence[int] | None) -> np.ndarray:
+    if position_dims is None:  # convention: positions first, one state column last
+        return np.arange(max(n_features - 1, 1))
+    dims = np.asarray(list(position_dims), dtype=int)
+    if dims.size and (dims.min() < 0 or dims.max() >= n_features):
+        raise ValueError(f"position_dims {dims.tolist()} outside 0..{n_features - 1}")
+    return dims
+
+
+def derive_features(
+    demo: np.ndarray,
+    position_dims: Sequence[int] | None = None,
+    features: Sequence[FeatureKind] = ("velocity", "state"),
+) -> np.ndarray:
+    """The features the HMM models for one demonstration (not standardised).
+
+    Parameters
+    ----------
+    demo
+        ``(n_steps, n_features)``: positions in ``position_dims`` (default: all
+        columns but the last), state in the others.
+    position_dims
+        Columns that are positions.
+    features
+        Which parts to use, concatenated in this order: ``"position"`` (the
+        position columns), ``"velocity"`` (their forward differences, per step,
+        the last row 0), ``"state"`` (the other columns).
+
+    Returns
+    -------
+    ``(n_steps, n_derived)`` float array.
+    """
+    demo = np.asarray(demo, dtype=float)
+    if demo.ndim != 2 or len(demo) == 0:
+        raise ValueError(f"a demonstration must be a non-empty 2-D array (n_steps, n_features), got shape {demo.shape}")
+    unknown = set(features) - set(_KINDS)
+    if unknown or not features:
+        raise ValueError(f"features must be a non-empty subset of {_KINDS}, got {tuple(features)}")
+    pos = _position_dims(demo.shape[1], position_dims)
+    state = np.setdiff1d(np.arange(demo.shape[1]), pos)
+    parts = []
+    for kind in _KINDS:
+        if kind not in features:
+            continue
+        if kind == "position":
+            parts.append(demo[:, pos])
+        elif kind == "velocity":
+            vel = np.zeros((len(demo), len(pos)))
+            vel[:-1] = np.diff(demo[:, pos], axis=0)
+            parts.append(vel)
+        else:
+            parts.append(demo[:, state])
+    out = np.concatenate(parts, axis=1)
+    if out.shape[1] == 0:
+        raise ValueError(f"features {tuple(features)} select no column of a demonstration with {demo.shape[1]} features")
+    return out
+
+
+class _MaskedGaussianHMM(GaussianHMM):
+    """GaussianHMM whose transitions stay inside a fixed mask after every M-step.
+
+    hmmlearn keeps zeros of ``transmat_`` only as long as nothing renormalises
+    them away, and a state that receives no posterior mass leaves a zero row.
+    Here every M-step projects onto the mask and gives an empty row a self-loop,
+    so the topology holds by construction.
+    """
+
+    def __init__(self, mask: np.ndarray | None = None, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.mask = mask
+
+    def _do_mstep(self, stats):
+        super()._do_mstep(stats)
+        if self.mask is not None:
+            self.transmat_ = _project(self.transmat_, self.mask)
+
+
+def _project(transmat: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    t = np.where(mask, transmat, 0.0)
+    sums = t.sum(axis=1)
+    empty = sums <= 0
+    t[empty] = 0.0
+    t[empty, np.flatnonzero(empty)] = 1.0
+    sums[empty] = 1.0
+    return t / sums[:, None]
+
+
+def _as_sequences(X, lengths) -> list[np.ndarray]:
+    """A list of demonstrations from either a list or a stacked array plus lengths."""
+    if lengths is None:
+        if isinstance(X, np.ndarray) and X.ndim == 2:
+            seqs = [X]
+        else:
+            seqs = [np.asarray(d, dtype=float) for d in X]
+    else:
+        X = np.asarray(X, dtype=float)
+        lengths = np.asarray(lengths, dtype=int)
+        if X.ndim != 2 or lengths.sum() != len(X) or (lengths <= 0).any():
+            raise ValueError(f"lengths must be positive and sum to len(X)={len(X)}, got sum {lengths.sum()}")
+        seqs = np.split(X, np.cumsum(lengths)[:-1])
+    if not seqs:
+        raise ValueError("need at least one demonstration")
+    widths = {s.shape[1] if s.ndim == 2 else -1 for s in seqs}
+    if len(widths) != 1 or -1 in widths:
+        raise ValueError(f"each demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[s.shape for s in seqs]}")
+    return [np.asarray(s, dtype=float) for s in seqs]
+
+
+class HMMSegmenter:
+    """Segment demonstrations into aligned skills with a left-right Gaussian HMM.
+
+    Parameters
+    ----------
+    n_states
+        Number of hidden states (skills). ``None``: chosen by ``criterion``
+        among ``min_states .. max_states``.
+    topology
+        ``"left-right"`` (state k -> k or k + 1, start in state 0) or
+        ``"ergodic"`` (any transition; states are then not ordered).
+    n_iter, tol
+        EM iterations and convergence threshold (hmmlearn's).
+    max_states, min_states
+        Range searched when ``n_states`` is None (capped by the shortest
+        demonstration's length for left-right).
+    criterion
+        ``"icl"`` or ``"bic"``, see the module docstring.
+    position_dims
+        Columns of a demonstration that are positions (default: all but the last).
+    features
+        Parts modelled, see :func:`derive_features`.
+    covariance_type
+        ``"diag"`` or ``"full"`` Gaussians.
+    min_covar
+        Variance floor, in standardised feature units.
+    n_init
+        EM runs per number of states; run 0 starts from equal time slices of
+        every demonstration, the others from randomly jittered slices.
+    random_state
+        Seed or ``numpy.random.Generator`` for the jittered restarts and
+        hmmlearn's own draws.
+
+    Attributes
+    ----------
+    model_ : hmmlearn GaussianHMM, the fitted model
+    n_states_ : int
+    scores_ : dict ``{n_states: criterion value}`` (lower is better)
+    feature_mean_, feature_scale_ : ``(n_derived,)`` standardisation
+    n_features_in_ : int
+    random_state_ : numpy Generator
+    """
+
+    def __init__(
+        self,
+        n_states: int | None = None,
+        topology: Literal["left-right", "ergodic"] = "left-right",
+        n_iter: int = 100,
+        max_states: int = 12,
+        random_state: int | np.random.Generator | None = None,
+        *,
+        min_states: int = 2,
+        criterion: Literal["icl", "bic"] = "icl",
+        position_dims: Sequence[int] | None = None,
+        features: Sequence[FeatureKind] = ("velocity", "state"),
+        covariance_type: Literal["diag", "full"] = "diag",
+        min_covar: float = 1e-2,
+        tol: float = 1e-3,
+        n_init: int = 1,
+    ) -> None:
+        self.n_states = n_states
+        self.topology = topology
+        self.n_iter = n_iter
+        self.max_states = max_states
+        self.random_state = random_state
+        self.min_states = min_states
+        self.criterion = criterion
+        self.position_dims = position_dims
+        self.features = features
+        self.covariance_type = covariance_type
+        self.min_covar = min_covar
+        self.tol = tol
+        self.n_init = n_init
+
+    # -- sklearn plumbing ------------------------------------------------------------
+    def get_params(self, deep: bool = True) -> dict:
+        names = (
+            "n_states topology n_iter max_states random_state min_states criterion position_dims "
+            "features covariance_type min_covar tol n_init"
+        ).split()
+        return {k: getattr(self, k) for k in names}
+
+    def set_params(self, **params) -> HMMSegmenter:
+        valid = self.get_params()
+        for k, v in params.items():
+            if k not in valid:
+                raise ValueError(f"invalid parameter {k!r} for HMMSegmenter; valid: {sorted(valid)}")
+            setattr(self, k, v)
+        return self
+
+    def _check_params(self) -> None:
+        if self.topology not in ("left-right", "ergodic"):
+            raise ValueError(f"topology must be 'left-right' or 'ergodic', got {self.topology!r}")
+        if self.criterion not in ("icl", "bic"):
+            raise ValueError(f"criterion must be 'icl' or 'bic', got {self.criterion!r}")
+        if self.covariance_type not in ("diag", "full"):
+            raise ValueError(f"covariance_type must be 'diag' or 'full', got {self.covariance_type!r}")
+        if self.n_states is not None and self.n_states < 1:
+            raise ValueError(f"n_states must be >= 1 or None, got {self.n_states}")
+        if self.n_states is None and not 1 <= self.min_states <= self.max_states:
+            raise ValueError(f"need 1 <= min_states <= max_states, got {self.min_states}, {self.max_states}")
+        if self.n_init < 1:
+            raise ValueError(f"n_init must be >= 1, got {self.n_init}")
+
+    # -- features --------------------------------------------------------------------
+    def _derive(self, demo: np.ndarray) -> np.ndarray:
+        return derive_features(demo, self.position_dims, self.features)
+
+    def transform(self, demo: np.ndarray) -> np.ndarray:
+        """``(n_steps, n_derived)`` standardised features of one demonstration."""
+        self._check_fitted()
+        demo = np.asarray(demo, dtype=float)
+        if demo.ndim != 2 or demo.shape[1] != self.n_features_in_:
+            raise ValueError(f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}")
+        return (self._derive(demo) - self.feature_mean_) / self.feature_scale_
+
+    # -- fitting ---------------------------------------------------------------------
+    def fit(self, X, y=None, *, lengths: Sequence[int] | None = None) -> HMMSegmenter:
+        """Fit to demonstrations of one task.
+
+        Parameters
+        ----------
+        X
+            A list of demonstrations, each ``(n_steps_i, n_features)``; or one
+            stacked ``(sum n_steps_i, n_features)`` array with ``lengths``.
+        y
+            Ignored (scikit-learn convention).
+        lengths
+            Lengths of the demonstrations stacked in ``X`` (hmmlearn style).
+        """
+        self._check_params()
+        seqs = _as_sequences(X, lengths)
+        self.n_features_in_ = seqs[0].shape[1]
+        self.random_state_ = np.random.default_rng(self.random_state)
+        derived = [self._derive(s) for s in seqs]
+        stacked = np.concatenate(derived)
+        self.feature_mean_ = stacked.mean(axis=0)
+        scale = stacked.std(axis=0)
+        self.feature_scale_ = np.where(scale > 1e-12, scale, 1.0)
+        Z = [(d - self.feature_mean_) / self.feature_scale_ for d in derived]
+        shortest = min(len(z) for z in Z)
+        if self.n_states is not None:
+            candidates = [self.n_states]
+        else:
+            top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
+            candidates = list(range(self.min_states, max(top, self.min_states) + 1))
+        self.scores_ = {}
+        best = None
+        for n in candidates:
+            model = self._fit_n(Z, n)
+            score = self._criterion(model, Z)
+            self.scores_[n] = score
+            if best is None or score < best[0]:
+                best = (score, n, model)
+        _, self.n_states_, self.model_ = best
+        return self
+
+    def _mask(self, n: int) -> np.ndarray:
+        if self.topology == "ergodic":
+            return np.ones((n, n), dtype=bool)
+        return np.eye(n, dtype=bool) | np.eye(n, k=1, dtype=bool)
+
+    def _initial_slices(self, length: int, n: int, jitter: bool) -> np.ndarray:
+        """``(length,)`` initial state of each step: ``n`` equal (or jittered) time slices."""
+        if not jitter:
+            edges = np.linspace(0, length, n + 1)
+        else:
+            inner = np.sort(self.random_state_.uniform(0, length, n - 1))
+            edges = np.concatenate([[0], inner, [length]])
+        return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
+
+    def _fit_n(self, Z: list[np.ndarray], n: int) -> _MaskedGaussianHMM:
+        best = None
+        X = np.concatenate(Z)
+        lengths = [len(z) for z in Z]
+        d = X.shape[1]
+        mask = self._mask(n)
+        for run in range(self.n_init):
+            labels = np.concatenate([self._initial_slices(len(z), n, jitter=run > 0) for z in Z])
+            means = np.zeros((n, d))
+            var = np.ones((n, d))
+            for k in range(n):
+                rows = X[labels == k]
+                if len(rows):
+                    means[k] = rows.mean(axis=0)
+                    var[k] = rows.var(axis=0) if len(rows) > 1 else 1.0
+            var = var + self.min_covar
+            mean_len = float(np.mean(lengths))
+            stay = float(np.clip(1.0 - n / mean_len, 0.5, 0.99))
+            if self.topology == "left-right":
+                trans = np.where(mask, 1.0 - stay, 0.0) + np.eye(n) * (2 * stay - 1.0)
+                trans[-1, -1] = 1.0
+                start = np.eye(n)[0]
+                params = "tmc"
+            else:
+                trans = np.full((n, n), (1.0 - stay) / max(n - 1, 1)) + np.eye(n) * (stay - (1.0 - stay) / max(n - 1, 1))
+                if n == 1:
+                    trans = np.ones((1, 1))
+                start = np.full(n, 1.0 / n)
+                params = "stmc"
+            trans = _project(trans, mask)
+            model = _MaskedGaussianHMM(
+                mask=mask,
+                n_components=n,
+                covariance_type=self.covariance_type,
+                min_covar=self.min_covar,
+                n_iter=self.n_iter,
+                tol=self.tol,
+                init_params="",
+                params=params,
+                random_state=int(self.random_state_.integers(2**31 - 1)),
+            )
+            model.n_features = d
+            model.startprob_ = start
+            model.transmat_ = trans
+            model.means_ = means
+            if self.covariance_type == "diag":
+                model.covars_ = var
+            else:
+                model.covars_ = np.stack([np.diag(v) for v in var])
+            model.fit(X, lengths)
+            logprob = model.score(X, lengths)
+            if best is None or logprob > best[0]:
+                best = (logprob, model)
+        return best[1]
+
+    def _n_parameters(self, n: int, d: int) -> int:
+        trans = n - 1 if self.topology == "left-right" else n * (n - 1) + (n - 1)
+        cov = n * d if self.covariance_type == "diag" else n * d * (d + 1) // 2
+        return trans + n * d + cov
+
+    def _criterion(self, model: GaussianHMM, Z: list[np.ndarray]) -> float:
+        X = np.concatenate(Z)
+        lengths = [len(z) for z in Z]
+        k = self._n_parameters(model.n_components, X.shape[1])
+        if self.criterion == "bic":
+            fit = model.score(X, lengths)
+        else:
+            fit = sum(model.decode(z)[0] for z in Z)
+        return float(-2.0 * fit + k * np.log(len(X)))
+
+    # -- using the fitted model -------------------------------------------------------
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "model_"):
+            raise RuntimeError("this HMMSegmenter is not fitted yet; call fit(demos) first")
+
+    @property
+    def transmat_(self) -> np.ndarray:
+        """``(n_states_, n_states_)`` fitted transition matrix."""
+        self._check_fitted()
+        return self.model_.transmat_
+
+    def predict(self, demo: np.ndarray) -> np.ndarray:
+        """``(n_steps,)`` int: the segment (state) of every step, by Viterbi decoding."""
+        return self.model_.decode(self.transform(demo))[1].astype(np.int64)
+
+    def boundaries(self, demo: np.ndarray) -> list[int]:
+        """Indices at which a new segment starts (0 excluded)."""
+        labels = self.predict(demo)
+        return (np.flatnonzero(np.diff(labels)) + 1).tolist()
+
+    def score(self, X, y=None, *, lengths: Sequence[int] | None = None) -> float:
+        """Mean log-likelihood per step of demonstrations under the fitted model."""
+        seqs = _as_sequences(X, lengths)
+        Z = [self.transform(s) for s in seqs]
+        return float(sum(self.model_.score(z) for z in Z) / sum(len(z) for z in Z))

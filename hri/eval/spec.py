@@ -1,0 +1,256 @@
+"""Study specs: which scenarios, overrides, conditions and seeds a batch evaluation runs.
+
+A study spec is a TOML file (documented in ``docs/studies.md``)::
+
+    name = "small"
+    description = "..."
+    scenarios = ["../default.toml"]          # paths relative to this file
+
+    [seeds]                                  # n + start, or list = [0, 1, 2]
+    n = 3
+    start = 0
+
+    [overrides]                              # applied to every run
+    "budget.practice_episodes" = 30
+
+    [grid]                                   # cartesian product of values
+    "tutors.0.params.consistency" = [0.6, 1.0]
+
+    [[conditions]]                           # named override sets (ablations)
+    name = "full"
+    [[conditions]]
+    name = "no_feedback"
+    label = "without feedback"
+    set = { "learner.params.feedback" = "none" }
+
+    [report]
+    baseline = "full"
+
+Keys of ``overrides``, ``grid`` and ``conditions.set`` are dotted paths into a
+scenario dict; an integer component indexes a list (``tutors.0.params.x``).
+The model here validates the *shape* of the spec strictly; whether a path
+makes sense for a scenario is checked when the study is expanded
+(:mod:`hri.eval.expand`), by applying it and validating the resulting scenario.
+"""
+
+from __future__ import annotations
+
+import builtins
+import hashlib
+import json
+import re
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from hri.errors import ScenarioError
+
+__all__ = [
+    "ConditionSpec",
+    "ReportSpec",
+    "SeedSpec",
+    "StudySpec",
+    "load_study",
+    "study_from_dict",
+    "validation_message",
+]
+
+_PATH_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*(\.([A-Za-z_][A-Za-z0-9_\-]*|[0-9]+))*$")
+_NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
+
+
+def _check_paths(values: dict[str, Any]) -> dict[str, Any]:
+    for key in values:
+        if not _PATH_RE.match(key):
+            raise ValueError(
+                f"{key!r} is not a dotted key path (expected e.g. 'tutors.0.params.consistency')"
+            )
+    return values
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True)
+
+
+class SeedSpec(_Strict):
+    """Seeds of every grid cell: ``n`` consecutive seeds from ``start``, or an explicit ``list``."""
+
+    n: int | None = Field(default=None, ge=1)
+    start: int = Field(default=0, ge=0)
+    seed_list: builtins.list[int] | None = Field(default=None, alias="list")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> SeedSpec:
+        if (self.n is None) == (self.seed_list is None):
+            raise ValueError("give either n (with an optional start) or list, not both or neither")
+        if self.seed_list is not None:
+            if not self.seed_list:
+                raise ValueError("list must hold at least one seed")
+            if any(s < 0 for s in self.seed_list):
+                raise ValueError("seeds must be >= 0")
+            if len(set(self.seed_list)) != len(self.seed_list):
+                raise ValueError("list holds a seed twice")
+        return self
+
+    def values(self) -> builtins.list[int]:
+        """The seeds, in order."""
+        if self.seed_list is not None:
+            return builtins.list(self.seed_list)
+        assert self.n is not None
+        return builtins.list(range(self.start, self.start + self.n))
+
+
+class ConditionSpec(_Strict):
+    """A named set of overrides (one arm of an ablation)."""
+
+    name: str
+    label: str | None = None
+    set: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str) -> str:
+        if not _NAME_RE.match(v):
+            raise ValueError("must be letters, digits, '_', '-' or '.', not starting with '-' or '.'")
+        return v
+
+    @field_validator("set")
+    @classmethod
+    def _paths(cls, v: dict[str, Any]) -> dict[str, Any]:
+        return _check_paths(v)
+
+    @property
+    def display(self) -> str:
+        """The label shown in tables and plots."""
+        return self.label if self.label is not None else self.name
+
+
+class ReportSpec(_Strict):
+    """How the report aggregates the runs of the study."""
+
+    #: the condition name that pairwise comparisons are made against (default: the first)
+    baseline: str | None = None
+    #: success rate over ``criterion_window`` episodes that counts as "learned"
+    criterion_success: float = Field(default=0.95, gt=0.0, le=1.0)
+    criterion_window: int = Field(default=20, ge=1)
+    #: episodes at the end of a run whose success rate/return is the run's final score
+    final_window: int = Field(default=20, ge=1)
+    #: the two grid keys of the heat map (default: the two grid keys when there are exactly two)
+    heatmap: list[str] | None = Field(default=None, min_length=2, max_length=2)
+    #: bootstrap resamples of every interval
+    n_bootstrap: int = Field(default=2000, ge=100)
+
+
+class StudySpec(_Strict):
+    """A parsed, shape-validated study spec (not yet expanded)."""
+
+    name: str
+    description: str = ""
+    scenarios: list[str] = Field(min_length=1)
+    seeds: SeedSpec | None = None
+    overrides: dict[str, Any] = Field(default_factory=dict)
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    conditions: list[ConditionSpec] = Field(default_factory=list)
+    report: ReportSpec = Field(default_factory=ReportSpec)
+    #: default output directory (relative to the current directory) when none is given
+    output: str | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str) -> str:
+        if not _NAME_RE.match(v):
+            raise ValueError("must be letters, digits, '_', '-' or '.', not starting with '-' or '.'")
+        return v
+
+    @field_validator("overrides")
+    @classmethod
+    def _override_paths(cls, v: dict[str, Any]) -> dict[str, Any]:
+        return _check_paths(v)
+
+    @field_validator("grid")
+    @classmethod
+    def _grid(cls, v: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        _check_paths(v)
+        for key, values in v.items():
+            if not values:
+                raise ValueError(f"{key!r} has no values")
+            canon = [_canonical(x) for x in values]
+            if len(set(canon)) != len(canon):
+                raise ValueError(f"{key!r} lists a value twice")
+        return v
+
+    @field_validator("scenarios")
+    @classmethod
+    def _unique_scenarios(cls, v: list[str]) -> list[str]:
+        if len(set(v)) != len(v):
+            raise ValueError("a scenario is listed twice")
+        return v
+
+    @model_validator(mode="after")
+    def _conditions(self) -> StudySpec:
+        names = [c.name for c in self.conditions]
+        if len(set(names)) != len(names):
+            raise ValueError("two conditions have the same name")
+        clash = sorted({k for c in self.conditions for k in c.set} & set(self.grid))
+        if clash:
+            raise ValueError(f"{clash[0]!r} is both a grid key and set by a condition")
+        if self.report.baseline is not None and self.report.baseline not in names:
+            raise ValueError(
+                f"report.baseline {self.report.baseline!r} is not a condition name "
+                f"(conditions: {names or 'none'})"
+            )
+        if self.report.heatmap is not None:
+            for key in self.report.heatmap:
+                if key not in self.grid:
+                    raise ValueError(f"report.heatmap key {key!r} is not a grid key")
+        return self
+
+    def canonical_hash(self) -> str:
+        """A hex digest of the parsed spec (comments and key order do not change it)."""
+        return hashlib.sha256(_canonical(self.model_dump(mode="json")).encode()).hexdigest()
+
+
+def _canonical(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def validation_message(err: ValidationError, source: str) -> str:
+    """One line naming ``source`` and the key path of the first validation error."""
+    first = err.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"]) or "<top level>"
+    msg = first["msg"]
+    if first["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif first["type"] == "missing":
+        msg = "required key is missing"
+    more = len(err.errors()) - 1
+    tail = f" (and {more} more error{'s' if more > 1 else ''})" if more else ""
+    return f"{source}: {loc}: {msg}{tail}"
+
+
+def study_from_dict(data: dict[str, Any], source: str) -> StudySpec:
+    """Validate a parsed study spec; raise :class:`ScenarioError` naming ``source`` and the key."""
+    try:
+        return StudySpec.model_validate(data)
+    except ValidationError as err:
+        raise ScenarioError(validation_message(err, source)) from None
+
+
+def load_study(path: str | Path) -> tuple[StudySpec, str]:
+    """Read and validate a study spec file; return the spec and its text.
+
+    Raises :class:`ScenarioError` when the file is missing, is not TOML, or
+    does not validate (the message names the file and the key path).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ScenarioError(f"{path}: cannot read study spec ({err.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{path}: not valid TOML ({err})") from None
+    return study_from_dict(data, str(path)), text
