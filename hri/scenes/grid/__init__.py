@@ -35,7 +35,7 @@ Rewards
 
 Phases
     ``infos[agent]["phase"]`` is the ground-truth task phase of the returned
-    state: ``2j`` reach subgoal j's object, ``2j+1`` carry it, ``2n`` done.
+    state: with k placements done, ``2k`` reach the next object, ``2k+1`` carry it, ``2n`` done.
 
 Version history
     v0: initial release.

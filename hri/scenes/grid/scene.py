@@ -225,15 +225,16 @@ class GridScene(SocialScene):
             return Oracle(optimal, -1, 2 * len(self.task.subgoals), "done", goal)
         what, where = self.task.subgoals[j]
         rcell = (int(self.robot[0]), int(self.robot[1]))
+        k = int(self.done_mask.sum())  # phases count placements done, whatever their order (sort)
         if self.held == what:
-            target, phase, name = n_obj + where, 2 * j + 1, f"carry:{self.object_names[what]}->{self.place_names[where]}"
+            target, phase, name = n_obj + where, 2 * k + 1, f"carry:{self.object_names[what]}->{self.place_names[where]}"
             dest = self.place_cells[where]
             if rcell == dest:
                 optimal[PLACE] = True
             else:
                 optimal = self._moves_toward(dest)
         else:
-            target, phase, name = what, 2 * j, f"reach:{self.object_names[what]}"
+            target, phase, name = what, 2 * k, f"reach:{self.object_names[what]}"
             if self.held >= 0:  # holding the wrong object: put it down first
                 if self._can_drop(rcell):
                     optimal[PLACE] = True

@@ -6,8 +6,10 @@ container Y. ``sort``: every object into the bin of its colour, in any order.
 ``sequence``: an ordered list of placements, each only counting once the ones
 before it are done.
 
-The ground-truth phases of subgoal ``j`` are ``2j`` (reach the object and pick
-it up) and ``2j + 1`` (carry it and place it); phase ``2n`` is "done".
+The ground-truth phases count placements: with ``k`` subgoals done, phase
+``2k`` is reaching the next object (and picking it up) and ``2k + 1`` carrying
+it and placing it; phase ``2n`` is "done". For ordered tasks ``k`` is the
+subgoal index; for sort, whatever object comes ``k``-th.
 """
 
 from __future__ import annotations
