@@ -23,7 +23,7 @@ from gymnasium import spaces
 from pydantic import Field
 
 from hri.scenes.base import Oracle, SceneOptions, SocialScene
-from hri.scenes.classic._mdp import (
+from hri.scenes.classic.mdp import (
     Outcome,
     TransitionModel,
     greedy_mask,
@@ -31,18 +31,25 @@ from hri.scenes.classic._mdp import (
     value_iteration,
 )
 
-__all__ = ["TabularOptions", "TabularScene"]
+__all__ = ["COMPASS", "DOWN", "LEFT", "RIGHT", "UP", "TabularOptions", "TabularScene"]
 
 #: y coordinate of the tutors' heads: just outside the top edge of the grid
 TUTOR_Y = -0.6
+#: (d_row, d_col) of the four compass moves, in the action order of every classic scene
+UP, RIGHT, DOWN, LEFT = range(4)
+COMPASS = ((-1, 0), (0, 1), (1, 0), (0, -1))
 
 
 class TabularOptions(SceneOptions):
     """Options of every classic scene: the tutor is optional (none by default)."""
 
-    n_tutors: int = Field(0, ge=0, le=8, description="number of tutors in the scene (default: none)")
+    n_tutors: int = Field(
+        0, ge=0, le=8, description="number of tutors in the scene (default: none)"
+    )
     max_cycles: int = Field(
-        10_000, ge=1, description="steps before the episode is truncated (the book's episodes are unbounded)"
+        10_000,
+        ge=1,
+        description="steps before the episode is truncated (the book's episodes are unbounded)",
     )
 
 
@@ -54,7 +61,7 @@ class TabularScene(SocialScene):
     #: the scene's intended discount (the book's gamma); the oracle optimises it
     discount: ClassVar[float] = 1.0
     #: robot action names, index = action; action 0 is what a silent robot does
-    action_names: ClassVar[tuple[str, ...]]
+    action_names: tuple[str, ...]
     #: the drawing of the grid, one character per cell (see ``_render.KINDS``)
     layout: tuple[str, ...]
     #: ``(n_states, 2)`` int: the ``(row, col)`` cell each state is drawn in
@@ -111,7 +118,9 @@ class TabularScene(SocialScene):
                 merged: dict[tuple[int, float], float] = {}
                 for prob, s_next, reward, done in self._outcomes(s, a):
                     if bool(done) != bool(self.terminal[s_next]):
-                        raise AssertionError(f"state {s} action {a}: done={done} but terminal[{s_next}]={self.terminal[s_next]}")
+                        raise AssertionError(
+                            f"state {s} action {a}: done={done} but terminal[{s_next}]={self.terminal[s_next]}"
+                        )
                     if prob > 0:
                         key = (int(s_next), float(reward))
                         merged[key] = merged.get(key, 0.0) + float(prob)
@@ -147,7 +156,9 @@ class TabularScene(SocialScene):
 
     def state_index(self, row: int, col: int) -> int:
         """The live state drawn in cell ``(row, col)`` (terminal states are not searched)."""
-        hits = np.flatnonzero((self.state_cells[:, 0] == row) & (self.state_cells[:, 1] == col) & ~self.terminal)
+        hits = np.flatnonzero(
+            (self.state_cells[:, 0] == row) & (self.state_cells[:, 1] == col) & ~self.terminal
+        )
         if hits.size == 0:
             raise ValueError(f"no live state in cell ({row}, {col})")
         return int(hits[0])
@@ -163,7 +174,10 @@ class TabularScene(SocialScene):
         k = 0
         if len(outcomes) > 1:  # deterministic moves consume no randomness
             cum = np.cumsum([o[0] for o in outcomes])
-            k = min(int(np.searchsorted(cum, self.np_random.random() * cum[-1], side="right")), len(outcomes) - 1)
+            k = min(
+                int(np.searchsorted(cum, self.np_random.random() * cum[-1], side="right")),
+                len(outcomes) - 1,
+            )
         _, s_next, reward, done = outcomes[k]
         self.state = s_next
         self._ended = done

@@ -67,7 +67,9 @@ def value_iteration(
         V = V_new
         if delta < tol:
             return V, q_from_values(T, R, V, gamma), sweep
-    raise RuntimeError(f"value iteration did not converge in {max_iter} sweeps (last change {delta:.3g})")
+    raise RuntimeError(
+        f"value iteration did not converge in {max_iter} sweeps (last change {delta:.3g})"
+    )
 
 
 def policy_evaluation(
@@ -92,7 +94,9 @@ def policy_evaluation(
     try:
         V[live] = np.linalg.solve(A, R_pi[live])
     except np.linalg.LinAlgError:
-        raise ValueError("the policy does not terminate from every state (singular Bellman system)") from None
+        raise ValueError(
+            "the policy does not terminate from every state (singular Bellman system)"
+        ) from None
     return V
 
 
