@@ -29,7 +29,9 @@ CreditKind = Literal["point", "uniform", "gamma"]
 CREDIT_KINDS: tuple[str, ...] = ("point", "uniform", "gamma")
 
 
-def credit_weights(kind: CreditKind = "point", lag: int = 1, spread: int = 1, shape: float = 2.0) -> np.ndarray:
+def credit_weights(
+    kind: CreditKind = "point", lag: int = 1, spread: int = 1, shape: float = 2.0
+) -> np.ndarray:
     """Credit of one feedback signal over lags ``0..L-1``; ``(L,)``, sums to 1.
 
     ``point``: all credit at ``lag``. ``uniform``: equal credit on lags
@@ -90,7 +92,11 @@ class StepHistory:
         renormalised (the signal judged a step that exists); an empty list
         means the signal refers to no recorded step.
         """
-        pairs = [(self._steps[j], float(w)) for j, w in enumerate(weights) if w > 0 and j < len(self._steps)]
+        pairs = [
+            (self._steps[j], float(w))
+            for j, w in enumerate(weights)
+            if w > 0 and j < len(self._steps)
+        ]
         total = sum(w for _, w in pairs)
         if total <= 0.0:
             return []

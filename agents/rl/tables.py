@@ -67,10 +67,12 @@ class ActionValueTable:
         return self.init if i is None else float(self._values[i, action])
 
     def set(self, state: Hashable, action: int, value: float) -> None:
-        self._values[self.ensure(state), action] = value
+        i = self.ensure(state)  # before indexing: ensure() may reallocate the array
+        self._values[i, action] = value
 
     def add(self, state: Hashable, action: int, delta: float) -> None:
-        self._values[self.ensure(state), action] += delta
+        i = self.ensure(state)
+        self._values[i, action] += delta
 
     def as_array(self) -> np.ndarray:
         """``(n_states, n_actions)`` values in the order states were first written."""

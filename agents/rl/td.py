@@ -98,7 +98,9 @@ class TDControl:
         next_probs: np.ndarray | None = None,
     ) -> float:
         """Apply one TD update; return the TD error ``target - Q(s, a)``."""
-        delta = self.target(reward, next_state, terminal, next_action, next_probs) - self.q.get(state, action)
+        delta = self.target(reward, next_state, terminal, next_action, next_probs) - self.q.get(
+            state, action
+        )
         self.q.add(state, action, self.alpha * delta)
         return delta
 

@@ -1,0 +1,238 @@
+"""Interpreting pointing and gaze: a posterior over referents, and a bias to approach it.
+
+The robot perceives rays, never referent indices (:mod:`hri.cues`): each row of
+``obs["point"]`` / ``obs["gaze"]`` is ``[active, origin (dim), unit direction
+(dim)]``. A ray with angular noise of std ``sigma`` around the true direction
+``mu_k`` (origin -> referent ``k``) is modelled by a von Mises density in 2-D
+and a von Mises-Fisher density in 3-D::
+
+    2-D: p(d | k) = exp(kappa cos theta_k) / (2 pi I0(kappa))
+    3-D: p(d | k) = kappa exp(kappa cos theta_k) / (4 pi sinh kappa)
+
+with ``theta_k`` the angle between the ray and ``mu_k``
+(:func:`hri.cues.referent_angles`) and ``kappa`` matched to ``sigma`` by
+equating mean resultant lengths, ``E[cos theta] = exp(-sigma**2 / 2)``
+(Mardia & Jupp 2000, *Directional Statistics*, sections 3.5 and 9.3).
+Evidence is summed over tutors and channels and discounted over time,
+``E_t = decay * E_{t-1} + log p(rays_t | k)``, and the posterior is
+``prior * exp(E_t)`` normalised. A referent whose position is unknown (an
+object out of view) gets the uniform direction density: the ray says nothing
+about it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import numpy as np
+from scipy import optimize, special
+
+from hri.cues import referent_angles
+
+__all__ = [
+    "GRID_MOVES",
+    "KAPPA_MAX",
+    "ReferentPosterior",
+    "approach_distribution",
+    "direction_loglik",
+    "grid_referents",
+    "kappa_from_sigma",
+]
+
+#: concentration used for noise-free cues (sigma = 0), ~ sigma of 0.01 rad
+KAPPA_MAX = 1.0e4
+#: grid move actions -> cell displacement (x, y), y growing downward
+GRID_MOVES: dict[int, tuple[int, int]] = {1: (0, -1), 2: (0, 1), 3: (-1, 0), 4: (1, 0)}
+
+
+def _mean_resultant(kappa: float, dim: int) -> float:
+    if dim == 2:
+        return float(special.i1e(kappa) / special.i0e(kappa))
+    return float(1.0 / np.tanh(kappa) - 1.0 / kappa)
+
+
+def kappa_from_sigma(sigma: float, dim: int = 2) -> float:
+    """Concentration whose mean resultant length is ``exp(-sigma**2 / 2)``.
+
+    ``sigma`` in radians; ``sigma = 0`` gives :data:`KAPPA_MAX`; ``dim`` 2 or 3.
+    """
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {dim}")
+    if sigma < 0:
+        raise ValueError(f"sigma must be >= 0, got {sigma}")
+    target = float(np.exp(-0.5 * sigma**2))
+    lo, hi = 1e-6, KAPPA_MAX
+    if target >= _mean_resultant(hi, dim):
+        return KAPPA_MAX
+    if target <= _mean_resultant(lo, dim):
+        return lo
+    return float(optimize.brentq(lambda k: _mean_resultant(k, dim) - target, lo, hi, xtol=1e-9))
+
+
+def direction_loglik(angles: np.ndarray, kappa: float, dim: int = 2) -> np.ndarray:
+    """Log density of a ray at ``angles`` ``(n,)`` (rad) from each mean direction."""
+    cos_m1 = np.cos(np.asarray(angles, float)) - 1.0
+    if dim == 2:
+        return kappa * cos_m1 - np.log(2.0 * np.pi * special.i0e(kappa))
+    return np.log(kappa) - np.log(2.0 * np.pi) - np.log1p(-np.exp(-2.0 * kappa)) + kappa * cos_m1
+
+
+def _uniform_loglik(dim: int) -> float:
+    return -np.log(2.0 * np.pi) if dim == 2 else -np.log(4.0 * np.pi)
+
+
+class ReferentPosterior:
+    """A running posterior over ``n_referents`` candidates from pointing and gaze rays.
+
+    Parameters
+    ----------
+    n_referents : number of candidates (fixed identities; positions may move).
+    point_noise, gaze_noise : assumed angular noise std of each channel (rad).
+    decay : evidence discount per update, in [0, 1] (0: only the latest rays).
+    prior : ``(n_referents,)`` prior probabilities (default uniform).
+    dim : 2 (grid) or 3 (tabletop).
+    """
+
+    def __init__(
+        self,
+        n_referents: int,
+        point_noise: float = 0.05,
+        gaze_noise: float = 0.15,
+        decay: float = 0.9,
+        prior: np.ndarray | None = None,
+        dim: int = 2,
+    ) -> None:
+        if not 0.0 <= decay <= 1.0:
+            raise ValueError(f"decay must be in [0, 1], got {decay}")
+        self.n_referents = int(n_referents)
+        self.point_noise = point_noise
+        self.gaze_noise = gaze_noise
+        self.decay = decay
+        self.prior = prior
+        self.dim = dim
+        self.kappa_point_ = kappa_from_sigma(point_noise, dim)
+        self.kappa_gaze_ = kappa_from_sigma(gaze_noise, dim)
+        p = (
+            np.full(self.n_referents, 1.0 / self.n_referents)
+            if prior is None
+            else np.asarray(prior, float)
+        )
+        if p.shape != (self.n_referents,) or np.any(p < 0) or p.sum() <= 0:
+            raise ValueError(
+                f"prior must be (n_referents,) non-negative with positive mass, got {p}"
+            )
+        with np.errstate(divide="ignore"):
+            self._log_prior = np.log(p / p.sum())
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all evidence (start of an episode)."""
+        self.evidence_ = np.zeros(self.n_referents)
+        self.n_rays_ = 0
+
+    def ray_loglik(
+        self, rays: np.ndarray, positions: np.ndarray, known: np.ndarray, kappa: float
+    ) -> np.ndarray:
+        """``(n_referents,)`` summed log-likelihood of the active rows of ``rays`` ``(n_tutors, 1 + 2 dim)``."""
+        rays = np.atleast_2d(np.asarray(rays, float))
+        total = np.zeros(self.n_referents)
+        d = self.dim
+        for row in rays:
+            if row[0] < 0.5:
+                continue
+            origin, direction = row[1 : 1 + d], row[1 + d : 1 + 2 * d]
+            if np.linalg.norm(direction) < 1e-9:
+                continue
+            ll = np.full(self.n_referents, _uniform_loglik(d))
+            if known.any():
+                ll[known] = direction_loglik(
+                    referent_angles(origin, direction, positions[known]), kappa, d
+                )
+            total += ll
+            self.n_rays_ += 1
+        return total
+
+    def update(
+        self,
+        positions: np.ndarray,
+        point: np.ndarray | None = None,
+        gaze: np.ndarray | None = None,
+        known: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Add this step's rays; return the posterior ``(n_referents,)``.
+
+        ``positions``: ``(n_referents, dim)`` current candidate positions;
+        ``known``: ``(n_referents,)`` bool, False where a position is unknown.
+        """
+        positions = np.asarray(positions, float)
+        known = np.ones(self.n_referents, bool) if known is None else np.asarray(known, bool)
+        ll = np.zeros(self.n_referents)
+        if point is not None:
+            ll += self.ray_loglik(point, positions, known, self.kappa_point_)
+        if gaze is not None:
+            ll += self.ray_loglik(gaze, positions, known, self.kappa_gaze_)
+        self.evidence_ = self.decay * self.evidence_ + ll
+        return self.posterior()
+
+    def posterior(self) -> np.ndarray:
+        """``(n_referents,)`` current posterior probabilities."""
+        z = self._log_prior + self.evidence_
+        z = z - np.max(z)
+        p = np.exp(z)
+        return p / p.sum()
+
+    def confidence(self) -> float:
+        """``1 - H(posterior) / log(n)``: 0 when uniform, 1 when certain."""
+        if self.n_referents < 2:
+            return 1.0
+        p = self.posterior()
+        nz = p[p > 0]
+        return float(1.0 - (-(nz * np.log(nz)).sum()) / np.log(self.n_referents))
+
+
+def grid_referents(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate positions ``(n_objects + n_places, 2)`` and a known mask from a grid observation.
+
+    Objects first (cell centre of ``obs["objects"][:, :2]`` when visible), then
+    ``obs["places"]`` (bins, then named places), the scene's referent order.
+    """
+    objects = np.asarray(obs["objects"], float)
+    places = np.asarray(obs["places"], float)
+    visible = objects[:, 2] > 0.5
+    pos = np.concatenate([objects[:, :2], places[:, :2]], axis=0) + 0.5
+    known = np.concatenate([visible, np.ones(len(places), bool)])
+    pos[~known] = 0.0
+    return pos, known
+
+
+def approach_distribution(
+    position: np.ndarray,
+    referents: np.ndarray,
+    posterior: np.ndarray,
+    n_actions: int,
+    moves: Mapping[int, tuple[float, ...]] = GRID_MOVES,
+    metric: Literal["manhattan", "euclidean"] = "manhattan",
+    known: np.ndarray | None = None,
+) -> np.ndarray:
+    """``(n_actions,)`` distribution over actions favouring moves toward the likely referent.
+
+    ``P(a) ∝ sum_k posterior_k * [dist(position + move_a, r_k) < dist(position, r_k)]``
+    for the move actions (walls are not known, so not considered); other
+    actions get 0. Referents with ``known`` False ``(n,)`` are left out. If no move approaches any referent with positive
+    probability (the robot is on it), moves are uniform.
+    """
+    position = np.asarray(position, float)
+    referents = np.asarray(referents, float)
+    posterior = np.asarray(posterior, float)
+    if known is not None:
+        posterior = np.where(np.asarray(known, bool), posterior, 0.0)
+    order = 1 if metric == "manhattan" else 2
+    here = np.linalg.norm(referents - position, ord=order, axis=1)
+    probs = np.zeros(n_actions)
+    for a, step in moves.items():
+        there = np.linalg.norm(referents - (position + np.asarray(step, float)), ord=order, axis=1)
+        probs[a] = float(posterior[there < here - 1e-9].sum())
+    if probs.sum() <= 0.0:
+        probs[list(moves)] = 1.0
+    return probs / probs.sum()
