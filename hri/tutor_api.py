@@ -143,9 +143,7 @@ def _positional(fn: Any) -> tuple[int, bool]:
     """(required positional parameters after ``self``, has ``*args``) of a method."""
     params = list(inspect.signature(fn).parameters.values())[1:]
     kinds = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
-    required = [
-        p for p in params if p.kind in kinds and p.default is inspect.Parameter.empty
-    ]
+    required = [p for p in params if p.kind in kinds and p.default is inspect.Parameter.empty]
     star = any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params)
     keyword_only = [
         p

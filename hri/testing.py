@@ -1,0 +1,248 @@
+"""Checks for plugin authors: run a tutor in a real scene and test the protocol.
+
+>>> from hri.testing import check_tutor
+>>> from tutors.pointer import Pointer
+>>> check_tutor(Pointer)           # raises TutorCheckError naming what is wrong
+
+:func:`rollout` is the small driver loop the checks (and the tests) use: reset
+the scene with a seed, reset the tutor with a generator made from the same
+seed, and step with the robot acting by a given policy (random by default).
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from hri.errors import PluginLoadError
+from hri.make import make
+from hri.tutor_api import CHANNEL_NAMES, NO_CUE, body_options_of, validate_tutor_class
+
+__all__ = ["Step", "TutorCheckError", "check_tutor", "random_robot", "rollout", "tutor_generator"]
+
+TUTOR = "tutor_0"
+ROBOT = "robot"
+
+RobotPolicy = Callable[[dict[str, Any], np.random.Generator], int]
+
+
+class TutorCheckError(PluginLoadError, AssertionError):
+    """A tutor plugin that fails :func:`check_tutor`; the message names the plugin."""
+
+
+@dataclass
+class Step:
+    """One step of a rollout.
+
+    ``tutor_obs``: what the tutor saw (and acted on) at step ``t``; ``action``:
+    its cue action; ``robot_action``: what the robot proposed; ``robot_obs``,
+    ``reward``, ``info``: what the scene returned after the step;
+    ``next_tutor_obs``: the tutor's observation after the step (its
+    ``last_action_optimal`` says whether the executed action was optimal).
+    """
+
+    episode: int
+    t: int
+    tutor_obs: dict[str, Any]
+    action: dict[str, int]
+    robot_action: int
+    robot_obs: dict[str, Any]
+    next_tutor_obs: dict[str, Any]
+    reward: float
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def random_robot(observation: dict[str, Any], rng: np.random.Generator, n_actions: int) -> int:
+    """A robot that acts uniformly at random."""
+    return int(rng.integers(n_actions))
+
+
+def tutor_generator(seed: int) -> np.random.Generator:
+    """The tutor's generator for an episode seeded ``seed`` (independent of the scene's)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
+
+
+def rollout(
+    tutor: Any,
+    scene: Any,
+    seeds: list[int],
+    robot: RobotPolicy | None = None,
+    *,
+    max_steps: int | None = None,
+    on_act: Callable[[str], None] | None = None,
+) -> list[Step]:
+    """Run ``tutor`` as ``tutor_0`` of ``scene`` for one episode per seed.
+
+    ``scene``: a ParallelEnv with at least one tutor. ``robot(obs, rng) -> action``
+    acts for the robot (default uniform random, from a generator seeded by the
+    episode's seed). The tutor object persists across episodes:
+    ``tutor.reset(tutor_generator(seed))`` before and ``tutor.end_episode()``
+    after each. ``max_steps`` caps each episode. ``on_act(method)``, if given,
+    is called after every call into the tutor (the checker uses it to watch
+    the global random state). Returns every step, in order.
+    """
+    n_actions = int(scene.action_space(ROBOT).n)
+    steps: list[Step] = []
+    for episode, seed in enumerate(seeds):
+        obs, _ = scene.reset(seed=seed)
+        robot_rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2,)))
+        tutor.reset(tutor_generator(seed))
+        if on_act:
+            on_act("reset")
+        t = 0
+        while scene.agents and (max_steps is None or t < max_steps):
+            action = tutor.act(obs[TUTOR])
+            if on_act:
+                on_act("act")
+            if robot is None:
+                robot_action = random_robot(obs[ROBOT], robot_rng, n_actions)
+            else:
+                robot_action = int(robot(obs[ROBOT], robot_rng))
+            new_obs, rewards, _, _, infos = scene.step({ROBOT: robot_action, TUTOR: action})
+            steps.append(
+                Step(episode, t, obs[TUTOR], action, robot_action, new_obs[ROBOT],
+                     new_obs[TUTOR], float(rewards[ROBOT]), infos[ROBOT])
+            )  # fmt: skip
+            obs, t = new_obs, t + 1
+        tutor.end_episode()
+        if on_act:
+            on_act("end_episode")
+    return steps
+
+
+def _fail(name: str, problem: str) -> TutorCheckError:
+    return TutorCheckError(f"tutor {name!r} failed check_tutor: {problem}")
+
+
+def _check_action(name: str, action: Any, space: Any, channels: frozenset[str], where: str) -> None:
+    if not isinstance(action, Mapping):
+        raise _fail(
+            name, f"act() must return a dict of channel -> int, got {type(action).__name__} {where}"
+        )
+    keys = set(action)
+    if keys != CHANNEL_NAMES:
+        missing, extra = sorted(CHANNEL_NAMES - keys), sorted(keys - CHANNEL_NAMES)
+        raise _fail(
+            name,
+            f"act() must return exactly the keys {sorted(CHANNEL_NAMES)} "
+            f"(missing {missing}, unknown {extra}) {where}; start from hri.tutor_api.no_cue()",
+        )
+    for key in sorted(keys):
+        value = action[key]
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
+            raise _fail(
+                name,
+                f"action[{key!r}] must be an int, got {type(value).__name__} {value!r} {where}",
+            )
+        if not space[key].contains(np.int64(value)):
+            raise _fail(
+                name,
+                f"action[{key!r}]={int(value)} is outside the scene's tutor action space "
+                f"{space[key]} {where}",
+            )
+        if int(value) != NO_CUE[key] and key not in channels:
+            raise _fail(
+                name,
+                f"uses channel {key!r} (action[{key!r}]={int(value)}) {where} but declares "
+                f"channels={sorted(channels)}; undeclared channels must stay at {NO_CUE[key]}",
+            )
+
+
+def check_tutor(
+    cls: type,
+    scene_id: str = "grid/fetch-v0",
+    n_steps: int = 60,
+    *,
+    n_episodes: int = 3,
+    seed: int = 0,
+    params: dict[str, Any] | None = None,
+    scene_options: dict[str, Any] | None = None,
+    name: str | None = None,
+) -> None:
+    """Check a tutor class against the protocol in a real scene; raise TutorCheckError if not.
+
+    Checks, in order: the class follows the protocol
+    (:func:`~hri.tutor_api.validate_tutor_class`); ``description`` is one
+    non-empty line; every ``Params`` field has a default and a description; it
+    instantiates with ``params`` (default: all defaults); ``body_options()`` is
+    valid; over ``n_episodes`` episodes of at most ``n_steps`` steps in
+    ``scene_id`` with a random robot, every action is a dict with the four
+    channel keys, each value in the scene's tutor action space and only
+    declared channels used; the run leaves ``numpy.random``'s and ``random``'s
+    global state untouched; and a second fresh instance run with the same
+    seeds returns the same actions (determinism).
+    """
+    name = name or getattr(cls, "__name__", repr(cls))
+    try:
+        validate_tutor_class(cls, name)
+    except TutorCheckError:
+        raise
+    except PluginLoadError as exc:
+        raise _fail(name, str(exc)) from None
+    desc = cls.description
+    if not desc.strip() or "\n" in desc.strip():
+        raise _fail(
+            name,
+            f"description must be one non-empty line (shown by `hri list tutors`), got {desc!r}",
+        )
+    for field_name, info in cls.Params.model_fields.items():
+        if not info.description:
+            raise _fail(
+                name, f"Params.{field_name} has no description (use Field(..., description=...))"
+            )
+        if info.is_required():
+            raise _fail(
+                name, f"Params.{field_name} has no default; every tutor parameter needs one"
+            )
+    seeds = [seed + i for i in range(n_episodes)]
+    scene_options = {"n_tutors": 1, **(scene_options or {})}
+
+    def run() -> list[dict[str, int]]:
+        try:
+            tutor = cls(**(params or {}))
+        except (ValidationError, TypeError, ValueError) as exc:
+            raise _fail(name, f"cannot be created with params {params or {}}: {exc}") from None
+        try:
+            body_options_of(tutor, name)
+        except PluginLoadError as exc:
+            raise _fail(name, str(exc).removeprefix(f"tutor {name!r}: ")) from None
+        scene = make(scene_id, **scene_options)
+        space = scene.action_space(TUTOR)
+        np_state, py_state = np.random.get_state(), random.getstate()
+
+        def watch(method: str) -> None:
+            if random.getstate() != py_state or not _same_np_state(np.random.get_state(), np_state):
+                raise _fail(
+                    name,
+                    f"{method}() used the global random state (numpy.random or random); "
+                    f"draw from the generator given to reset() (self.rng)",
+                )
+
+        steps = rollout(tutor, scene, seeds, max_steps=n_steps, on_act=watch)
+        for s in steps:
+            _check_action(
+                name, s.action, space, frozenset(cls.channels), f"(episode {s.episode}, step {s.t})"
+            )
+        return [dict(s.action) for s in steps]
+
+    first, second = run(), run()
+    for i, (a, b) in enumerate(zip(first, second, strict=False)):
+        if {k: int(v) for k, v in a.items()} != {k: int(v) for k, v in b.items()}:
+            raise _fail(
+                name,
+                f"is not deterministic: two fresh instances with the same seeds differ at step {i} "
+                f"({a} vs {b}); draw only from the generator given to reset()",
+            )
+    if len(first) != len(second):
+        raise _fail(
+            name, "is not deterministic: two runs with the same seeds had different lengths"
+        )
+
+
+def _same_np_state(a: tuple, b: tuple) -> bool:
+    return a[0] == b[0] and np.array_equal(a[1], b[1]) and tuple(a[2:]) == tuple(b[2:])

@@ -1,0 +1,316 @@
+"""``human``: a simulated human teacher who uses every channel, imperfectly.
+
+One tutor that demonstrates, looks, points and gives evaluative feedback with
+the regularities measured in people who teach robots and agents. Every
+parameter is in :class:`HumanParams`; where a number comes from:
+
+Feedback (what is said)
+    ``consistency`` (C, probability a given label is right) and ``likelihood``
+    (L, probability of giving a label at all): Griffith, Subramanian, Scholz,
+    Isbell & Thomaz (2013), "Policy Shaping: Integrating Human Feedback with
+    Reinforcement Learning", NeurIPS -- their simulated teacher, with C and L
+    swept over [0, 1]; the defaults (C = 0.9, L = 0.6) are illustrative, not fitted.
+
+    ``delay_*``: people react late. Knox & Stone (2009), "Interactively Shaping
+    Agents via Human Reinforcement: the TAMER framework", K-CAP -- feedback
+    arrives about 0.2-0.8 s after the event it judges (TAMER's credit
+    assignment spreads each label over that window). Scenes have no wall-clock
+    step; if a step stands for about 0.3 s that is 0-2 steps (defaults
+    ``delay_min=0``, ``delay_max=2``, uniform): set them for your scene.
+    ``"geometric"`` gives a long tail instead. The tutor keeps decided labels
+    in its own queue and says them later, at most one per step (on top of the
+    scene's own ``feedback_delay``, which is transmission, not reaction).
+
+    ``positive_bias``: Thomaz & Breazeal (2008), "Teachable robots:
+    Understanding human teaching behavior to build more effective robot
+    learners", Artificial Intelligence 172 -- in Sophie's Kitchen people gave
+    markedly more positive than negative rewards. Modelled as the probability
+    that a negative label is withheld (``bias_mode="suppress"``) or turned into
+    praise (``"flip"``).
+
+    ``guidance_rate``: same source -- people used rewards to guide what the
+    agent should do *next* (rewarding an object to mean "use this"), and a
+    separate guidance channel when given one. Modelled as, with this
+    probability per step, looking and pointing at the *next* referent of the
+    task (after the current target) instead of the current one.
+
+    ``policy_dependent`` and ``policy_*``: MacGlashan et al. (2017),
+    "Interactive Learning from Policy-Dependent Human Feedback" (COACH), ICML
+    -- people praise improvement relative to the learner's recent behaviour
+    and stop praising what has become expected. When on, the label is the sign
+    of (recent optimality - expected optimality), see
+    :class:`tutors.teacher_model.ImprovementTracker`.
+
+Attention (whether anything is shown)
+    ``attention_initial``, ``fatigue_tau``, ``attention_floor``: the chance of
+    attending at a step is ``max(floor, initial * exp(-session_steps / tau))``,
+    over the whole run (the tutor object persists across episodes). Trainers
+    give feedback less often as a session goes on (Li, Whiteson, Knox & Hung
+    2013, "Using informative behavior to increase engagement in the TAMER
+    framework", AAMAS, report feedback frequency decaying over training). The
+    exponential form and the default ``tau`` are a modelling choice. An
+    inattentive step gives no new label, no gaze and no pointing
+    (demonstrations, once started, go on; already decided labels are still said).
+
+Reference (where the cues go)
+    ``gaze_*`` and ``point_*`` schedules: joint attention -- gaze leads and
+    pointing confirms: the eyes reach a target before the hand (Pelz, Hayhoe
+    & Loeber 2001, "The coordination of eye, head, and hand movements in a
+    natural task", Exp. Brain Res. 139); pointing with looking achieves joint
+    focus of attention (Bangerter 2004, Psychological Science 15). Lags in
+    steps are illustrative. See :mod:`tutors.schedule`.
+
+    ``wrong_referent_rate``: the chance of referring to a wrong referent,
+    drawn once per target change and shared by gaze and hand (a person who
+    confuses two objects looks and points at the same wrong one). Illustrative
+    default 0.05.
+
+    ``point_noise``, ``gaze_noise``: the body's angular error (radians),
+    returned by :meth:`HumanTutor.body_options` for the scene to apply.
+    Observers misjudge the referent of a pointing gesture by a few degrees
+    (Bangerter & Oppenheimer 2006, "Accuracy in detecting referents of
+    pointing gestures unaccompanied by language", Gesture 6); for acuity of
+    reading another's gaze toward an object see Symons, Lee, Cedrone &
+    Nishimura (2004), "What are you looking at? Acuity for triadic eye gaze",
+    J. Gen. Psychology 131. Defaults 0.08 rad (4.6 deg) and 0.15 rad
+    (8.6 deg, the scene's own default) are illustrative orders of magnitude,
+    not fitted values.
+
+Demonstration (when the protocol lets the human drive)
+    ``demo_*``: the imperfect demonstrations of :mod:`tutors.demonstrator`
+    (slips, detours, hesitations). Illustrative defaults; people's kinesthetic
+    demonstrations are suboptimal and pause-ridden (Argall, Chernova, Veloso &
+    Browning 2009, "A survey of robot learning from demonstration", RAS 57).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from hri.tutor_api import Tutor, TutorParams, no_cue
+from tutors.demonstrator import PathFollower
+from tutors.observation import evaluation, feedback_action, next_referent, other_referent
+from tutors.schedule import CueSchedule
+from tutors.teacher_model import DelayedLabels, ImprovementTracker, attention, draw_delay
+
+__all__ = ["HumanParams", "HumanTutor"]
+
+_P = {"ge": 0.0, "le": 1.0}
+
+
+class HumanParams(TutorParams):
+    """Parameters of the human-teacher model; sources in :mod:`tutors.human`."""
+
+    # -- feedback ------------------------------------------------------------
+    consistency: float = Field(
+        0.9, **_P, description="C: probability a given label is right (Griffith et al. 2013)"
+    )
+    likelihood: float = Field(
+        0.6, **_P, description="L: probability of labelling an action at all (Griffith et al. 2013)"
+    )
+    delay_distribution: Literal["uniform", "geometric"] = Field(
+        "uniform",
+        description="reaction delay in steps: 'uniform' on [delay_min, delay_max] or shifted 'geometric' (Knox & Stone 2009)",
+    )
+    delay_min: int = Field(0, ge=0, le=50, description="shortest reaction delay (steps)")
+    delay_max: int = Field(2, ge=0, le=50, description="longest reaction delay (steps)")
+    delay_p: float = Field(
+        0.5,
+        gt=0.0,
+        le=1.0,
+        description="'geometric': success probability (mean delay_min + 1/p - 1)",
+    )
+    positive_bias: float = Field(
+        0.3,
+        **_P,
+        description="probability a negative label is withheld or flipped (Thomaz & Breazeal 2008)",
+    )
+    bias_mode: Literal["suppress", "flip"] = Field(
+        "suppress",
+        description="positive bias: 'suppress' the negative label or 'flip' it to praise",
+    )
+    guidance_rate: float = Field(
+        0.1,
+        **_P,
+        description="probability per step of looking/pointing at the next referent instead (Thomaz & Breazeal 2008)",
+    )
+    policy_dependent: bool = Field(
+        False,
+        description="COACH-style labels: sign(recent - expected optimality) (MacGlashan et al. 2017)",
+    )
+    policy_fast_rate: float = Field(
+        0.5, gt=0.0, le=1.0, description="update rate of the recent-optimality average"
+    )
+    policy_slow_rate: float = Field(
+        0.05, gt=0.0, le=1.0, description="update rate of the expected-optimality average"
+    )
+    policy_margin: float = Field(
+        0.1, ge=0.0, le=1.0, description="smallest improvement (or decline) that gets a label"
+    )
+    judge_demonstrations: bool = Field(
+        False, description="also label actions the tutor demonstrated"
+    )
+    # -- attention and fatigue -------------------------------------------------
+    attention_initial: float = Field(
+        1.0, **_P, description="probability of attending at the start of a session"
+    )
+    fatigue_tau: float | None = Field(
+        3000.0,
+        gt=0.0,
+        description="steps for attention to fall by 1/e over the session (None: no fatigue)",
+    )
+    attention_floor: float = Field(0.3, **_P, description="attention never falls below this")
+    # -- reference: gaze leads, pointing confirms -------------------------------
+    gaze_lag: int = Field(
+        0, ge=0, description="steps after the target changes before the head turns to it"
+    )
+    gaze_duration: int | None = Field(
+        None, ge=1, description="steps the gaze is held (None: until the target changes)"
+    )
+    point_lag: int = Field(
+        2, ge=0, description="steps after the target changes before the hand points"
+    )
+    point_duration: int | None = Field(3, ge=1, description="steps the pointing is held each time")
+    point_repeat_every: int = Field(
+        8, ge=0, description="point again every this many steps (0: once per target)"
+    )
+    wrong_referent_rate: float = Field(
+        0.05, **_P, description="probability of referring to a wrong referent (per target)"
+    )
+    point_noise: float = Field(
+        0.08,
+        ge=0.0,
+        le=3.2,
+        description="angular error of the pointing arm (rad; Bangerter & Oppenheimer 2006)",
+    )
+    gaze_noise: float = Field(
+        0.15,
+        ge=0.0,
+        le=3.2,
+        description="angular error of the gaze direction (rad; Symons et al. 2004)",
+    )
+    # -- demonstration ----------------------------------------------------------
+    demo_random_action_rate: float = Field(
+        0.02, **_P, description="probability per demonstrated step of a random action"
+    )
+    demo_detour_rate: float = Field(
+        0.02, **_P, description="probability per demonstrated step of starting a detour"
+    )
+    demo_detour_length: int = Field(2, ge=1, le=50, description="steps of one detour")
+    demo_hesitation_rate: float = Field(
+        0.05, **_P, description="probability per demonstrated step of an extra wait"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> HumanParams:
+        if self.delay_max < self.delay_min:
+            raise ValueError(f"delay_max={self.delay_max} must be >= delay_min={self.delay_min}")
+        for ch in ("point",):
+            rep, dur = self.point_repeat_every, self.point_duration
+            if rep and (dur is None or rep <= dur):
+                raise ValueError(
+                    f"{ch}_repeat_every must be 0 or greater than a finite {ch}_duration "
+                    f"(got {rep}, {dur})"
+                )
+        return self
+
+
+class HumanTutor(Tutor):
+    """A human teacher: demonstrates, looks, points and gives late, biased, tiring feedback."""
+
+    channels: ClassVar[frozenset[str]] = frozenset({"demo", "point", "gaze", "feedback"})
+    description: ClassVar[str] = (
+        "a simulated human: every channel, with C/L, delays, positive bias, guidance, fatigue"
+    )
+    Params = HumanParams
+    params: HumanParams
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        p = self.params
+        self._path = PathFollower(
+            p.demo_random_action_rate,
+            p.demo_detour_rate,
+            p.demo_detour_length,
+            p.demo_hesitation_rate,
+        )
+        self._gaze = CueSchedule(p.gaze_lag, p.gaze_duration, 0)
+        self._point = CueSchedule(p.point_lag, p.point_duration, p.point_repeat_every)
+        self._labels = DelayedLabels()
+        self._improvement = ImprovementTracker(
+            p.policy_fast_rate, p.policy_slow_rate, p.policy_margin
+        )
+        #: steps acted over the whole run (drives fatigue); persists across episodes
+        self.session_steps = 0
+        self._t = 0
+        self._referent = 0
+
+    def body_options(self) -> dict[str, float]:
+        return {"point_noise": self.params.point_noise, "gaze_noise": self.params.gaze_noise}
+
+    def attention(self) -> float:
+        """Probability of attending at the current session step."""
+        p = self.params
+        return attention(self.session_steps, p.attention_initial, p.fatigue_tau, p.attention_floor)
+
+    def reset(self, generator: np.random.Generator) -> None:
+        super().reset(generator)
+        self._path.reset()
+        self._gaze.reset()
+        self._point.reset()
+        self._labels.clear()  # labels not said by the end of an episode are lost
+        self._t = 0
+        self._referent = 0
+
+    def _decide_label(self, value: int) -> int:
+        """From the true evaluation (+1/-1) to what the person decides to say (0: nothing)."""
+        p, rng = self.params, self.rng
+        if rng.random() >= p.likelihood:
+            return 0
+        if rng.random() >= p.consistency:
+            value = -value
+        if value < 0 and rng.random() < p.positive_bias:
+            value = 0 if p.bias_mode == "suppress" else 1
+        return value
+
+    def act(self, observation: dict[str, Any]) -> dict[str, int]:
+        p, rng = self.params, self.rng
+        action = no_cue()
+        attending = rng.random() < self.attention()
+
+        action["demo"] = self._path.action(observation, rng) + 1
+
+        value = evaluation(observation)
+        if value != 0 and (p.judge_demonstrations or not observation["demonstrated"]):
+            if p.policy_dependent:
+                value = self._improvement.label(value > 0)
+            if attending and value != 0:
+                said = self._decide_label(value)
+                if said != 0:
+                    delay = draw_delay(
+                        rng, p.delay_distribution, p.delay_min, p.delay_max, p.delay_p
+                    )
+                    self._labels.push(said, self._t + delay)
+        action["feedback"] = feedback_action(self._labels.pop(self._t))
+
+        target = int(observation["target"])
+        look = self._gaze.update(target)
+        point = self._point.update(target)
+        if self._gaze.changed:
+            self._referent = target
+            if target > 0 and p.wrong_referent_rate and rng.random() < p.wrong_referent_rate:
+                self._referent = other_referent(target - 1, len(observation["referents"]), rng) + 1
+        if attending and target > 0:
+            if p.guidance_rate and rng.random() < p.guidance_rate:
+                ahead = next_referent(observation)
+                action["gaze"] = action["point"] = ahead + 1 if ahead >= 0 else self._referent
+            else:
+                action["gaze"] = self._referent if look else 0
+                action["point"] = self._referent if point else 0
+
+        self._t += 1
+        self.session_steps += 1
+        return action
