@@ -9,6 +9,7 @@ from __future__ import annotations
 from importlib import metadata as _metadata
 
 from hri.errors import HRIError, OptionError, PluginLoadError, ScenarioError, UnknownPluginError
+from hri.gym_env import as_gymnasium
 from hri.make import make, make_aec, scene_ids
 
 try:
@@ -23,6 +24,7 @@ __all__ = [
     "ScenarioError",
     "UnknownPluginError",
     "__version__",
+    "as_gymnasium",
     "make",
     "make_aec",
     "scene_ids",

@@ -93,8 +93,14 @@ def run_scenario(
     *,
     run_id: str | None = None,
     on_episode: Callable[[dict[str, Any]], None] | None = None,
+    frame_sink: list[np.ndarray] | None = None,
+    film_episode: int | None = None,
 ) -> RunResult:
-    """Run every episode of ``scenario`` with ``seed``; deterministic in both."""
+    """Run every episode of ``scenario`` with ``seed``; deterministic in both.
+
+    ``on_episode(row)`` is called after each episode (progress bars).
+    ``frame_sink`` collects ``rgb_array`` frames of episode ``film_episode``.
+    """
     run_id = run_id or f"{scenario.name}-s{seed}"
     root = np.random.SeedSequence(seed)
     scene_ss, tutor_ss, learner_ss = root.spawn(3)
@@ -110,6 +116,8 @@ def run_scenario(
     options["n_tutors"] = len(tutors)
     if budget.max_steps is not None:
         options["max_cycles"] = budget.max_steps
+    if frame_sink is not None:
+        options["render_mode"] = "rgb_array"
     factory = scene_factory(scenario.scene.id)
     if tutors:
         bodies = [t.body_options() if hasattr(t, "body_options") else {} for t in tutors]
@@ -136,6 +144,9 @@ def run_scenario(
                 tutor.reset(np.random.default_rng(stream.spawn(1)[0]))
                 live.append((i, tutor, _allowed_channels(spec, frozenset(tutor.channels), kind)))
         learner.start_episode(obs["robot"])
+        filming = frame_sink is not None and episode == film_episode
+        if filming:
+            frame_sink.append(scene.render())
         feats, phases = [_robot_features(obs["robot"])], [infos["robot"]["phase"]]
         ret, steps, success = 0.0, 0, False
         while scene.agents:
@@ -153,6 +164,8 @@ def run_scenario(
                 obs["robot"], rewards["robot"], terms["robot"], truncs["robot"],
                 {"executed_action": info["executed_action"], "step": info["step"]},
             )
+            if filming:
+                frame_sink.append(scene.render())
             feats.append(_robot_features(obs["robot"]))
             phases.append(info["phase"])
         learner.end_episode()
