@@ -113,7 +113,9 @@ class ConditionSpec(_Strict):
     @classmethod
     def _name(cls, v: str) -> str:
         if not _NAME_RE.match(v):
-            raise ValueError("must be letters, digits, '_', '-' or '.', not starting with '-' or '.'")
+            raise ValueError(
+                "must be letters, digits, '_', '-' or '.', not starting with '-' or '.'"
+            )
         return v
 
     @field_validator("set")
@@ -161,7 +163,9 @@ class StudySpec(_Strict):
     @classmethod
     def _name(cls, v: str) -> str:
         if not _NAME_RE.match(v):
-            raise ValueError("must be letters, digits, '_', '-' or '.', not starting with '-' or '.'")
+            raise ValueError(
+                "must be letters, digits, '_', '-' or '.', not starting with '-' or '.'"
+            )
         return v
 
     @field_validator("overrides")
@@ -202,6 +206,8 @@ class StudySpec(_Strict):
                 f"(conditions: {names or 'none'})"
             )
         if self.report.heatmap is not None:
+            if self.report.heatmap[0] == self.report.heatmap[1]:
+                raise ValueError("report.heatmap names the same grid key twice")
             for key in self.report.heatmap:
                 if key not in self.grid:
                     raise ValueError(f"report.heatmap key {key!r} is not a grid key")
@@ -220,7 +226,7 @@ def validation_message(err: ValidationError, source: str) -> str:
     """One line naming ``source`` and the key path of the first validation error."""
     first = err.errors()[0]
     loc = ".".join(str(p) for p in first["loc"]) or "<top level>"
-    msg = first["msg"]
+    msg = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         msg = "unknown key"
     elif first["type"] == "missing":

@@ -1,0 +1,112 @@
+"""Where runs execute: in-process, a local process pool, or Ray.
+
+Every backend takes the tasks of :func:`hri.eval.worker.execute_run` and
+yields their outcomes as they finish (in any order). Backends never touch the
+store; the caller writes each outcome as it arrives.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+import traceback
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+from hri.errors import OptionError
+from hri.eval.worker import execute_run
+
+__all__ = ["BACKENDS", "MP_CONTEXT", "run_tasks"]
+
+BACKENDS = ("local", "ray")
+#: the multiprocessing start method of the local pool: a fresh interpreter per worker, so a
+#: worker inherits no state (generators, open files, threads) from the parent
+MP_CONTEXT = "spawn"
+
+
+def run_tasks(
+    tasks: list[dict[str, Any]],
+    *,
+    workers: int = 1,
+    backend: str = "local",
+    address: str | None = None,
+) -> Iterator[dict[str, Any]]:
+    """Execute ``tasks`` and yield one outcome per task as each finishes."""
+    if backend not in BACKENDS:
+        raise OptionError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
+    if not isinstance(workers, int) or workers < 1:
+        raise OptionError(f"workers must be a positive integer, got {workers!r}")
+    if address is not None and backend != "ray":
+        raise OptionError("an address is only used with backend 'ray'")
+    if backend == "ray":
+        return _ray(tasks, workers, address)
+    if workers == 1:
+        return (execute_run(t) for t in tasks)
+    return _pool(tasks, workers)
+
+
+def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
+    ctx = multiprocessing.get_context(MP_CONTEXT)
+    pool = ProcessPoolExecutor(max_workers=min(workers, max(1, len(tasks))), mp_context=ctx)
+    try:
+        # Keep at most 2 tasks per worker in flight: an interrupt then cancels
+        # the rest at once instead of after every queued task was pickled.
+        queue = list(reversed(tasks))
+        pending: set[Any] = set()
+        while queue or pending:
+            while queue and len(pending) < 2 * workers:
+                pending.add(pool.submit(execute_run, queue.pop()))
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield fut.result()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _ray(
+    tasks: list[dict[str, Any]], workers: int, address: str | None
+) -> Iterator[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError:
+        raise OptionError("backend 'ray' needs Ray: pip install 'hri-sim[ray]'") from None
+    started = False
+    if not ray.is_initialized():
+        if address is not None:
+            ray.init(address=address, logging_level="WARNING", log_to_driver=True)
+        else:
+            # Workers of a local instance import the run function from the parent's path.
+            path = os.pathsep.join(p for p in sys.path if p and os.path.isdir(p))
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                logging_level="WARNING",
+                runtime_env={"env_vars": {"PYTHONPATH": path}},
+            )
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=1)(execute_run)
+        refs = {remote.remote(t): t for t in tasks}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                try:
+                    yield ray.get(ref)
+                except ray.exceptions.RayError:
+                    task = refs[ref]
+                    yield {
+                        "run_id": task["run_id"],
+                        "status": "failed",
+                        "rows": [],
+                        "summary": {},
+                        "error": traceback.format_exc(),
+                        "started": None,
+                        "finished": None,
+                        "pid": None,
+                    }
+    finally:
+        if started:
+            ray.shutdown()

@@ -1,0 +1,69 @@
+"""The functions behind ``hri eval`` and ``hri report`` (the parser lives in :mod:`hri.cli`).
+
+Exit codes: 0 every run done, 1 some runs failed (or were interrupted),
+2 a user error (invalid or changed spec, bad option), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from hri.errors import HRIError
+
+__all__ = ["EVAL_HELP", "REPORT_HELP", "cli_eval", "cli_report"]
+
+#: help texts for the lead's argparse parser: dest -> help
+EVAL_HELP = {
+    "spec": "a study spec TOML file (see docs/studies.md)",
+    "out": "study directory: created, or resumed if it holds the same study",
+    "workers": "runs in parallel (default 1: in this process)",
+    "backend": "local: a process pool on this machine; ray: a local Ray instance "
+    "(num_cpus=WORKERS) or the cluster at --address",
+    "address": "Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)",
+    "force": "accept a changed spec or changed scenario files in an existing directory "
+    "(finished runs that are still planned are kept)",
+}
+REPORT_HELP = {"dir": "a study directory written by 'hri eval'"}
+
+
+def cli_eval(
+    spec_path: str | Path,
+    out_dir: str | Path,
+    workers: int = 1,
+    backend: str = "local",
+    address: str | None = None,
+    force: bool = False,
+) -> int:
+    """``hri eval``: run (or resume) the study, then write its report; return the exit code."""
+    from hri.eval.report import build_report
+    from hri.eval.study import run_study
+
+    try:
+        result = run_study(spec_path, out_dir, workers, backend, address, force, progress=True)
+        paths = build_report(out_dir)
+    except HRIError as err:
+        print(f"hri eval: error: {err}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print(
+            f"hri eval: interrupted; finished runs are saved in {out_dir}; "
+            "run the same command again to resume",
+            file=sys.stderr,
+        )
+        return 130
+    print(f"report: {paths[0]} and {paths[1]}")
+    return result.exit_code
+
+
+def cli_report(out_dir: str | Path) -> int:
+    """``hri report``: rebuild DIR/report.html and DIR/report.md from the store."""
+    from hri.eval.report import build_report
+
+    try:
+        paths = build_report(out_dir)
+    except HRIError as err:
+        print(f"hri report: error: {err}", file=sys.stderr)
+        return err.exit_code
+    print(f"wrote {paths[0]} and {paths[1]}")
+    return 0

@@ -1,0 +1,329 @@
+"""The SQLite store of a study: ``DIR/study.sqlite``.
+
+Tables::
+
+    study     one row: name, spec path/text/json, spec_hash, created (UTC, ISO 8601)
+    cells     the design cells in order: position, label, condition, scenario, params_json
+    plan      every run the current spec asks for: run_id, position, cell, seed, scenario_json
+    runs      every finished run: run_id, condition (the cell label), params_json, seed,
+              status ('done' | 'failed'), error (traceback), summary_json, n_episodes,
+              started, finished (Unix seconds), pid
+    episodes  one row per episode of a done run: run_id, episode, then one column per
+              key of the run function's rows, added as new keys appear
+    episode_columns  the episode columns in the order the run function gives them
+              (the order of ``episodes.csv`` and of ``hri run``'s CSV)
+
+Only the parent process writes, in WAL mode, one transaction per finished run
+(its ``runs`` row and all its episodes), so a process killed at any moment
+leaves every run either fully recorded or absent: none lost, none doubled.
+NaN values are stored as NULL and read back as NaN.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from hri.errors import ScenarioError
+from hri.eval.expand import Study
+
+__all__ = ["DB_NAME", "Store"]
+
+DB_NAME = "study.sqlite"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS study (
+    id INTEGER PRIMARY KEY CHECK (id = 1),
+    name TEXT NOT NULL,
+    spec_path TEXT NOT NULL,
+    spec_text TEXT NOT NULL,
+    spec_json TEXT NOT NULL,
+    spec_hash TEXT NOT NULL,
+    created TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS cells (
+    position INTEGER PRIMARY KEY,
+    label TEXT NOT NULL UNIQUE,
+    condition TEXT NOT NULL,
+    scenario TEXT NOT NULL,
+    params_json TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS plan (
+    run_id TEXT PRIMARY KEY,
+    position INTEGER NOT NULL,
+    cell TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    scenario_json TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS runs (
+    run_id TEXT PRIMARY KEY,
+    condition TEXT NOT NULL,
+    params_json TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
+    error TEXT,
+    summary_json TEXT,
+    n_episodes INTEGER NOT NULL,
+    started REAL,
+    finished REAL,
+    pid INTEGER
+);
+CREATE TABLE IF NOT EXISTS episode_columns (
+    position INTEGER PRIMARY KEY,
+    name TEXT NOT NULL UNIQUE
+);
+CREATE TABLE IF NOT EXISTS episodes (
+    run_id TEXT NOT NULL,
+    episode INTEGER NOT NULL,
+    PRIMARY KEY (run_id, episode)
+);
+"""
+
+_COLUMN_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _json(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=True, default=str)
+
+
+def _quote(column: str) -> str:
+    return '"' + column.replace('"', '""') + '"'
+
+
+def _sql_value(value: Any) -> Any:
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, (dict, list)):
+        return _json(value)
+    return value
+
+
+class Store:
+    """A study's SQLite database in ``out_dir`` (created if missing)."""
+
+    def __init__(self, out_dir: str | Path) -> None:
+        self.out_dir = Path(out_dir)
+        self.path = self.out_dir / DB_NAME
+
+    # -- connection -------------------------------------------------------------------------
+    def connect(self) -> sqlite3.Connection:
+        """A connection in autocommit mode (transactions are explicit), WAL journal."""
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across a process kill
+        conn.executescript(_SCHEMA)
+        return conn
+
+    @contextmanager
+    def transaction(self, conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            yield conn
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+        conn.execute("COMMIT")
+
+    def exists(self) -> bool:
+        return self.path.exists()
+
+    # -- writing ----------------------------------------------------------------------------
+    def init_study(self, conn: sqlite3.Connection, study: Study, *, force: bool = False) -> None:
+        """Record ``study``'s spec and plan; refuse a changed spec unless ``force``.
+
+        With ``force`` the plan is replaced; finished runs whose run id is still
+        planned are kept, the others stay in ``runs`` but leave the study.
+        """
+        row = conn.execute("SELECT name, spec_path, spec_hash FROM study").fetchone()
+        new_hash = study.plan_hash
+        if row is not None and row[2] == new_hash:
+            return
+        if row is not None and not force:
+            planned = {r[0] for r in conn.execute("SELECT run_id FROM plan")}
+            new = {r.run_id for r in study.runs}
+            raise ScenarioError(
+                f"{self.out_dir}: holds study '{row[0]}' from {row[1]} with a different spec "
+                f"or scenarios than {study.path} ({len(new - planned)} runs new, "
+                f"{len(planned - new)} no longer planned, {len(planned & new)} unchanged); "
+                "use --force to update the study in place (finished runs that are still "
+                "planned are kept) or choose another output directory"
+            )
+        created = conn.execute("SELECT created FROM study").fetchone() if row is not None else None
+        stamp = created[0] if created else datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        with self.transaction(conn):
+            conn.execute("DELETE FROM study")
+            conn.execute(
+                "INSERT INTO study VALUES (1, ?, ?, ?, ?, ?, ?)",
+                (
+                    study.spec.name,
+                    str(study.path),
+                    study.text,
+                    _json(study.spec.model_dump(mode="json", by_alias=True)),
+                    new_hash,
+                    stamp,
+                ),
+            )
+            conn.execute("DELETE FROM cells")
+            conn.executemany(
+                "INSERT INTO cells VALUES (?, ?, ?, ?, ?)",
+                [
+                    (i, c.label, c.condition, c.scenario, _json(c.params))
+                    for i, c in enumerate(study.cells)
+                ],
+            )
+            conn.execute("DELETE FROM plan")
+            conn.executemany(
+                "INSERT INTO plan VALUES (?, ?, ?, ?, ?)",
+                [(r.run_id, r.index, r.cell.label, r.seed, _json(r.scenario)) for r in study.runs],
+            )
+
+    def _table_columns(self, conn: sqlite3.Connection) -> list[str]:
+        return [r[1] for r in conn.execute("PRAGMA table_info(episodes)")]
+
+    def episode_columns(self, conn: sqlite3.Connection) -> list[str]:
+        """The episode columns in the run function's order (run_id and episode first if absent)."""
+        named = [r[0] for r in conn.execute("SELECT name FROM episode_columns ORDER BY position")]
+        head = [c for c in ("run_id", "episode") if c not in named]
+        return head + named
+
+    def record(
+        self, conn: sqlite3.Connection, outcome: dict[str, Any], cell: Any, seed: int
+    ) -> None:
+        """Write one finished run (its ``runs`` row and every episode) in one transaction."""
+        rows: list[dict[str, Any]] = outcome["rows"] if outcome["status"] == "done" else []
+        run_id = outcome["run_id"]
+        with self.transaction(conn):
+            columns = self._table_columns(conn)
+            named = {r[0] for r in conn.execute("SELECT name FROM episode_columns")}
+            for row in rows:
+                for key in row:
+                    if key not in named:
+                        if not _COLUMN_RE.match(key):
+                            raise ValueError(f"episode column {key!r} is not an identifier")
+                        if key not in columns:
+                            conn.execute(f'ALTER TABLE episodes ADD COLUMN "{key}"')
+                            columns.append(key)
+                        conn.execute(
+                            "INSERT INTO episode_columns (position, name) VALUES "
+                            "((SELECT COALESCE(MAX(position), -1) + 1 FROM episode_columns), ?)",
+                            (key,),
+                        )
+                        named.add(key)
+            conn.execute("DELETE FROM episodes WHERE run_id = ?", (run_id,))
+            conn.execute(
+                "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (
+                    run_id,
+                    cell.label,
+                    _json(cell.params),
+                    seed,
+                    outcome["status"],
+                    outcome["error"],
+                    _json(outcome["summary"]),
+                    len(rows),
+                    outcome["started"],
+                    outcome["finished"],
+                    outcome["pid"],
+                ),
+            )
+            for i, row in enumerate(rows):
+                values = dict(row)
+                values["run_id"] = run_id
+                values.setdefault("episode", i)
+                keys = list(values)
+                conn.execute(
+                    f"INSERT INTO episodes ({', '.join(_quote(k) for k in keys)}) "
+                    f"VALUES ({', '.join('?' * len(keys))})",
+                    [_sql_value(values[k]) for k in keys],
+                )
+
+    # -- reading ----------------------------------------------------------------------------
+    def finished(self, conn: sqlite3.Connection) -> dict[str, str]:
+        """Planned run id -> status, for every planned run that has finished."""
+        return dict(
+            conn.execute(
+                "SELECT runs.run_id, runs.status FROM runs JOIN plan USING (run_id)"
+            ).fetchall()
+        )
+
+    def study_row(self, conn: sqlite3.Connection) -> dict[str, Any]:
+        cur = conn.execute("SELECT * FROM study")
+        row = cur.fetchone()
+        if row is None:
+            raise ScenarioError(f"{self.out_dir}: no study recorded in {self.path}")
+        return dict(zip([d[0] for d in cur.description], row, strict=True))
+
+    def cells(self, conn: sqlite3.Connection) -> list[dict[str, Any]]:
+        cur = conn.execute(
+            "SELECT label, condition, scenario, params_json FROM cells ORDER BY position"
+        )
+        return [
+            {"label": lab, "condition": c, "scenario": s, "params": json.loads(p)}
+            for lab, c, s, p in cur
+        ]
+
+    def runs(self, conn: sqlite3.Connection) -> list[dict[str, Any]]:
+        """Every planned run in plan order, finished or not (``status`` None if not)."""
+        cur = conn.execute(
+            "SELECT plan.run_id, plan.cell, plan.seed, runs.status, runs.error, runs.summary_json, "
+            "runs.n_episodes, runs.started, runs.finished FROM plan LEFT JOIN runs USING (run_id) "
+            "ORDER BY plan.position"
+        )
+        keys = [
+            "run_id",
+            "cell",
+            "seed",
+            "status",
+            "error",
+            "summary",
+            "n_episodes",
+            "started",
+            "finished",
+        ]
+        out = []
+        for row in cur:
+            d = dict(zip(keys, row, strict=True))
+            d["summary"] = json.loads(d["summary"]) if d["summary"] else {}
+            out.append(d)
+        return out
+
+    def episodes(self, conn: sqlite3.Connection) -> tuple[list[str], list[tuple[Any, ...]]]:
+        """Columns and rows of every episode of the planned done runs, in plan then episode order."""
+        ordered = self.episode_columns(conn)
+        select = ", ".join(f"e.{_quote(c)}" for c in ordered)
+        cur = conn.execute(
+            f"SELECT {select} FROM episodes e JOIN plan p USING (run_id) "
+            "JOIN runs r USING (run_id) WHERE r.status = 'done' ORDER BY p.position, e.episode"
+        )
+        return ordered, [tuple(math.nan if v is None else v for v in row) for row in cur]
+
+    def export_csv(self, conn: sqlite3.Connection, path: str | Path | None = None) -> Path:
+        """Write every episode of the study to ``DIR/episodes.csv`` (NaN/missing as empty).
+
+        Columns as ``hri run`` writes them: the standard columns in their order,
+        then the extra (learner statistics) columns sorted by name.
+        """
+        from hri.runner import COLUMNS  # the standard columns of `hri run`, in its order
+
+        path = Path(path) if path is not None else self.out_dir / "episodes.csv"
+        stored, rows = self.episodes(conn)
+        columns = [c for c in COLUMNS if c in stored] + sorted(set(stored) - set(COLUMNS))
+        order = [stored.index(c) for c in columns]
+        rows = [tuple(row[i] for i in order) for row in rows]
+        tmp = path.with_suffix(path.suffix + ".tmp")
+        with tmp.open("w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(columns)
+            for row in rows:
+                writer.writerow(["" if isinstance(v, float) and math.isnan(v) else v for v in row])
+        tmp.replace(path)
+        return path

@@ -1,0 +1,151 @@
+"""Run a study: expand the spec, skip what the store already holds, run the rest.
+
+The parent process alone writes the store, one transaction per finished run,
+so killing ``hri eval`` at any moment and starting it again loses no finished
+run and repeats none. Runs that raise are recorded as failed (with their
+traceback) and retried on the next start; the study goes on without them.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from hri.eval.backends import run_tasks
+from hri.eval.data import load_results
+from hri.eval.expand import DEFAULT_SCENARIO_FN, expand_study
+from hri.eval.metrics import CellSummary, format_table, summarise_cells
+from hri.eval.store import Store
+from hri.eval.worker import DEFAULT_RUN_FN
+
+__all__ = ["StudyResult", "run_study"]
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """What :func:`run_study` did. ``exit_code`` is 0 when every run is done, 1 otherwise."""
+
+    out_dir: Path
+    planned: int
+    reused: int
+    ran: int
+    done: int
+    failed: int
+    seconds: float
+    cells: list[CellSummary]
+    csv_path: Path
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.done == self.planned else 1
+
+
+def run_study(
+    spec_path: str | Path,
+    out_dir: str | Path,
+    workers: int = 1,
+    backend: str = "local",
+    address: str | None = None,
+    force: bool = False,
+    progress: bool = True,
+    *,
+    run_fn: str = DEFAULT_RUN_FN,
+    scenario_fn: str | None = DEFAULT_SCENARIO_FN,
+) -> StudyResult:
+    """Run every run of the study ``spec_path`` that ``out_dir`` does not hold yet.
+
+    Parameters
+    ----------
+    spec_path : a study spec TOML file (``docs/studies.md``).
+    out_dir : the study directory; created, or resumed if it holds this study.
+    workers : parallel runs (1 runs in this process).
+    backend : ``"local"`` (a process pool, ``spawn`` start method) or ``"ray"``
+        (a local Ray instance with ``num_cpus=workers``, or the cluster at ``address``).
+    force : accept a changed spec (or changed scenario files) in an existing directory;
+        finished runs that are still planned are kept.
+    progress : draw a progress bar on stderr and print the summary table on stdout.
+    run_fn, scenario_fn : ``"module:function"`` of the run function
+        ``(scenario, seed, *, run_id) -> RunResult`` and of the function that turns a
+        resolved scenario dict into its argument (``None``: pass the dict).
+
+    Raises :class:`~hri.errors.ScenarioError` for an invalid spec or a changed one
+    without ``force``; a run that raises does not raise here.
+    """
+    t0 = time.perf_counter()
+    study = expand_study(spec_path, scenario_fn=scenario_fn)
+    store = Store(out_dir)
+    conn = store.connect()
+    try:
+        store.init_study(conn, study, force=force)
+        finished = store.finished(conn)
+        todo = [r for r in study.runs if finished.get(r.run_id) != "done"]
+        reused = len(study.runs) - len(todo)
+        retried = sum(finished.get(r.run_id) == "failed" for r in todo)
+        if progress and (reused or retried):
+            print(
+                f"{out_dir}: resuming: {reused} of {len(study.runs)} runs already done"
+                + (f", retrying {retried} failed" if retried else ""),
+                file=sys.stderr,
+            )
+        by_id = {r.run_id: r for r in todo}
+        tasks = [
+            {
+                "run_id": r.run_id,
+                "scenario": r.scenario,
+                "source": r.source,
+                "seed": r.seed,
+                "run_fn": run_fn,
+                "scenario_fn": scenario_fn,
+            }
+            for r in todo
+        ]
+        failed = 0
+        bar = tqdm(
+            total=len(study.runs),
+            initial=reused,
+            desc=study.spec.name,
+            unit="run",
+            file=sys.stderr,
+            disable=not progress,
+            dynamic_ncols=True,
+        )
+        try:
+            for outcome in run_tasks(tasks, workers=workers, backend=backend, address=address):
+                spec = by_id[outcome["run_id"]]
+                store.record(conn, outcome, spec.cell, spec.seed)
+                failed += outcome["status"] != "done"
+                bar.update(1)
+                bar.set_postfix(failed=failed, refresh=False)
+        finally:
+            bar.close()
+        csv_path = store.export_csv(conn)
+    finally:
+        conn.close()
+    results = load_results(out_dir)
+    cells = summarise_cells(results)
+    n_done = sum(r.status == "done" for r in results.runs)
+    n_failed = sum(r.status == "failed" for r in results.runs)
+    result = StudyResult(
+        out_dir=Path(out_dir),
+        planned=len(study.runs),
+        reused=reused,
+        ran=len(todo),
+        done=n_done,
+        failed=n_failed,
+        seconds=time.perf_counter() - t0,
+        cells=cells,
+        csv_path=csv_path,
+    )
+    if progress:
+        print(format_table(cells, results.report.final_window))
+        print(
+            f"{n_done}/{len(study.runs)} runs done ({reused} reused, {len(todo)} run now), "
+            f"{n_failed} failed, {result.seconds:.1f} s; episodes in {csv_path}"
+        )
+        if n_failed:
+            print(f"failed runs keep their traceback in {store.path} (table runs, column error)")
+    return result

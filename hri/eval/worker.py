@@ -1,0 +1,82 @@
+"""The code that executes one run, in whichever process or Ray worker gets it.
+
+A task and its outcome are plain dicts of builtins, so they pickle across
+process pools and Ray without importing anything from the parent. A worker
+never writes to the store: it returns the outcome, and the parent writes it in
+one transaction (see :mod:`hri.eval.store`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import traceback
+from typing import Any
+
+from hri.eval.expand import resolve_target
+
+__all__ = ["DEFAULT_RUN_FN", "execute_run", "to_builtin"]
+
+#: the run function: ``(scenario, seed, *, run_id) -> RunResult`` with ``.rows`` and ``.summary``
+DEFAULT_RUN_FN = "hri.runner:run_scenario"
+
+
+def to_builtin(value: Any) -> Any:
+    """``value`` as JSON/SQLite-friendly builtins (numpy scalars -> int/float, NaN kept)."""
+    if isinstance(value, dict):
+        return {str(k): to_builtin(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_builtin(v) for v in value]
+    if isinstance(value, (bool, int, float, str)) or value is None:
+        return value
+    item = getattr(value, "item", None)  # numpy scalar / 0-d array
+    if callable(item):
+        try:
+            return to_builtin(item())
+        except (TypeError, ValueError):
+            pass
+    if isinstance(value, float) and math.isnan(value):
+        return value
+    return str(value)
+
+
+def execute_run(task: dict[str, Any]) -> dict[str, Any]:
+    """Run one task and return its outcome; never raises for an error of the run itself.
+
+    ``task`` keys: ``run_id``, ``scenario`` (resolved dict), ``source`` (for
+    error messages), ``seed``, ``run_fn`` and ``scenario_fn`` (``"module:function"``;
+    ``scenario_fn`` may be ``None`` to pass the dict itself).
+
+    Returns a dict with ``run_id``, ``status`` (``"done"`` or ``"failed"``),
+    ``rows`` (one dict per episode), ``summary``, ``error`` (a traceback or
+    ``None``), ``started`` and ``finished`` (Unix seconds) and ``pid``.
+    """
+    started = time.time()
+    outcome: dict[str, Any] = {
+        "run_id": task["run_id"],
+        "status": "failed",
+        "rows": [],
+        "summary": {},
+        "error": None,
+        "started": started,
+        "finished": started,
+        "pid": os.getpid(),
+    }
+    try:
+        run_fn = resolve_target(task["run_fn"])
+        data = task["scenario"]
+        if task.get("scenario_fn"):
+            scenario = resolve_target(task["scenario_fn"])(data, task.get("source", "<study>"))
+        else:
+            scenario = data
+        result = run_fn(scenario, task["seed"], run_id=task["run_id"])
+        rows = [to_builtin(dict(r)) for r in result.rows]
+        if not rows:
+            raise ValueError(f"{task['run_fn']} returned no episodes")
+        outcome.update(rows=rows, summary=to_builtin(dict(result.summary)), status="done")
+    except Exception:  # a failing run is data: record it and let the study go on
+        outcome["error"] = traceback.format_exc()
+        outcome["rows"] = []
+    outcome["finished"] = time.time()
+    return outcome
