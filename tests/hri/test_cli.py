@@ -1,0 +1,147 @@
+"""The hri command: help everywhere, clear one-line errors, nothing run on bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hri.cli import main
+
+COMMANDS = ["list", "run", "render", "segment", "eval", "report"]
+
+
+def hri(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "hri.cli", *args], capture_output=True, text=True, cwd=cwd)
+
+
+@pytest.mark.parametrize("command", [None, *COMMANDS])
+def test_help_on_every_command(command, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"] if command else ["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: hri" in out
+    if command == "run":
+        assert "examples:" in out and "--seeds" in out
+
+
+def test_list_scenes(capsys):
+    assert main(["list", "scenes"]) == 0
+    out = capsys.readouterr().out
+    assert "grid/fetch-v0" in out and "Fetch an object" in out
+
+
+SCENARIO = """
+name = "tiny"
+[scene]
+id = "grid/fetch-v0"
+options = {{ layout = "open" }}
+[learner]
+id = "random"
+[budget]
+practice_episodes = 4
+max_steps = 20
+[seeds]
+n = 2
+{extra}
+"""
+
+
+def read_rows(path: Path) -> list[dict]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def write(tmp_path: Path, text: str, name="s.toml") -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_run_writes_episodes_and_summary(tmp_path):
+    sc = write(tmp_path, SCENARIO.format(extra=""))
+    out = tmp_path / "out"
+    r = hri("run", str(sc), "--out", str(out), "-q")
+    assert r.returncode == 0, r.stderr
+    rows = read_rows(out / "episodes.csv")
+    assert len(rows) == 8
+    for col in ["run_id", "scenario", "scene", "tutor", "learner", "seed", "episode", "return", "success", "steps",
+                "demos", "pointing", "gaze", "feedback_pos", "feedback_neg"]:
+        assert col in rows[0]
+    assert {r["run_id"] for r in rows} == {"tiny-s0", "tiny-s1"}
+    assert all(int(r["steps"]) == 20 for r in rows)  # a random robot never finishes in 20 steps here
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 2 and summary["episodes"] == 8
+    assert (out / "learning_curve.png").stat().st_size > 1000
+    assert "final success" in r.stdout
+
+
+def test_seeds_flag_overrides_the_file(tmp_path):
+    sc = write(tmp_path, SCENARIO.format(extra=""))
+    r = hri("run", str(sc), "--out", str(tmp_path / "o"), "--seeds", "1", "-q")
+    assert r.returncode == 0, r.stderr
+    assert len(read_rows(tmp_path / "o" / "episodes.csv")) == 4
+
+
+BAD = {
+    "typo in a key": ('[scene]\nid = "grid/fetch-v0"\n[budgett]\n', r"s.toml: budgett: unknown key; allowed: name, description, scene"),
+    "typo in an option": ('[scene]\nid = "grid/fetch-v0"\noptions = { layuot = "open" }\n', r"s.toml: scene.options.layuot: unknown option; allowed: .*layout"),
+    "wrong type": ('[scene]\nid = "grid/fetch-v0"\n[budget]\npractice_episodes = "ten"\n', r"s.toml: budget.practice_episodes: Input should be a valid integer"),
+    "out of range": ('[scene]\nid = "grid/fetch-v0"\n[budget]\nmax_steps = 0\n', r"s.toml: budget.max_steps: Input should be greater than or equal to 1"),
+    "unknown scene": ('[scene]\nid = "grid/fly-v0"\n', r"s.toml: scene.id: unknown scene 'grid/fly-v0'; known scenes: .*grid/fetch-v0"),
+    "unknown tutor": ('[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "nobody"\n', r"s.toml: tutors.0.id: unknown tutor 'nobody'"),
+    "unknown learner": ('[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "genius"\n', r"s.toml: learner.id: unknown learner 'genius'"),
+    "missing section": ('name = "x"\n', r"s.toml: scene: Field required"),
+    "invalid TOML": ('[scene\nid = "grid/fetch-v0"\n', r"s.toml: invalid TOML: "),
+    "n_tutors given": ('[scene]\nid = "grid/fetch-v0"\noptions = { n_tutors = 2 }\n', r"scene.options.n_tutors: set by the \[\[tutors\]\] list"),
+    "not a module path": ('[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "nowhere_xyz:Learner"\n', r"learner.id: learner 'nowhere_xyz:Learner' failed to import module 'nowhere_xyz'"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_scenarios_give_one_clear_line_and_exit_2(case, tmp_path):
+    text, pattern = BAD[case]
+    sc = write(tmp_path, text)
+    out = tmp_path / "never"
+    r = hri("run", str(sc), "--out", str(out))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+    import re
+
+    assert re.search(pattern, lines[0]), lines[0]
+    assert not out.exists()  # nothing ran
+
+
+def test_missing_file_and_binary_file(tmp_path):
+    r = hri("run", str(tmp_path / "nope.toml"))
+    assert r.returncode == 2 and "nope.toml: no such file" in r.stderr and "Traceback" not in r.stderr
+    b = tmp_path / "b.toml"
+    b.write_bytes(b"\xff\xfe\x00garbage")
+    r = hri("run", str(b))
+    assert r.returncode == 2 and "b.toml: not a UTF-8 text file" in r.stderr
+
+
+def test_render_writes_a_gif(tmp_path):
+    sc = write(tmp_path, SCENARIO.format(extra=""))
+    gif = tmp_path / "ep.gif"
+    r = hri("render", str(sc), "--out", str(gif))
+    assert r.returncode == 0, r.stderr
+    from PIL import Image
+
+    with Image.open(gif) as im:
+        # the reset frame and 20 steps; Pillow merges identical consecutive frames
+        # (a random robot bumps into walls), adding up their durations
+        total = 0
+        for k in range(im.n_frames):
+            im.seek(k)
+            total += im.info["duration"]
+        assert im.n_frames >= 2 and total == 21 * int(1000 / 6)
+    r = hri("render", str(sc), "--out", str(tmp_path / "ep.mp4"))
+    assert r.returncode == 2 and "only .gif" in r.stderr
