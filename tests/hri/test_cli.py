@@ -142,6 +142,7 @@ def test_render_writes_a_gif(tmp_path):
         for k in range(im.n_frames):
             im.seek(k)
             total += im.info["duration"]
-        assert im.n_frames >= 2 and total == 21 * int(1000 / 6)
+        # GIF stores centiseconds: each frame's duration rounds by up to 10 ms
+        assert im.n_frames >= 2 and abs(total - 21 * 1000 / 6) <= 10 * im.n_frames
     r = hri("render", str(sc), "--out", str(tmp_path / "ep.mp4"))
     assert r.returncode == 2 and "only .gif" in r.stderr
