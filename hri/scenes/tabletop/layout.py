@@ -121,4 +121,6 @@ def sample_layout(
                 np.linalg.norm(xy - o) >= OBJECT_CLEARANCE for o in objects
             ):
                 objects.append(xy)
-    raise RuntimeError(f"no layout with {n_objects} objects and {n_bins} bins after {max_tries} draws")
+    raise RuntimeError(
+        f"no layout with {n_objects} objects and {n_bins} bins after {max_tries} draws"
+    )

@@ -1,0 +1,115 @@
+"""Tabletop scenes: ``tabletop/pick-place-v0``.
+
+pybullet in DIRECT mode (one client per scene): a Franka Panda from
+``pybullet_data`` on a table with 3-6 objects of distinct colours and shapes
+(red cube, green cylinder, blue sphere, yellow block, magenta capsule, orange
+disc) and 2-3 open bins (grey, brown, white), placed at random from the
+scene's Generator at every reset. Tutor avatars (torso, head, a two-segment
+arm) stand across the table; the arm points and the head turns toward the
+referent the tutor policy chooses, and the rays the robot perceives are drawn
+as thin cylinders. Lengths in m, angles in rad; the table top is ``z = 0``
+and the robot's base is at the origin, ``x`` toward the tutors.
+
+Agents
+    ``robot``, ``tutor_0`` .. ``tutor_{n-1}`` (``n_tutors``, 0-3, default 1).
+
+Spaces
+    ============  =========================================================
+    robot action  ``action_mode="skills"`` (default): ``Discrete(3+n+m)``
+                  for n objects, m bins: 0 wait, 1..n reach above object k,
+                  n+1 grasp (down, close, lift), n+2..n+m+1 carry over bin j,
+                  n+m+2 release (lower, open, rise); each skill runs
+                  ``skill_steps`` physics steps (default 240 = 1 s) through
+                  IK and position control.
+                  ``action_mode="velocity"``: ``Box(-1, 1, (4,))``, hand
+                  velocity (x ``max_speed`` m/s) + gripper (> 0 close), for
+                  ``velocity_steps`` physics steps (default 24 = 0.1 s).
+    tutor action  ``Dict(point, gaze, feedback, demo)`` -- see
+                  :func:`hri.cues.tutor_action_space`; referents are the
+                  objects then the bins; ``demo = a + 1`` makes the scene's
+                  demonstrator guide the arm through skill a's via-points
+                  (minimum-jerk, tremor), in both action modes.
+    robot obs     ``ee`` (3,) hand position; ``gripper`` (1,) opening m;
+                  ``joints`` (7,) rad; ``holding`` (0 nothing, i+1 object
+                  i); ``objects`` (n, 3) centres; ``object_features`` (n, 4)
+                  ``[r, g, b, shape id]``; ``bins`` (m, 3) centres;
+                  ``point``/``gaze`` (n_tutors, 7) ``[active, origin (3),
+                  direction (3)]``; ``feedback`` (n_tutors,);
+                  ``demonstrated``; ``last_action`` (0 none, a+1)
+    tutor obs     privileged, as in every social scene (see
+                  :class:`hri.scenes.base.SocialScene`): target referent,
+                  optimal skills, phase, goal, positions
+    ============  =========================================================
+
+Rewards
+    Shared by all agents. ``reward="dense"`` (default): +1 when the target is
+    in the destination bin, -0.01 per step; ``"sparse"``: 1 on success.
+
+Phases
+    ``reach``, ``grasp``, ``transport``, ``release``, ``retreat`` (= done):
+    the ground truth of the current state, and the labels of recorded
+    demonstrations (:func:`record_demo`).
+
+Velocity mode and the tutors
+    The base class judges discrete robot actions. In velocity mode the scene
+    shows the tutors (``last_action``, ``last_action_optimal``) the skill the
+    velocity command is recognised as (:func:`~hri.scenes.tabletop.velocity.recognise_skill`).
+
+Version history
+    v0: initial release.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pettingzoo.utils import parallel_to_aec
+
+from hri.scenes.spec import SceneFactory
+from hri.scenes.tabletop.demo import (
+    Demonstration,
+    Demonstrator,
+    demo_arrays,
+    load_demos,
+    record_demo,
+    save_demos,
+)
+from hri.scenes.tabletop.errors import ModelFileError, PhysicsError, TabletopError
+from hri.scenes.tabletop.motion import PHASES
+from hri.scenes.tabletop.scene import TabletopOptions, TabletopScene
+
+__all__ = [
+    "PHASES",
+    "Demonstration",
+    "Demonstrator",
+    "ModelFileError",
+    "PhysicsError",
+    "TabletopError",
+    "TabletopOptions",
+    "TabletopScene",
+    "demo_arrays",
+    "env",
+    "load_demos",
+    "parallel_env",
+    "pick_place_v0",
+    "raw_env",
+    "record_demo",
+    "save_demos",
+]
+
+
+def parallel_env(**options: Any) -> TabletopScene:
+    """The tabletop scene, Parallel API."""
+    return TabletopScene(**options)
+
+
+def raw_env(**options: Any):
+    """The tabletop scene as an AEC env (PettingZoo's converter)."""
+    return parallel_to_aec(parallel_env(**options))
+
+
+env = raw_env  # parallel_to_aec already applies the order-enforcing wrapper
+
+pick_place_v0 = SceneFactory(
+    TabletopScene, {}, "Pick an object up and put it into a bin, with a Panda in pybullet."
+)

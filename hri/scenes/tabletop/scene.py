@@ -1,0 +1,294 @@
+"""The tabletop scene: a Panda, objects, bins and tutor avatars in pybullet."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any, Literal
+
+import numpy as np
+from gymnasium import spaces
+from pydantic import Field
+
+from hri.errors import OptionError
+from hri.scenes.base import Oracle, SceneOptions, SocialScene, robot_id, tutor_id
+from hri.scenes.tabletop.arm import GRIPPER_OPEN
+from hri.scenes.tabletop.avatar import TutorAvatar
+from hri.scenes.tabletop.demo import Demonstrator
+from hri.scenes.tabletop.layout import BINS, OBJECTS, TUTOR_SPOTS, sample_layout
+from hri.scenes.tabletop.motion import PHASES, execute_joint
+from hri.scenes.tabletop.skills import CARRY_Z, PREGRASP_DZ, SkillSet
+from hri.scenes.tabletop.velocity import VelocityController, recognise_skill
+from hri.scenes.tabletop.world import DEFAULT_MODEL_ROOT, TabletopWorld
+
+__all__ = ["TabletopOptions", "TabletopScene"]
+
+MAX_OBJECTS = len(OBJECTS)
+STEP_COST = 0.01
+SHAPE_IDS = {"box": 0, "cylinder": 1, "sphere": 2, "capsule": 3}
+AT_TOL = 0.03  # hand within this of a skill's goal counts as "there" (m)
+
+
+class TabletopOptions(SceneOptions):
+    n_tutors: int = Field(1, ge=0, le=len(TUTOR_SPOTS), description="tutors across the table (0-3)")
+    n_objects: int = Field(4, ge=3, le=MAX_OBJECTS, description="objects on the table (3-6)")
+    n_bins: int = Field(2, ge=2, le=len(BINS), description="bins on the table (2-3)")
+    target: str | None = Field(
+        None, description="the object to put away, e.g. 'red cube' (default: the first)"
+    )
+    destination: str | None = Field(
+        None, description="the bin it goes into, e.g. 'brown bin' (default: the first)"
+    )
+    action_mode: Literal["skills", "velocity"] = Field(
+        "skills",
+        description="'skills': Discrete skills run by IK; 'velocity': Box(4) hand velocity + gripper",
+    )
+    skill_steps: int = Field(240, ge=40, le=2400, description="physics steps (1/240 s) per skill")
+    velocity_steps: int = Field(24, ge=4, le=240, description="physics steps per velocity action")
+    max_speed: float = Field(
+        0.3, gt=0, le=1.0, description="velocity mode: hand speed per unit action (m/s)"
+    )
+    reward: Literal["sparse", "dense"] = Field(
+        "dense", description="'sparse': 1 on success; 'dense': +1 on success, -0.01 per step"
+    )
+    model_root: str = Field(
+        DEFAULT_MODEL_ROOT, description="folder holding franka_panda/panda.urdf"
+    )
+    render_width: int = Field(320, ge=32, le=1920, description="rgb_array image width (px)")
+    render_height: int = Field(240, ge=32, le=1080, description="rgb_array image height (px)")
+    max_cycles: int = Field(40, ge=1, description="steps before the episode is truncated")
+
+
+class TabletopScene(SocialScene):
+    """Pick-and-place on a table; see :mod:`hri.scenes.tabletop` for the full spec."""
+
+    metadata = {**SocialScene.metadata, "name": "tabletop"}
+    Options = TabletopOptions
+    options: TabletopOptions
+    dim = 3
+    extent = 2.0
+
+    def __init__(self, options: TabletopOptions | None = None, **kwargs: Any) -> None:
+        super().__init__(options, **kwargs)
+        o = self.options
+        self.object_names = [s.name for s in OBJECTS[: o.n_objects]]
+        self.bin_names = [s.name for s in BINS[: o.n_bins]]
+        self.target_index = self._index(o.target, self.object_names, "target")
+        self.destination_index = self._index(o.destination, self.bin_names, "destination")
+        self.skills = SkillSet(self.object_names, self.bin_names)
+        self.n_robot_actions = len(self.skills)
+        self.n_referents = o.n_objects + o.n_bins
+        self.max_subgoals = 1
+        self.max_phases = len(PHASES)
+        self.world = TabletopWorld(o.model_root)  # owns a DIRECT client from here to close()
+        self.avatars: list[TutorAvatar] = []
+        self.demonstrator = Demonstrator()
+        self._velocity = VelocityController(o.max_speed, o.velocity_steps)
+        self._pending_velocity: np.ndarray | None = None
+        self._demo_now = False
+
+    @staticmethod
+    def _index(name: str | None, names: list[str], key: str) -> int:
+        if name is None:
+            return 0
+        if name not in names:
+            raise OptionError(f"{key}={name!r} is not in this scene; choose one of {names}")
+        return names.index(name)
+
+    # -- spaces ---------------------------------------------------------------
+    @functools.cache  # noqa: B019 - one space object per agent
+    def action_space(self, agent: str) -> spaces.Space:
+        if agent == robot_id() and self.options.action_mode == "velocity":
+            return spaces.Box(-1.0, 1.0, (4,), np.float32)
+        return super().action_space(agent)
+
+    def _robot_world_space(self) -> dict[str, spaces.Space]:
+        ext, n, m = self.extent, self.options.n_objects, self.options.n_bins
+        return {
+            "ee": spaces.Box(-ext, ext, (3,), np.float32),
+            "gripper": spaces.Box(0.0, GRIPPER_OPEN, (1,), np.float32),
+            "joints": spaces.Box(-4.0, 4.0, (7,), np.float32),
+            "holding": spaces.Discrete(n + 1),
+            "objects": spaces.Box(-ext, ext, (n, 3), np.float32),
+            "object_features": spaces.Box(0.0, 3.0, (n, 4), np.float32),
+            "bins": spaces.Box(-ext, ext, (m, 3), np.float32),
+        }
+
+    # -- world ----------------------------------------------------------------
+    def _make_world(self, rng: np.random.Generator) -> None:
+        o = self.options
+        obj_xy, bin_xy = sample_layout(rng, o.n_objects, o.n_bins)
+        yaw = rng.uniform(-np.pi, np.pi, o.n_objects)
+        self.world.build(obj_xy, yaw, bin_xy)
+        self.avatars = [TutorAvatar(self.world.p, TUTOR_SPOTS[i]) for i in range(o.n_tutors)]
+        self.world.step(60)  # let the objects settle on the table
+        self.demonstrator = Demonstrator()
+        self._pending_velocity = None
+        self._velocity.reset(self.world)
+
+    def _tutor_body(self, i: int):
+        a = self.avatars[i]
+        return a.rest_hand, a.head, a.heading
+
+    def _robot_act(self, action: int) -> float:
+        world = self.world
+        if self._pending_velocity is not None and not self._demo_now:
+            self._velocity.apply(world, self._pending_velocity)
+        elif self._demo_now:
+            plan = self.skills.plan(world, action)
+            self.demonstrator.perform(world, plan, self.options.skill_steps, self.np_random)
+        else:
+            execute_joint(world, self.skills.plan(world, action), self.options.skill_steps)
+        if self.options.action_mode == "velocity":
+            self._velocity.reset(world)  # the next velocity command starts where the hand is
+        done = self._task_done()
+        if self.options.reward == "sparse":
+            return 1.0 if done else 0.0
+        return (1.0 if done else 0.0) - STEP_COST
+
+    def _task_done(self) -> bool:
+        return self.world.in_bin(self.target_index, self.destination_index)
+
+    # -- the tutors' bodies ---------------------------------------------------
+    def step(self, actions: dict[str, Any]):
+        """The base step, with the avatars' arms and heads posed around it.
+
+        Before the base class turns a pointing decision into a ray, the hand of
+        the pointing tutor moves onto the line from its shoulder to the chosen
+        referent (so the ray starts at the hand); after it, the forearm is laid
+        along the noisy ray the base class drew and the head along the gaze.
+        In velocity mode the continuous robot command is kept aside and the
+        base class sees the skill it is recognised as (for the tutors'
+        judgement of the robot's last action).
+        """
+        if not self.agents:
+            return super().step(actions)
+        actions = dict(actions)
+        n_t = self.options.n_tutors
+        tutor_acts = {i: actions.get(tutor_id(i)) for i in range(n_t)}
+        self._demo_now = any(a is not None and int(a["demo"]) > 0 for a in tutor_acts.values())
+        self._pending_velocity = None
+        if self.options.action_mode == "velocity":
+            cmd = actions.get(robot_id())
+            if cmd is not None:
+                cmd = np.clip(np.asarray(cmd, np.float32).reshape(4), -1.0, 1.0)
+                self._pending_velocity = cmd
+                actions[robot_id()] = recognise_skill(self.world, self.skills, cmd)
+        referents = self._referent_positions()
+        pointing: dict[int, int] = {}
+        for i, act in tutor_acts.items():
+            k = -1 if act is None else int(act["point"]) - 1
+            if k >= 0:
+                pointing[i] = k
+                self._bodies[i].hand = self.avatars[i].aim_hand(referents[k])
+        t_before = self._t
+        out = super().step(actions)
+        for i, avatar in enumerate(self.avatars):
+            if i in pointing:
+                direction = self._cue_drawn(i, "point", t_before)
+                avatar.pose_arm(self._bodies[i].hand, direction)
+            else:
+                avatar.pose_arm(None, None)
+                self._bodies[i].hand = avatar.rest_hand.copy()
+            avatar.pose_head(self._bodies[i].heading)
+            avatar.show_rays(self._seen_point[i], self._seen_gaze[i])
+        return out
+
+    def _cue_drawn(self, i: int, kind: str, t: int) -> np.ndarray:
+        """The noisy direction the base class drew at step ``t`` for tutor ``i``.
+
+        The base class keeps it in its delay queue, or (no delay) in what the
+        robot perceives now.
+        """
+        due = t + self.options.cue_delay
+        for pend in self._queue:
+            if pend.tutor == i and pend.kind == kind and pend.due == due:
+                return np.asarray(pend.value[1], float)
+        row = self._seen_point[i] if kind == "point" else self._seen_gaze[i]
+        return np.asarray(row[4:7], float)
+
+    # -- ground truth -----------------------------------------------------------
+    def _referent_positions(self) -> np.ndarray:
+        return np.concatenate([self.world.object_positions(), self.world.bin_positions()], axis=0)
+
+    def referent_names(self) -> list[str]:
+        return self.object_names + self.bin_names
+
+    def _robot_position(self) -> np.ndarray:
+        return self.world.arm.ee_pose()[0]
+
+    def held_object(self) -> int:
+        """Index of the held object (-1: none)."""
+        held = self.world.arm.held
+        return -1 if held is None else self.world.objects.index(held)
+
+    def _oracle(self) -> Oracle:
+        world, sk = self.world, self.skills
+        what, where = self.target_index, self.destination_index
+        goal = np.array([[what, self.options.n_objects + where]], dtype=np.int64)
+        optimal = np.zeros(self.n_robot_actions, dtype=bool)
+        ee = world.arm.ee_pose()[0]
+        held = self.held_object()
+        obj = world.object_positions()[what]
+        if self._task_done():
+            optimal[sk.WAIT] = True
+            return Oracle(optimal, -1, PHASES.index("retreat"), "done", goal)
+        if held == what:
+            bin_xy = world.bin_xy[where]
+            if np.linalg.norm(ee[:2] - bin_xy) < AT_TOL and abs(ee[2] - CARRY_Z) < AT_TOL:
+                optimal[sk.RELEASE] = True
+                phase = "release"
+            else:
+                optimal[sk.over(where)] = True
+                phase = "transport"
+            return Oracle(optimal, self.options.n_objects + where, PHASES.index(phase), phase, goal)
+        if held >= 0:  # holding the wrong object: let it go
+            optimal[sk.RELEASE] = True
+            return Oracle(optimal, what, PHASES.index("reach"), "reach", goal)
+        if obj[2] < -0.1:  # fell off the table: nothing left to do
+            optimal[sk.WAIT] = True
+            return Oracle(optimal, -1, PHASES.index("reach"), "lost", goal)
+        above = (
+            np.linalg.norm(ee[:2] - obj[:2]) < 0.02 and abs(ee[2] - obj[2] - PREGRASP_DZ) < AT_TOL
+        )
+        if above:
+            optimal[sk.GRASP] = True
+            return Oracle(optimal, what, PHASES.index("grasp"), "grasp", goal)
+        optimal[sk.reach(what)] = True
+        return Oracle(optimal, what, PHASES.index("reach"), "reach", goal)
+
+    # -- the robot's perception -----------------------------------------------
+    def _robot_world_obs(self) -> dict[str, Any]:
+        world, ext = self.world, self.extent
+        feats = np.array(
+            [[*s.rgba[:3], SHAPE_IDS[s.shape]] for s in world.object_specs], dtype=np.float32
+        ).reshape(-1, 4)
+        return {
+            "ee": np.clip(world.arm.ee_pose()[0], -ext, ext).astype(np.float32),
+            "gripper": np.clip([world.arm.gripper_width()], 0.0, GRIPPER_OPEN).astype(np.float32),
+            "joints": np.clip(world.arm.joint_positions(), -4.0, 4.0).astype(np.float32),
+            "holding": self.held_object() + 1,
+            "objects": np.clip(world.object_positions(), -ext, ext).astype(np.float32),
+            "object_features": feats,
+            "bins": world.bin_positions().astype(np.float32),
+        }
+
+    # -- rendering and lifetime -----------------------------------------------
+    def _render_rgb(self) -> np.ndarray:
+        from hri.scenes.tabletop.render import render_rgb
+
+        return render_rgb(self)
+
+    def _render_ansi(self) -> str:
+        from hri.scenes.tabletop.render import render_ansi
+
+        return render_ansi(self)
+
+    def close(self) -> None:
+        """Disconnect this scene's pybullet client."""
+        self.world.close()
+        self._world_ready = False
+
+    def __del__(self) -> None:  # a forgotten close() must not leak a physics server
+        world = getattr(self, "world", None)
+        if world is not None:
+            world.close()
