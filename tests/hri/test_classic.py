@@ -197,6 +197,75 @@ def test_random_walk_ignores_the_robot_action():
     assert env.optimal_actions(3).all()
 
 
+# -- the book's learning results (Figures 6.3 and 6.4), with a minimal TD learner ---------
+def td_control(env, method, seed, *, n_episodes=None, n_steps=None, alpha=0.5, eps=0.1):
+    """Tabular Sarsa or Q-learning with epsilon-greedy actions (ties broken at random).
+
+    Stops after ``n_episodes`` episodes or ``n_steps`` steps. Returns
+    ``(Q (S, A), returns of each finished episode, episodes finished)``.
+    """
+    rng = np.random.default_rng(seed)
+    n_actions = env.action_space("robot").n
+    Q = np.zeros((env.n_states, n_actions))
+
+    def pick(s):
+        if rng.random() < eps:
+            return int(rng.integers(n_actions))
+        best = np.flatnonzero(Q[s] == Q[s].max())
+        return int(best[rng.integers(best.size)])
+
+    returns, t = [], 0
+    env.reset(seed=seed)
+    while (n_episodes is None or len(returns) < n_episodes) and (n_steps is None or t < n_steps):
+        obs, _ = env.reset()
+        s, G = obs["robot"]["state"], 0.0
+        a = pick(s)
+        while env.agents and (n_steps is None or t < n_steps):
+            obs, rew, terms, *_ = env.step({"robot": a})
+            r, s2, t, G = rew["robot"], obs["robot"]["state"], t + 1, G + rew["robot"]
+            a2 = pick(s2)
+            nxt = 0.0 if terms["robot"] else (Q[s2].max() if method == "q" else Q[s2, a2])
+            Q[s, a] += alpha * (r + nxt - Q[s, a])
+            s, a = s2, a2
+            if terms["robot"]:
+                returns.append(G)
+    return Q, np.array(returns), len(returns)
+
+
+def greedy_return(env, Q, limit=100):
+    obs, _ = env.reset(seed=0)
+    G = 0.0
+    while env.agents and env._t < limit:
+        obs, rew, *_ = env.step({"robot": int(Q[obs["robot"]["state"]].argmax())})
+        G += rew["robot"]
+    return G
+
+
+def test_cliff_q_learning_learns_the_edge_and_sarsa_earns_more_online():
+    """Figure 6.4: Q-learning's greedy path is the optimal one along the cliff
+    (-13); epsilon-greedy Sarsa earns more per episode online (book: about -25
+    vs -50; measured over seeds 0-9, episodes 100-500: -29.4 vs -48.5)."""
+    env = hri.make("classic/cliff-walking-v0")
+    online = {"sarsa": [], "q": []}
+    for seed in range(5):
+        for method in online:
+            Q, returns, _ = td_control(env, method, seed, n_episodes=300)
+            online[method].append(returns[100:].mean())
+            if method == "q":
+                assert greedy_return(env, Q) == -13.0, seed
+    print({m: np.round(v, 1).tolist() for m, v in online.items()})
+    assert np.mean(online["sarsa"]) > np.mean(online["q"]) + 5
+
+
+def test_windy_sarsa_finishes_about_170_episodes_in_8000_steps():
+    """Figure 6.3 (Sarsa, alpha 0.5, epsilon 0.1): about 170 episodes in 8000
+    steps (measured over seeds 0-7: 140-172)."""
+    env = hri.make("classic/windy-gridworld-v0")
+    counts = [td_control(env, "sarsa", seed, n_steps=8000)[2] for seed in range(3)]
+    print(counts)
+    assert all(135 <= n <= 190 for n in counts), counts
+
+
 # -- the 4x3 gridworld (Russell & Norvig, CS188) ------------------------------------------
 CS188_VALUES = {  # (x, y) from the bottom-left -> value after convergence, discount 0.9, noise 0.2
     (0, 2): 0.64, (1, 2): 0.74, (2, 2): 0.85, (3, 2): 1.00,
