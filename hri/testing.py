@@ -75,6 +75,7 @@ def rollout(
     *,
     max_steps: int | None = None,
     on_act: Callable[[str], None] | None = None,
+    check_action: Callable[[Any, int, int], None] | None = None,
 ) -> list[Step]:
     """Run ``tutor`` as ``tutor_0`` of ``scene`` for one episode per seed.
 
@@ -84,7 +85,8 @@ def rollout(
     ``tutor.reset(tutor_generator(seed))`` before and ``tutor.end_episode()``
     after each. ``max_steps`` caps each episode. ``on_act(method)``, if given,
     is called after every call into the tutor (the checker uses it to watch
-    the global random state). Returns every step, in order.
+    the global random state); ``check_action(action, episode, t)``, if given,
+    sees every tutor action before the scene does. Returns every step, in order.
     """
     n_actions = int(scene.action_space(ROBOT).n)
     steps: list[Step] = []
@@ -99,6 +101,8 @@ def rollout(
             action = tutor.act(obs[TUTOR])
             if on_act:
                 on_act("act")
+            if check_action:
+                check_action(action, episode, t)
             if robot is None:
                 robot_action = random_robot(obs[ROBOT], robot_rng, n_actions)
             else:
@@ -223,11 +227,12 @@ def check_tutor(
                     f"draw from the generator given to reset() (self.rng)",
                 )
 
-        steps = rollout(tutor, scene, seeds, max_steps=n_steps, on_act=watch)
-        for s in steps:
-            _check_action(
-                name, s.action, space, frozenset(cls.channels), f"(episode {s.episode}, step {s.t})"
-            )
+        channels = frozenset(cls.channels)
+
+        def check(action: Any, episode: int, t: int) -> None:
+            _check_action(name, action, space, channels, f"(episode {episode}, step {t})")
+
+        steps = rollout(tutor, scene, seeds, max_steps=n_steps, on_act=watch, check_action=check)
         return [dict(s.action) for s in steps]
 
     first, second = run(), run()
