@@ -179,7 +179,8 @@ def run_scenario(
             "episode": episode, "kind": kind, "return": round(ret, 10), "success": int(success),
             "steps": steps, **info["effort"],
         }
-        row.update(learner.stats())
+        for key, value in learner.stats().items():  # never let a stat overwrite a standard column
+            row[key if key not in row else f"learner_{key}"] = value
         rows.append(row)
         if on_episode is not None:
             on_episode(row)
