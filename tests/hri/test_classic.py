@@ -342,12 +342,30 @@ def test_gridworld_wall_blocks_and_leaves_the_agent_in_place():
     assert P[s][NORTH] == [(1.0, s, 0.0, False)]
 
 
+def test_policy_evaluation_rejects_a_policy_that_never_ends():
+    env = hri.make("classic/cliff-walking-v0")
+    T, R = env.model_arrays()
+    always_left = np.zeros((env.n_states, 4))
+    always_left[:, LEFT] = 1.0
+    with pytest.raises(ValueError, match="does not terminate"):
+        policy_evaluation(T, R, 1.0, always_left, env.terminal)
+    with pytest.raises(ValueError, match="summing to 1"):
+        policy_evaluation(T, R, 1.0, always_left * 2, env.terminal)
+
+
+def test_value_iteration_reports_divergence():
+    T = np.ones((1, 1, 1))  # one state that pays +1 forever, undiscounted
+    with pytest.raises(RuntimeError, match="did not converge in 50 sweeps"):
+        value_iteration(T, np.ones((1, 1)), 1.0, max_iter=50)
+
+
 # -- common to every scene -------------------------------------------------------------
 @pytest.mark.parametrize("scene_id", SCENE_IDS)
 def test_model_is_a_distribution_and_terminals_absorb(scene_id):
     env = hri.make(scene_id)
     T, R = env.model_arrays()
     np.testing.assert_allclose(T.sum(axis=2), 1.0)
+    assert env.metadata["discount"] == env.discount == (0.9 if "4x3" in scene_id else 1.0)
     for t in np.flatnonzero(env.terminal):
         assert (T[t, :, t] == 1).all() and (R[t] == 0).all()
     for row in env.transition_model().values():
