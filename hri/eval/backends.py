@@ -65,6 +65,24 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
         pool.shutdown(wait=False, cancel_futures=True)
 
 
+def _init_local_ray(ray: Any, workers: int) -> None:
+    """Start a local Ray instance whose workers import from this process's ``sys.path``.
+
+    The raylet, and so every worker it starts, inherits the environment at
+    ``ray.init``; PYTHONPATH is set only for that call. (A ``runtime_env`` would
+    do the same but starts a separate, slower worker pool.)
+    """
+    old = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p and os.path.isdir(p))
+    try:
+        ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING")
+    finally:
+        if old is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = old
+
+
 def _ray(
     tasks: list[dict[str, Any]], workers: int, address: str | None
 ) -> Iterator[dict[str, Any]]:
@@ -77,14 +95,7 @@ def _ray(
         if address is not None:
             ray.init(address=address, logging_level="WARNING", log_to_driver=True)
         else:
-            # Workers of a local instance import the run function from the parent's path.
-            path = os.pathsep.join(p for p in sys.path if p and os.path.isdir(p))
-            ray.init(
-                num_cpus=workers,
-                include_dashboard=False,
-                logging_level="WARNING",
-                runtime_env={"env_vars": {"PYTHONPATH": path}},
-            )
+            _init_local_ray(ray, workers)
         started = True
     try:
         remote = ray.remote(num_cpus=1, max_retries=1)(execute_run)

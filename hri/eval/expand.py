@@ -94,6 +94,8 @@ def apply_override(data: dict[str, Any], path: str, value: Any) -> None:
         elif isinstance(node, dict):
             if last:
                 node[part] = copy.deepcopy(value)
+            elif part not in node and parts[depth + 1].isdigit():
+                raise KeyError(f"{here}: no such list to index with {parts[depth + 1]}")
             else:
                 node = node.setdefault(part, {})
         else:
