@@ -76,6 +76,7 @@ def rollout(
     max_steps: int | None = None,
     on_act: Callable[[str], None] | None = None,
     check_action: Callable[[Any, int, int], None] | None = None,
+    allowed_channels: frozenset[str] | set[str] | None = None,
 ) -> list[Step]:
     """Run ``tutor`` as ``tutor_0`` of ``scene`` for one episode per seed.
 
@@ -86,7 +87,11 @@ def rollout(
     after each. ``max_steps`` caps each episode. ``on_act(method)``, if given,
     is called after every call into the tutor (the checker uses it to watch
     the global random state); ``check_action(action, episode, t)``, if given,
-    sees every tutor action before the scene does. Returns every step, in order.
+    sees every tutor action before the scene does. ``allowed_channels``, if
+    given, masks every other channel to "no cue" before the scene sees the
+    action, as the run loop does by protocol (e.g. ``{"point", "gaze",
+    "feedback"}`` for a practice episode without demonstrations); ``Step.action``
+    keeps what the tutor proposed. Returns every step, in order.
     """
     n_actions = int(scene.action_space(ROBOT).n)
     steps: list[Step] = []
@@ -107,7 +112,10 @@ def rollout(
                 robot_action = random_robot(obs[ROBOT], robot_rng, n_actions)
             else:
                 robot_action = int(robot(obs[ROBOT], robot_rng))
-            new_obs, rewards, _, _, infos = scene.step({ROBOT: robot_action, TUTOR: action})
+            sent = action
+            if allowed_channels is not None:
+                sent = {k: (v if k in allowed_channels else NO_CUE[k]) for k, v in action.items()}
+            new_obs, rewards, _, _, infos = scene.step({ROBOT: robot_action, TUTOR: sent})
             steps.append(
                 Step(episode, t, obs[TUTOR], action, robot_action, new_obs[ROBOT],
                      new_obs[TUTOR], float(rewards[ROBOT]), infos[ROBOT])
