@@ -71,17 +71,19 @@ class TDControl:
 
         ``next_action`` is required by Sarsa and ``next_probs`` ``(n_actions,)``
         (the policy at ``next_state``) by expected Sarsa, unless ``terminal``.
+        Sarsa given ``next_probs`` but no ``next_action`` bootstraps on the
+        expectation (a truncated episode has no next action).
         """
         if terminal:
             return float(reward)
         row = self.q.row(next_state)
         if self.method == "q_learning":
             boot = row.max()
-        elif self.method == "sarsa":
-            if next_action is None:
-                raise ValueError("sarsa needs the next executed action (next_action)")
+        elif self.method == "sarsa" and next_action is not None:
             boot = row[next_action]
-        else:
+        elif self.method == "sarsa" and next_probs is None:
+            raise ValueError("sarsa needs the next executed action (next_action)")
+        else:  # expected Sarsa, or Sarsa without a next action (an episode cut short)
             if next_probs is None:
                 raise ValueError("expected_sarsa needs the policy at the next state (next_probs)")
             boot = float(np.dot(next_probs, row))
