@@ -10,16 +10,20 @@ Geometry works in 2-D (grid scenes) and 3-D (tabletop). Angles are radians.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from gymnasium import spaces
 
 __all__ = [
     "FEEDBACK_VALUES",
     "NO_REFERENT",
+    "NormalStream",
     "angle_between",
     "cue_space",
     "feedback_index",
     "noisy_direction",
+    "noisy_ray_2d",
     "ray_to",
     "referent_angles",
     "tutor_action_space",
@@ -60,10 +64,14 @@ def cue_space(n_tutors: int, dim: int, extent: float) -> spaces.Box:
     return spaces.Box(np.tile(low, (n_tutors, 1)), np.tile(high, (n_tutors, 1)), dtype=np.float32)
 
 
+_NO_DIRECTION = "a cue direction needs distinct origin and target"
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v)
+    # math.hypot on the few components: numpy's norm costs more than the division here
+    n = math.hypot(*v) if v.ndim == 1 else float(np.linalg.norm(v))
     if n < 1e-12:
-        raise ValueError("a cue direction needs distinct origin and target")
+        raise ValueError(_NO_DIRECTION)
     return v / n
 
 
@@ -84,8 +92,9 @@ def noisy_direction(direction: np.ndarray, sigma: float, rng: np.random.Generato
     d = _unit(np.asarray(direction, float))
     angle = rng.normal(0.0, 1.0) * sigma
     if d.shape == (2,):
-        c, s = np.cos(angle), np.sin(angle)
-        return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+        c, s = math.cos(angle), math.sin(angle)
+        dx, dy = float(d[0]), float(d[1])
+        return np.array([c * dx - s * dy, s * dx + c * dy])
     if d.shape == (3,):
         helper = rng.normal(size=3)
         axis = helper - helper.dot(d) * d
@@ -113,3 +122,49 @@ def referent_angles(origin: np.ndarray, direction: np.ndarray, points: np.ndarra
     norms = np.linalg.norm(diff, axis=1)
     cos = np.where(norms > 1e-12, diff @ d / np.maximum(norms, 1e-12), -1.0)
     return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def noisy_ray_2d(
+    origin: tuple[float, float], target: tuple[float, float], angle: float
+) -> tuple[float, float]:
+    """The unit direction from ``origin`` to ``target`` rotated by ``angle`` (radians), in 2-D.
+
+    The scalar twin of ``noisy_direction(ray_to(origin, target), sigma, rng)``
+    for scenes that step fast: plain floats in and out, and the caller draws
+    the angle (``sigma * z`` with ``z`` from a :class:`NormalStream`).
+    """
+    dx, dy = target[0] - origin[0], target[1] - origin[1]
+    n = math.hypot(dx, dy)
+    if n < 1e-12:
+        raise ValueError(_NO_DIRECTION)
+    dx, dy = dx / n, dy / n
+    c, s = math.cos(angle), math.sin(angle)
+    return c * dx - s * dy, s * dx + c * dy
+
+
+class NormalStream:
+    """Standard normal draws from a Generator, fetched ``block`` at a time.
+
+    One ``rng.standard_normal(block)`` call costs about as much as a handful
+    of scalar ``rng.normal()`` calls, so a scene that needs one draw per cue
+    takes them from here. The values are exactly those of successive scalar
+    draws from ``rng``; only *when* ``rng`` advances differs (a block at a
+    time), so given the same seed the results are the same. Callers draw once
+    per cue whatever the noise setting (as :func:`noisy_direction` does), so
+    turning noise on or off never shifts the other random streams.
+    """
+
+    def __init__(self, rng: np.random.Generator, block: int = 256) -> None:
+        self.rng = rng
+        self.block = block
+        self._values: list[float] = []
+        self._next = 0
+
+    def __call__(self) -> float:
+        """The next draw from ``N(0, 1)``."""
+        if self._next >= len(self._values):
+            self._values = self.rng.standard_normal(self.block).tolist()
+            self._next = 0
+        z = self._values[self._next]
+        self._next += 1
+        return z

@@ -24,7 +24,6 @@ A demonstration at step t is executed at step t, in the state the tutor saw.
 from __future__ import annotations
 
 import functools
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar, Literal
 
@@ -34,7 +33,15 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from hri.cues import FEEDBACK_VALUES, cue_space, noisy_direction, ray_to, tutor_action_space
+from hri.cues import (
+    FEEDBACK_VALUES,
+    NormalStream,
+    cue_space,
+    noisy_direction,
+    noisy_ray_2d,
+    ray_to,
+    tutor_action_space,
+)
 
 __all__ = ["CHANNELS", "Oracle", "SceneOptions", "SocialScene", "robot_id", "tutor_id"]
 
@@ -61,12 +68,16 @@ class SceneOptions(BaseModel):
 
     n_tutors: int = Field(1, ge=0, le=8, description="number of tutors in the scene")
     point_noise: NonNegAngle | list[NonNegAngle] = Field(
-        0.05, description="std of the pointing ray's angular motor noise (rad); one value or one per tutor"
+        0.05,
+        description="std of the pointing ray's angular motor noise (rad); one value or one per tutor",
     )
     gaze_noise: NonNegAngle | list[NonNegAngle] = Field(
-        0.15, description="std of the gaze direction's angular jitter (rad); one value or one per tutor"
+        0.15,
+        description="std of the gaze direction's angular jitter (rad); one value or one per tutor",
     )
-    cue_delay: int = Field(0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived")
+    cue_delay: int = Field(
+        0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived"
+    )
     feedback_delay: int = Field(0, ge=0, le=50, description="steps before feedback is perceived")
     max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
     render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
@@ -103,14 +114,6 @@ class Oracle:
     phase: int
     phase_name: str
     goal: np.ndarray
-
-
-@dataclass
-class _Pending:
-    due: int
-    tutor: int
-    kind: str  # "point" | "gaze" | "feedback"
-    value: Any
 
 
 @dataclass
@@ -191,12 +194,17 @@ class SocialScene(ParallelEnv):
         self.options = options
         self.render_mode = options.render_mode
         self.possible_agents = [ROBOT] + [tutor_id(i) for i in range(options.n_tutors)]
+        self._tutor_ids = self.possible_agents[1:]
+        self._tutor_index = {a: i for i, a in enumerate(self._tutor_ids)}
+        # per-tutor body noise, read every cue: looked up once here, not through pydantic each step
+        self._point_sigma = [options.noise("point_noise", i) for i in range(options.n_tutors)]
+        self._gaze_sigma = [options.noise("gaze_noise", i) for i in range(options.n_tutors)]
         self.agents: list[str] = []
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self._t = 0
         self._world_ready = False
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 - one space object per agent, as PettingZoo asks
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
     def observation_space(self, agent: str) -> spaces.Space:
         n_t = self.options.n_tutors
         if agent == ROBOT:
@@ -227,7 +235,7 @@ class SocialScene(ParallelEnv):
             }
         )
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019
+    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Space:
         if agent == ROBOT:
             return spaces.Discrete(self.n_robot_actions)
@@ -247,11 +255,19 @@ class SocialScene(ParallelEnv):
         self._world_ready = True
         self.agents = list(self.possible_agents)
         self._t = 0
-        self._queue: deque[_Pending] = deque()
+        # cues in flight: due step -> [(tutor, kind, value)]; kind is "point" | "gaze" | "feedback"
+        self._pending: dict[int, list[tuple[int, str, Any]]] = {}
+        # the cue noise of this episode, drawn from np_random a block at a time
+        self._normals = NormalStream(rng)
         self._bodies = []
         for i in range(self.options.n_tutors):
             hand, head, heading = self._tutor_body(i)
-            self._bodies.append(_TutorBody(np.asarray(hand, float), np.asarray(head, float), np.asarray(heading, float)))
+            self._bodies.append(
+                _TutorBody(
+                    np.asarray(hand, float), np.asarray(head, float), np.asarray(heading, float)
+                )
+            )
+        self._effort_sum = dict.fromkeys(CHANNELS, 0)
         self._last_action = -1
         self._last_optimal = 0  # 0 none, 1 optimal, 2 not optimal
         self._demonstrated = False
@@ -267,30 +283,34 @@ class SocialScene(ParallelEnv):
         self._seen_point = np.zeros((n_t, w), np.float32)
         self._seen_gaze = np.zeros((n_t, w), np.float32)
         self._seen_feedback = np.zeros(n_t, np.float32)
+        self._seen_out_of_bounds = False  # True once a perceived ray leaves the observation bounds
 
     def step(self, actions: dict[str, Any]):
         if not self.agents:
             raise RuntimeError("step() called on a finished episode; call reset()")
         opts = self.options
         oracle_before = self._oracle_now
-        tutor_actions = {
-            i: actions.get(tutor_id(i)) for i in range(opts.n_tutors) if actions.get(tutor_id(i)) is not None
-        }
+        tutor_actions = [
+            (i, act) for i, a in enumerate(self._tutor_ids) if (act := actions.get(a)) is not None
+        ]
 
         # 1. kinesthetic demonstration: the first demonstrating tutor drives the robot
         robot_action = actions.get(ROBOT)
         demonstrated = False
-        for i, act in tutor_actions.items():
-            if int(act["demo"]) > 0:
-                robot_action = int(act["demo"]) - 1
+        for i, act in tutor_actions:
+            demo = int(act["demo"])
+            if demo > 0:
+                robot_action = demo - 1
                 demonstrated = True
-                self._bodies[i].effort["demos"] += 1
+                self._count_effort(i, "demos")
                 break
         if robot_action is None:
             robot_action = 0  # a robot that gives no action waits (action 0 must be "wait"/no-op)
         robot_action = int(robot_action)
         if not 0 <= robot_action < self.n_robot_actions:
-            raise ValueError(f"robot action {robot_action} outside Discrete({self.n_robot_actions})")
+            raise ValueError(
+                f"robot action {robot_action} outside Discrete({self.n_robot_actions})"
+            )
 
         # 2. the world moves
         reward = float(self._robot_act(robot_action))
@@ -299,40 +319,12 @@ class SocialScene(ParallelEnv):
         self._last_optimal = 1 if oracle_before.optimal[robot_action] else 2
         self._demonstrated = demonstrated
 
-        # 3. cue physics: decisions become rays, delayed
-        referents = self._referent_positions()
-        for i, act in tutor_actions.items():
-            body = self._bodies[i]
-            point, gaze, fb = int(act["point"]), int(act["gaze"]), FEEDBACK_VALUES[int(act["feedback"])]
-            if gaze > 0:
-                true_dir = ray_to(body.head, referents[gaze - 1])
-                seen = noisy_direction(true_dir, opts.noise("gaze_noise", i), self.np_random)
-                body.heading = seen  # the head turns where it looks
-                self._queue.append(_Pending(self._t + opts.cue_delay, i, "gaze", (body.head.copy(), seen)))
-                body.effort["gaze"] += 1
-            if point > 0:
-                true_dir = ray_to(body.hand, referents[point - 1])
-                seen = noisy_direction(true_dir, opts.noise("point_noise", i), self.np_random)
-                self._queue.append(_Pending(self._t + opts.cue_delay, i, "point", (body.hand.copy(), seen)))
-                body.effort["pointing"] += 1
-            if fb != 0:
-                self._queue.append(_Pending(self._t + opts.feedback_delay, i, "feedback", fb))
-                body.effort["feedback_pos" if fb > 0 else "feedback_neg"] += 1
-
-        # 4. what arrives now is what the robot perceives this step
+        # 3. cue physics: decisions become rays, delayed; 4. what arrives now is perceived
         self._clear_perceived()
-        keep: deque[_Pending] = deque()
-        for p in self._queue:
-            if p.due > self._t:
-                keep.append(p)
-                continue
-            if p.kind == "feedback":
-                self._seen_feedback[p.tutor] = p.value
-            else:
-                origin, direction = p.value
-                row = np.concatenate([[1.0], origin, direction]).astype(np.float32)
-                (self._seen_point if p.kind == "point" else self._seen_gaze)[p.tutor] = row
-        self._queue = keep
+        if tutor_actions:
+            self._give_cues(tutor_actions)
+        for tutor, kind, value in self._pending.pop(self._t, ()):
+            self._perceive(tutor, kind, value)
         self._t += 1
 
         # 5. bookkeeping
@@ -340,9 +332,9 @@ class SocialScene(ParallelEnv):
         self._success = done
         truncated = (not done) and self._t >= opts.max_cycles
         self._oracle_now = self._oracle()
-        agents = list(self.agents)
+        agents = self.agents
         obs = {a: self._observe(a) for a in agents}
-        rewards = {a: reward for a in agents}  # cooperative: tutors share the task reward
+        rewards = dict.fromkeys(agents, reward)  # cooperative: tutors share the task reward
         terms = dict.fromkeys(agents, done)
         truncs = dict.fromkeys(agents, truncated)
         infos = {a: self._info(a) for a in agents}
@@ -352,20 +344,93 @@ class SocialScene(ParallelEnv):
             self.render()
         return obs, rewards, terms, truncs, infos
 
+    def _give_cues(self, tutor_actions: list[tuple[int, Any]]) -> None:
+        """Turn each tutor's point/gaze/feedback decision into a cue in flight."""
+        opts = self.options
+        referents = np.asarray(self._referent_positions(), float)
+        cue_due, feedback_due = self._t + opts.cue_delay, self._t + opts.feedback_delay
+        for i, act in tutor_actions:
+            body = self._bodies[i]
+            point, gaze, fb = (
+                int(act["point"]),
+                int(act["gaze"]),
+                FEEDBACK_VALUES[int(act["feedback"])],
+            )
+            if (
+                gaze > 0
+            ):  # gaze before point: the order of the noise draws is part of the seed's meaning
+                origin, seen = self._noisy_ray(body.head, referents[gaze - 1], self._gaze_sigma[i])
+                body.heading = np.array(seen, dtype=float)  # the head turns where it looks
+                self._send(cue_due, i, "gaze", (origin, seen))
+                self._count_effort(i, "gaze")
+            if point > 0:
+                origin, seen = self._noisy_ray(
+                    body.hand, referents[point - 1], self._point_sigma[i]
+                )
+                self._send(cue_due, i, "point", (origin, seen))
+                self._count_effort(i, "pointing")
+            if fb != 0:
+                self._send(feedback_due, i, "feedback", fb)
+                self._count_effort(i, "feedback_pos" if fb > 0 else "feedback_neg")
+
+    def _noisy_ray(self, origin: np.ndarray, target: np.ndarray, sigma: float) -> tuple[Any, Any]:
+        """(origin, unit direction) of a ray toward ``target`` with angular noise ``sigma``.
+
+        Exactly one standard normal per ray, whatever ``sigma`` (see :func:`noisy_direction`).
+        """
+        if self.dim == 2:  # scalar math: numpy's per-call cost dominates on 2-vectors
+            if self._normals.rng is not self.np_random:  # the generator was replaced: follow it
+                self._normals = NormalStream(self.np_random)
+            o = tuple(origin.tolist())
+            return o, noisy_ray_2d(o, target.tolist(), self._normals() * sigma)
+        return origin.copy(), noisy_direction(ray_to(origin, target), sigma, self.np_random)
+
+    def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
+        if due == self._t:  # no delay: perceived this very step
+            self._perceive(tutor, kind, value)
+        else:
+            self._pending.setdefault(due, []).append((tutor, kind, value))
+
+    def _perceive(self, tutor: int, kind: str, value: Any) -> None:
+        """Write an arriving cue into what the robot perceives this step.
+
+        A tutor sends at most one cue of a kind per step and each kind has one
+        delay, so at most one cue of a kind arrives per tutor and step.
+        """
+        if kind == "feedback":
+            self._seen_feedback[tutor] = value
+            return
+        origin, direction = value
+        row = (1.0, *origin, *direction)
+        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = row
+        if max(map(abs, row)) > self.extent:
+            self._seen_out_of_bounds = True
+
+    def _count_effort(self, tutor: int, channel: str) -> None:
+        self._bodies[tutor].effort[channel] += 1
+        self._effort_sum[channel] += 1
+
     # -- observations and infos --------------------------------------------------
     def _observe(self, agent: str) -> dict[str, Any]:
         last = self._last_action + 1
         if agent == ROBOT:
-            ext = self.extent
+            if self._seen_out_of_bounds:
+                ext = self.extent
+                point, gaze = (
+                    np.clip(self._seen_point, -ext, ext),
+                    np.clip(self._seen_gaze, -ext, ext),
+                )
+            else:  # clipping would change nothing
+                point, gaze = self._seen_point.copy(), self._seen_gaze.copy()
             return {
                 **self._robot_world_obs(),
-                "point": np.clip(self._seen_point, -ext, ext),
-                "gaze": np.clip(self._seen_gaze, -ext, ext),
+                "point": point,
+                "gaze": gaze,
                 "feedback": self._seen_feedback.copy(),
                 "demonstrated": int(self._demonstrated),
                 "last_action": last,
             }
-        i = int(agent.split("_")[1])
+        i = self._tutor_index[agent]
         o = self._oracle_now
         return {
             "target": o.target + 1,
@@ -382,7 +447,7 @@ class SocialScene(ParallelEnv):
 
     def effort(self) -> dict[str, int]:
         """Cues given so far this episode, summed over tutors, by channel."""
-        return {c: sum(b.effort[c] for b in self._bodies) for c in CHANNELS}
+        return dict(self._effort_sum)  # kept equal to the sum of the bodies' counters
 
     def _info(self, agent: str) -> dict[str, Any]:
         o = self._oracle_now
@@ -391,12 +456,12 @@ class SocialScene(ParallelEnv):
             "phase_name": o.phase_name,
             "success": self._success,
             "step": self._t,
-            "effort": self.effort(),
+            "effort": dict(self._effort_sum),
         }
         if agent == ROBOT:
             info["executed_action"] = self._last_action
         else:
-            info["own_effort"] = dict(self._bodies[int(agent.split("_")[1])].effort)
+            info["own_effort"] = dict(self._bodies[self._tutor_index[agent]].effort)
         return info
 
     # -- rendering ----------------------------------------------------------------
@@ -419,7 +484,11 @@ class SocialScene(ParallelEnv):
     # -- helpers for renderers ----------------------------------------------------
     def perceived_cues(self) -> dict[str, np.ndarray]:
         """What the robot perceives now: ``point``/``gaze`` rows ``[active, origin, dir]``."""
-        return {"point": self._seen_point.copy(), "gaze": self._seen_gaze.copy(), "feedback": self._seen_feedback.copy()}
+        return {
+            "point": self._seen_point.copy(),
+            "gaze": self._seen_gaze.copy(),
+            "feedback": self._seen_feedback.copy(),
+        }
 
     def tutor_bodies(self) -> list[_TutorBody]:
         return self._bodies

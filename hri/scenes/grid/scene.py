@@ -21,26 +21,37 @@ WAIT, NORTH, SOUTH, WEST, EAST, PICK, PLACE = range(7)
 MOVES = {NORTH: (0, -1), SOUTH: (0, 1), WEST: (-1, 0), EAST: (1, 0)}
 STEP_COST = 0.01
 MAX_OBJECTS = 6
+#: oracles remembered per scene (a few hundred states per task in practice); cleared when full
+ORACLE_CACHE_SIZE = 4096
 
 
 class GridOptions(SceneOptions):
     layout: Literal["open", "two_rooms", "four_rooms"] = Field(
         "two_rooms", description="the map: 'open' (7x7), 'two_rooms' (11x5), 'four_rooms' (11x11)"
     )
-    task: Literal["fetch", "put", "sort", "sequence"] = Field("fetch", description="what the robot must do")
+    task: Literal["fetch", "put", "sort", "sequence"] = Field(
+        "fetch", description="what the robot must do"
+    )
     n_objects: int = Field(3, ge=1, le=MAX_OBJECTS, description="objects in the scene")
-    target: str | None = Field(None, description="fetch/put: the object, e.g. 'red ball' (default: the first)")
+    target: str | None = Field(
+        None, description="fetch/put: the object, e.g. 'red ball' (default: the first)"
+    )
     destination: str | None = Field(None, description="put: the container, e.g. 'blue bin'")
-    sequence_length: int = Field(2, ge=1, le=MAX_OBJECTS, description="sequence: placements in the sequence")
+    sequence_length: int = Field(
+        2, ge=1, le=MAX_OBJECTS, description="sequence: placements in the sequence"
+    )
     reward: Literal["sparse", "dense"] = Field(
         "dense", description="'sparse': 1 on success; 'dense': +1 per subgoal, -0.01 per step"
     )
     object_layout: Literal["fixed", "random"] = Field(
-        "fixed", description="'fixed': objects placed by layout_seed; 'random': by each reset's seed"
+        "fixed",
+        description="'fixed': objects placed by layout_seed; 'random': by each reset's seed",
     )
     layout_seed: int = Field(0, ge=0, description="seed of the fixed object placement")
     random_start: bool = Field(False, description="start the robot on a random free cell")
-    view_radius: float | None = Field(None, gt=0, description="robot sees objects within this many cells (None: all)")
+    view_radius: float | None = Field(
+        None, gt=0, description="robot sees objects within this many cells (None: all)"
+    )
     max_cycles: int = Field(100, ge=1, description="steps before the episode is truncated")
 
 
@@ -56,13 +67,19 @@ class GridScene(SocialScene):
         o = self.options
         self.layout = LAYOUTS[o.layout]
         if o.n_tutors > len(self.layout.tutors):
-            raise OptionError(f"layout {o.layout!r} has room for at most {len(self.layout.tutors)} tutors, got n_tutors={o.n_tutors}")
+            raise OptionError(
+                f"layout {o.layout!r} has room for at most {len(self.layout.tutors)} tutors, got n_tutors={o.n_tutors}"
+            )
         self.width, self.height = self.layout.width, self.layout.height
         self.extent = float(max(self.width, self.height))
-        self.object_names = [f"{COLOURS[i % 3]} {SHAPES[(i + i // 3) % 3]}" for i in range(o.n_objects)]
+        self.object_names = [
+            f"{COLOURS[i % 3]} {SHAPES[(i + i // 3) % 3]}" for i in range(o.n_objects)
+        ]
         self.object_colour = np.array([i % 3 for i in range(o.n_objects)])
         self.object_shape = np.array([(i + i // 3) % 3 for i in range(o.n_objects)])
-        self.place_names = [f"{c} bin" for c in COLOURS] + [name for name, _ in self.layout.locations]
+        self.place_names = [f"{c} bin" for c in COLOURS] + [
+            name for name, _ in self.layout.locations
+        ]
         self.place_cells = list(self.layout.bins) + [cell for _, cell in self.layout.locations]
         self.n_bins = len(self.layout.bins)
         self.n_referents = o.n_objects + len(self.place_names)
@@ -77,16 +94,30 @@ class GridScene(SocialScene):
             self.walkable[y, x] = False
         special = set(self.place_cells) | {self.layout.robot}
         self.free_cells = [
-            (x, y) for y in range(self.height) for x in range(self.width)
+            (x, y)
+            for y in range(self.height)
+            for x in range(self.width)
             if self.walkable[y, x] and (x, y) not in special
         ]
         self._dist_cache: dict[tuple[int, int], np.ndarray] = {}
         self._fixed_objects = self._place_objects(np.random.default_rng(o.layout_seed))
+        # caches of what depends only on the state they are keyed by (see _oracle, _referent_positions,
+        # _robot_world_obs): a step rebuilds only what changed
+        self._goal = self._goal_array()
+        self._oracle_cache: dict[tuple, Oracle] = {}
+        self._place_xy = np.array(self.place_cells, dtype=float) + 0.5
+        self._places_obs = np.array(
+            [(x, y, k) for k, (x, y) in enumerate(self.place_cells)], dtype=np.float32
+        )
+        self._refs_key: bytes | None = None
+        self._objects_key: bytes | None = None
 
     # -- the task -----------------------------------------------------------------
     def _object_index(self, name: str, key: str) -> int:
         if name not in self.object_names:
-            raise OptionError(f"{key}={name!r} is not an object of this scene; objects: {self.object_names}")
+            raise OptionError(
+                f"{key}={name!r} is not an object of this scene; objects: {self.object_names}"
+            )
         return self.object_names.index(name)
 
     def _compile_task(self) -> Task:
@@ -102,14 +133,26 @@ class GridScene(SocialScene):
             elif o.destination in place_of:
                 where = place_of[o.destination]
             else:
-                raise OptionError(f"destination={o.destination!r} is not a place of this scene; places: {self.place_names}")
+                raise OptionError(
+                    f"destination={o.destination!r} is not a place of this scene; places: {self.place_names}"
+                )
             return Task("put", ((what, where),), ordered=True)
         if o.task == "sort":
-            return Task("sort", tuple((i, int(self.object_colour[i])) for i in range(o.n_objects)), ordered=False)
+            return Task(
+                "sort",
+                tuple((i, int(self.object_colour[i])) for i in range(o.n_objects)),
+                ordered=False,
+            )
         if o.sequence_length > o.n_objects:
-            raise OptionError(f"sequence_length={o.sequence_length} needs at least as many objects, got n_objects={o.n_objects}")
+            raise OptionError(
+                f"sequence_length={o.sequence_length} needs at least as many objects, got n_objects={o.n_objects}"
+            )
         n_places = len(self.place_names)
-        return Task("sequence", tuple((i, (i + 3) % n_places) for i in range(o.sequence_length)), ordered=True)
+        return Task(
+            "sequence",
+            tuple((i, (i + 3) % n_places) for i in range(o.sequence_length)),
+            ordered=True,
+        )
 
     def _place_objects(self, rng: np.random.Generator) -> np.ndarray:
         cells = rng.choice(len(self.free_cells), size=self.options.n_objects, replace=False)
@@ -118,7 +161,9 @@ class GridScene(SocialScene):
     # -- world state ----------------------------------------------------------------
     def _make_world(self, rng: np.random.Generator) -> None:
         o = self.options
-        self.obj_pos = self._fixed_objects.copy() if o.object_layout == "fixed" else self._place_objects(rng)
+        self.obj_pos = (
+            self._fixed_objects.copy() if o.object_layout == "fixed" else self._place_objects(rng)
+        )
         taken = {tuple(p) for p in self.obj_pos}
         if o.random_start:
             choices = [c for c in self.free_cells if c not in taken]
@@ -127,6 +172,7 @@ class GridScene(SocialScene):
             self.robot = np.array(self.layout.robot, dtype=np.int64)
         self.held = -1
         self.done_mask = np.zeros(len(self.task.subgoals), dtype=bool)
+        self._progress_stale = True  # the first step recomputes progress whatever the action
 
     def _place_at(self, cell: tuple[int, int]) -> int:
         try:
@@ -152,20 +198,26 @@ class GridScene(SocialScene):
         return int(self.done_mask.sum()) - before
 
     def _robot_act(self, action: int) -> float:
-        x, y = int(self.robot[0]), int(self.robot[1])
+        x, y = self.robot.tolist()
+        # progress depends only on the objects' cells and what is held: recompute it only when they change
+        changed, self._progress_stale = self._progress_stale, False
         if action in MOVES:
             dx, dy = MOVES[action]
             if self.walkable[y + dy, x + dx]:
                 self.robot[:] = (x + dx, y + dy)
                 if self.held >= 0:
                     self.obj_pos[self.held] = self.robot
+                    changed = True
         elif action == PICK and self.held < 0:
-            here = np.flatnonzero((self.obj_pos[:, 0] == x) & (self.obj_pos[:, 1] == y))
-            if here.size:
-                self.held = int(here[0])
+            for i, cell in enumerate(self.obj_pos.tolist()):
+                if cell == [x, y]:  # the first object in this cell, by index
+                    self.held = i
+                    changed = True
+                    break
         elif action == PLACE and self.held >= 0 and self._can_drop((x, y)):
             self.held = -1
-        newly = self._refresh_progress()
+            changed = True
+        newly = self._refresh_progress() if changed else 0
         if self.options.reward == "sparse":
             return 1.0 if self._task_done() and newly > 0 else 0.0
         return float(newly) - STEP_COST
@@ -174,7 +226,9 @@ class GridScene(SocialScene):
         """Objects go anywhere in a bin or a named place; on bare floor one per cell."""
         if self._place_at(cell) >= 0:
             return True
-        others = [i for i in range(len(self.obj_pos)) if i != self.held and tuple(self.obj_pos[i]) == cell]
+        others = [
+            i for i in range(len(self.obj_pos)) if i != self.held and tuple(self.obj_pos[i]) == cell
+        ]
         return not others
 
     def _task_done(self) -> bool:
@@ -213,11 +267,33 @@ class GridScene(SocialScene):
                 optimal[a] = True
         return optimal
 
-    def _oracle(self) -> Oracle:
+    def _goal_array(self) -> np.ndarray:
+        """``(max_subgoals, 2)`` the task as (what, where) referent pairs, ``-1``-padded (read-only)."""
         goal = np.full((self.max_subgoals, 2), -1, dtype=np.int64)
         n_obj = self.options.n_objects
         for j, (what, where) in enumerate(self.task.subgoals):
             goal[j] = (what, n_obj + where)
+        goal.flags.writeable = False
+        return goal
+
+    def _oracle(self) -> Oracle:
+        """The ground truth of the current state, remembered by state (the oracle is a pure
+        function of the robot's cell, what it holds, the objects' cells and the subgoals done).
+
+        Oracles are shared between steps with the same state, so their arrays are read-only.
+        """
+        key = (self.robot.tobytes(), self.held, self.obj_pos.tobytes(), self.done_mask.tobytes())
+        oracle = self._oracle_cache.get(key)
+        if oracle is None:
+            if len(self._oracle_cache) >= ORACLE_CACHE_SIZE:
+                self._oracle_cache.clear()
+            oracle = self._oracle_cache[key] = self._compute_oracle()
+            oracle.optimal.flags.writeable = False
+        return oracle
+
+    def _compute_oracle(self) -> Oracle:
+        goal = self._goal
+        n_obj = self.options.n_objects
         j = self._current_subgoal()
         optimal = np.zeros(self.n_robot_actions, dtype=bool)
         if j < 0:
@@ -227,7 +303,11 @@ class GridScene(SocialScene):
         rcell = (int(self.robot[0]), int(self.robot[1]))
         k = int(self.done_mask.sum())  # phases count placements done, whatever their order (sort)
         if self.held == what:
-            target, phase, name = n_obj + where, 2 * k + 1, f"carry:{self.object_names[what]}->{self.place_names[where]}"
+            target, phase, name = (
+                n_obj + where,
+                2 * k + 1,
+                f"carry:{self.object_names[what]}->{self.place_names[where]}",
+            )
             dest = self.place_cells[where]
             if rcell == dest:
                 optimal[PLACE] = True
@@ -250,8 +330,13 @@ class GridScene(SocialScene):
 
     # -- geometry -----------------------------------------------------------------
     def _referent_positions(self) -> np.ndarray:
-        cells = np.concatenate([self.obj_pos, np.array(self.place_cells)], axis=0)
-        return cells.astype(float) + 0.5  # cell centres
+        key = self.obj_pos.tobytes()  # places never move: rebuild only when an object did
+        if key != self._refs_key:
+            self._refs = np.concatenate(
+                [self.obj_pos + 0.5, self._place_xy], axis=0
+            )  # cell centres
+            self._refs_key = key
+        return self._refs.copy()
 
     def referent_names(self) -> list[str]:
         return self.object_names + self.place_names
@@ -286,7 +371,8 @@ class GridScene(SocialScene):
             return np.ones(len(self.obj_pos), dtype=bool)
         return np.linalg.norm(self.obj_pos - self.robot, axis=1) <= r
 
-    def _robot_world_obs(self) -> dict:
+    def _objects_obs(self) -> np.ndarray:
+        """``(n_objects, 5)`` ``[x, y, visible, colour, shape]``, -1 where not visible."""
         vis = self._visible()
         objects = np.full((len(self.obj_pos), 5), -1.0, dtype=np.float32)
         objects[:, 2] = 0.0
@@ -294,12 +380,21 @@ class GridScene(SocialScene):
         objects[vis, 2] = 1.0
         objects[vis, 3] = self.object_colour[vis]
         objects[vis, 4] = self.object_shape[vis]
-        places = np.array([(x, y, k) for k, (x, y) in enumerate(self.place_cells)], dtype=np.float32)
+        return objects
+
+    def _robot_world_obs(self) -> dict:
+        # the objects array changes only when an object moves (or, with a view radius, the robot)
+        key = self.obj_pos.tobytes()
+        if self.options.view_radius is not None:
+            key += self.robot.tobytes()
+        if key != self._objects_key:
+            self._objects = self._objects_obs()
+            self._objects_key = key
         return {
             "position": self.robot.copy(),
             "holding": self.held + 1,
-            "objects": objects,
-            "places": places,
+            "objects": self._objects.copy(),
+            "places": self._places_obs.copy(),
         }
 
     # -- rendering ----------------------------------------------------------------
