@@ -87,11 +87,15 @@ class PandaArm:
         return float(sum(s[0] for s in self.p.getJointStates(self.id, FINGER_JOINTS)))
 
     # -- commands ------------------------------------------------------------
-    def ik(self, position: np.ndarray, orientation: np.ndarray | None = None) -> np.ndarray:
+    def ik(
+        self, position: np.ndarray, orientation: np.ndarray | None = None, iterations: int = 100
+    ) -> np.ndarray:
         """``(7,)`` joint angles putting the end effector at ``position`` (m), pointing down.
 
         pybullet's damped least squares from the current joint state, with the
         rest pose as null-space target so solutions stay near :data:`HOME`.
+        ``iterations``: solver iterations (fewer suffice when tracking a target
+        that moves a few mm per call).
         """
         orn = self.down if orientation is None else orientation
         ranges = list(self.upper - self.lower) + [0.04, 0.04]
@@ -104,7 +108,7 @@ class PandaArm:
             upperLimits=list(self.upper) + [0.04, 0.04],
             jointRanges=ranges,
             restPoses=list(HOME) + [0.04, 0.04],
-            maxNumIterations=100,
+            maxNumIterations=iterations,
             residualThreshold=1e-5,
         )
         return np.clip(np.array(q[:7]), self.lower, self.upper)

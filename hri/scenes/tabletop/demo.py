@@ -1,7 +1,7 @@
 """Kinesthetic demonstrations: a simulated person guiding the Panda's hand.
 
 The demonstrator moves the hand through via-points (above the object, down,
-grasp, lift, over the bin, lower, release, retreat) with minimum-jerk timing
+grasp, lift, over and down into the bin in one sweep, release, up, back) with minimum-jerk timing
 between them, durations that vary from one demonstration to the next
 (log-normal, ~15 %), via-points that vary by a few millimetres, and a small
 physiological tremor (AR(1) noise, 1.5 mm). Every draw comes from the
@@ -61,8 +61,7 @@ NOMINAL = {
     "down": 0.6,
     "close": 0.5,
     "lift": 0.5,
-    "carry": 1.1,
-    "lower": 0.5,
+    "carry": 1.3,
     "open": 0.4,
     "up": 0.4,
     "home": 0.8,
@@ -173,7 +172,7 @@ class Demonstrator:
         above = np.array([o[0], o[1], o[2] + PREGRASP_DZ]) + jit()
         down = np.array([o[0], o[1], z_grasp]) + np.array([*rng.normal(0.0, 0.002, 2), 0.0])
         lifted = np.array([down[0], down[1], carry])
-        over = np.array([b[0], b[1], carry]) + jit() * [1, 1, 0]
+        over = np.array([b[0], b[1], 0.0]) + jit() * [1, 1, 0]
         low = np.array([over[0], over[1], RELEASE_Z + rng.normal(0.0, 0.005)])
         up = np.array([low[0], low[1], carry])
         home = HOME_EE + jit() * 3
@@ -182,8 +181,7 @@ class Demonstrator:
             ("down", Waypoint(down, None, REACH)),
             ("close", Waypoint(down, CLOSED, GRASP)),
             ("lift", Waypoint(lifted, None, TRANSPORT)),
-            ("carry", Waypoint(over, None, TRANSPORT)),
-            ("lower", Waypoint(low, None, RELEASE)),
+            ("carry", Waypoint(low, None, TRANSPORT)),
             ("open", Waypoint(low, GRIPPER_OPEN, RELEASE)),
             ("up", Waypoint(up, None, RETREAT)),
             ("home", Waypoint(home, None, RETREAT)),

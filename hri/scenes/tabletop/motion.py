@@ -25,6 +25,7 @@ __all__ = [
     "Waypoint",
     "execute_cartesian",
     "execute_joint",
+    "execute_trajectory",
     "min_jerk",
 ]
 
@@ -33,6 +34,8 @@ PHASES = ("reach", "grasp", "transport", "release", "retreat")
 #: physics steps per control tick (240 Hz / 4 = 60 Hz control and recording)
 CONTROL_EVERY = 4
 CLOSED = 0.0
+#: IK iterations per control tick when tracking a moving Cartesian target
+TRACK_ITERATIONS = 10
 
 
 @dataclass(frozen=True)
@@ -122,7 +125,9 @@ def execute_cartesian(
     """The demonstrator's hand: minimum-jerk Cartesian motion between via-points.
 
     ``steps``: physics steps per waypoint. At every control tick the hand's
-    target (plus tremor) is turned into joint targets by IK and
+    target (plus tremor) is turned into joint targets by IK, the finger
+    command moves on the same minimum-jerk profile (a hand squeezing or
+    releasing a trigger), and
     ``on_control(phase)`` is called after the physics advanced (the recorder).
     """
     arm = world.arm
@@ -130,16 +135,49 @@ def execute_cartesian(
     for wp, n in zip(plan, steps, strict=True):
         _gripper_events(world, wp, start=True)
         goal = np.asarray(wp.position, float)
-        grip = wp.gripper
+        g0 = arm.gripper_target
+        g1 = g0 if wp.gripper is None else wp.gripper
         for k in range(0, n, CONTROL_EVERY):
             s = min_jerk((k + CONTROL_EVERY) / max(n, 1))
             target = start + s * (goal - start)
             if tremor is not None:
                 target = target + tremor()
-            arm.command(arm.ik(target), grip)
-            grip = None
+            grip = None if g1 == g0 else g0 + s * (g1 - g0)
+            arm.command(arm.ik(target, iterations=TRACK_ITERATIONS), grip)
             world.step(min(CONTROL_EVERY, n - k))
             if on_control is not None:
                 on_control(wp.phase)
         _gripper_events(world, wp, start=False)
         start = goal
+
+
+def execute_trajectory(
+    world: TabletopWorld,
+    positions: np.ndarray,
+    gripper: np.ndarray,
+    on_control=None,
+) -> None:
+    """Track a hand trajectory sampled at the control rate (a learner's reproduction).
+
+    ``positions``: ``(n, 3)`` hand targets (m), one per control tick (1/60 s);
+    ``gripper``: ``(n,)`` finger commands (m). The arm grasps after a tick
+    whose command is below half open, and lets go before a tick whose command
+    is at least half open. ``on_control(i)`` runs after tick ``i``.
+    """
+    arm = world.arm
+    positions = np.asarray(positions, float)
+    gripper = np.asarray(gripper, float)
+    if positions.ndim != 2 or positions.shape[1] != 3 or len(gripper) != len(positions):
+        raise ValueError(
+            f"need positions (n, 3) and gripper (n,), got {positions.shape} and {gripper.shape}"
+        )
+    for i, (target, g) in enumerate(zip(positions, gripper, strict=True)):
+        closing = g < 0.5 * GRIPPER_OPEN
+        if not closing and arm.held is not None:
+            arm.release()
+        arm.command(arm.ik(target, iterations=TRACK_ITERATIONS), float(g))
+        world.step(CONTROL_EVERY)
+        if closing and arm.held is None:
+            arm.try_grasp(world.objects)
+        if on_control is not None:
+            on_control(i)

@@ -181,6 +181,7 @@ class TabletopScene(SocialScene):
                 pointing[i] = k
                 self._bodies[i].hand = self.avatars[i].aim_hand(referents[k])
         t_before = self._t
+        self._drawn: dict[tuple[int, str], Any] = {}
         out = super().step(actions)
         for i, avatar in enumerate(self.avatars):
             if i in pointing:
@@ -193,14 +194,22 @@ class TabletopScene(SocialScene):
             avatar.show_rays(self._seen_point[i], self._seen_gaze[i])
         return out
 
+    def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
+        """Note each ray the base class draws (origin, noisy direction), then send it."""
+        if kind in ("point", "gaze"):
+            self._drawn[(tutor, kind)] = value
+        super()._send(due, tutor, kind, value)
+
     def _cue_drawn(self, i: int, kind: str, t: int) -> np.ndarray:
         """The noisy direction the base class drew at step ``t`` for tutor ``i``.
 
-        The base class keeps it in its delay queue, or (no delay) in what the
-        robot perceives now.
+        Caught in :meth:`_send`; a base class without that method keeps the
+        ray in its delay queue, or (no delay) in what the robot perceives now.
         """
+        if (i, kind) in self._drawn:
+            return np.asarray(self._drawn[(i, kind)][1], float)
         due = t + self.options.cue_delay
-        for pend in self._queue:
+        for pend in getattr(self, "_queue", ()):
             if pend.tutor == i and pend.kind == kind and pend.due == due:
                 return np.asarray(pend.value[1], float)
         row = self._seen_point[i] if kind == "point" else self._seen_gaze[i]

@@ -96,7 +96,7 @@ class SkillSet:
             return [Waypoint(np.array([xy[0], xy[1], CARRY_Z]), None, TRANSPORT)]
         low = np.array([ee[0], ee[1], RELEASE_Z])
         return [
-            Waypoint(low, None, RELEASE, 0.3),
+            Waypoint(low, None, TRANSPORT, 0.3),
             Waypoint(low, GRIPPER_OPEN, RELEASE, 0.3),
             Waypoint(np.array([ee[0], ee[1], CARRY_Z]), None, RETREAT, 0.4),
         ]

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hri.scenes.tabletop.arm import GRIPPER_OPEN
-from hri.scenes.tabletop.motion import CLOSED, CONTROL_EVERY
+from hri.scenes.tabletop.motion import CLOSED, CONTROL_EVERY, TRACK_ITERATIONS
 from hri.scenes.tabletop.skills import CARRY_Z, PREGRASP_DZ, SkillSet
 from hri.scenes.tabletop.world import SIM_HZ, TabletopWorld
 
@@ -44,7 +44,7 @@ class VelocityController:
         grip: float | None = CLOSED if close else GRIPPER_OPEN
         for k in range(0, self.steps, CONTROL_EVERY):
             s = min(1.0, (k + CONTROL_EVERY) / self.steps)
-            arm.command(arm.ik(start + s * (goal - start)), grip)
+            arm.command(arm.ik(start + s * (goal - start), iterations=TRACK_ITERATIONS), grip)
             grip = None
             world.step(min(CONTROL_EVERY, self.steps - k))
         self.target = goal

@@ -152,7 +152,12 @@ class TabletopWorld:
             0.1, col, vis, [float(xy[0]), float(xy[1]), spec.half_height + 1e-4], orn
         )
         p.changeDynamics(
-            body, -1, lateralFriction=1.0, rollingFriction=0.001, spinningFriction=0.001
+            body,
+            -1,
+            lateralFriction=1.0,
+            rollingFriction=0.001,
+            spinningFriction=0.001,
+            activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,  # objects at rest cost no solver time
         )
         return body
 
