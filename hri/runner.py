@@ -185,7 +185,28 @@ def run_scenario(
         if on_episode is not None:
             on_episode(row)
     scene.close()
-    return RunResult(rows, summarise_run(rows), demos)
+    seg = _score_segmentation(learner, demos)
+    for row in rows:
+        row.update(seg)
+    summary = summarise_run(rows)
+    summary.update(seg)
+    return RunResult(rows, summary, demos)
+
+
+def _score_segmentation(learner: Any, demos: list[dict[str, np.ndarray]]) -> dict[str, float]:
+    """Score the learner's segmentation of its demonstrations against the scene's
+    ground-truth phases (the learner never sees them): boundary F1 within 2 steps
+    and the adjusted Rand index, pooled over demonstrations."""
+    segment = getattr(learner, "demo_segmentation", None)
+    if segment is None or not demos:
+        return {}
+    labels = segment()
+    if not labels or len(labels) != len(demos):
+        return {}
+    from hri.metrics import segmentation_report
+
+    rep = segmentation_report(labels, [d["phases"] for d in demos], tol=2)
+    return {"seg_f1": round(rep["f1"], 6), "seg_ari": round(rep["ari"], 6)}
 
 
 def summarise_run(rows: list[dict[str, Any]]) -> dict[str, Any]:
