@@ -1,7 +1,7 @@
 """``gazer``: looks at the current subgoal's referent as soon as it changes.
 
 Gaze leads in joint attention: by default the head turns to the new target on
-the step it changes (``lag=0``) and holds it (``duration=None``). See
+the step it changes (``lag=0``) and holds it (``duration=0``). See
 :mod:`tutors.schedule`; ``wrong_referent_rate`` looks at another referent
 instead (drawn once per target change).
 """
@@ -22,8 +22,8 @@ class GazerParams(ScheduleParams):
     lag: int = Field(
         0, ge=0, description="steps after the target changes before the head turns to it"
     )
-    duration: int | None = Field(
-        None, ge=1, description="steps the gaze is held each time (None: until the target changes)"
+    duration: int = Field(
+        0, ge=0, description="steps the gaze is held each time (0: until the target changes)"
     )
     repeat_every: int = Field(
         0, ge=0, description="look again every this many steps (0: once per target)"

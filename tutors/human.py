@@ -160,20 +160,22 @@ class HumanParams(TutorParams):
     fatigue_tau: float | None = Field(
         3000.0,
         gt=0.0,
-        description="steps for attention to fall by 1/e over the session (None: no fatigue)",
+        description="steps for attention to fall by 1/e over the session (inf or None: no fatigue)",
     )
     attention_floor: float = Field(0.3, **_P, description="attention never falls below this")
     # -- reference: gaze leads, pointing confirms -------------------------------
     gaze_lag: int = Field(
         0, ge=0, description="steps after the target changes before the head turns to it"
     )
-    gaze_duration: int | None = Field(
-        None, ge=1, description="steps the gaze is held (None: until the target changes)"
+    gaze_duration: int = Field(
+        0, ge=0, description="steps the gaze is held (0: until the target changes)"
     )
     point_lag: int = Field(
         2, ge=0, description="steps after the target changes before the hand points"
     )
-    point_duration: int | None = Field(3, ge=1, description="steps the pointing is held each time")
+    point_duration: int = Field(
+        3, ge=0, description="steps the pointing is held each time (0: until the target changes)"
+    )
     point_repeat_every: int = Field(
         8, ge=0, description="point again every this many steps (0: once per target)"
     )
@@ -208,13 +210,12 @@ class HumanParams(TutorParams):
     def _check(self) -> HumanParams:
         if self.delay_max < self.delay_min:
             raise ValueError(f"delay_max={self.delay_max} must be >= delay_min={self.delay_min}")
-        for ch in ("point",):
-            rep, dur = self.point_repeat_every, self.point_duration
-            if rep and (dur is None or rep <= dur):
-                raise ValueError(
-                    f"{ch}_repeat_every must be 0 or greater than a finite {ch}_duration "
-                    f"(got {rep}, {dur})"
-                )
+        rep, dur = self.point_repeat_every, self.point_duration
+        if rep and (dur == 0 or rep <= dur):
+            raise ValueError(
+                "point_repeat_every must be 0 or greater than a nonzero point_duration "
+                f"(got point_repeat_every={rep}, point_duration={dur})"
+            )
         return self
 
 

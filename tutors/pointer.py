@@ -21,8 +21,8 @@ __all__ = ["Pointer", "PointerParams"]
 
 class PointerParams(ScheduleParams):
     lag: int = Field(2, ge=0, description="steps after the target changes before the hand points")
-    duration: int | None = Field(
-        3, ge=1, description="steps the pointing is held each time (None: until the target changes)"
+    duration: int = Field(
+        3, ge=0, description="steps the pointing is held each time (0: until the target changes)"
     )
     repeat_every: int = Field(
         8, ge=0, description="point again every this many steps (0: once per target)"

@@ -9,7 +9,8 @@ a cue is shown now:
     shown(s) = s >= lag and (s - lag) mod period < duration     (period > 0)
     shown(s) = s >= lag and (s - lag) < duration                (period = 0)
 
-with ``duration=None`` meaning "held until the target changes".
+with ``duration=0`` meaning "held until the target changes" (0 rather than
+None so that a scenario file in TOML, which has no null, can say it).
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ class ScheduleParams(TutorParams):
     """Timing of one referential cue channel (see :mod:`tutors.schedule`)."""
 
     lag: int = Field(0, ge=0, description="steps after the target changes before the cue starts")
-    duration: int | None = Field(
-        None, ge=1, description="steps the cue is held each time (None: until the target changes)"
+    duration: int = Field(
+        0, ge=0, description="steps the cue is held each time (0: until the target changes)"
     )
     repeat_every: int = Field(
         0, ge=0, description="repeat the cue every this many steps (0: show it once per target)"
@@ -34,9 +35,9 @@ class ScheduleParams(TutorParams):
 
     @model_validator(mode="after")
     def _repeat_longer_than_duration(self) -> ScheduleParams:
-        if self.repeat_every and (self.duration is None or self.repeat_every <= self.duration):
+        if self.repeat_every and (self.duration == 0 or self.repeat_every <= self.duration):
             raise ValueError(
-                "repeat_every must be 0 or greater than a finite duration "
+                "repeat_every must be 0 or greater than a nonzero duration "
                 f"(got repeat_every={self.repeat_every}, duration={self.duration})"
             )
         return self
@@ -45,7 +46,7 @@ class ScheduleParams(TutorParams):
 class CueSchedule:
     """Step counter since the target changed, and the on/off rule of the module docstring."""
 
-    def __init__(self, lag: int, duration: int | None, repeat_every: int) -> None:
+    def __init__(self, lag: int, duration: int, repeat_every: int) -> None:
         self.lag = lag
         self.duration = duration
         self.repeat_every = repeat_every
@@ -74,7 +75,7 @@ class CueSchedule:
         s = since - self.lag
         if s < 0:
             return False
-        if self.duration is None:
+        if self.duration == 0:
             return True
         if self.repeat_every:
             s %= self.repeat_every

@@ -42,7 +42,7 @@ def perceived_ray(step, kind: str) -> tuple[bool, np.ndarray, np.ndarray]:
 @pytest.mark.parametrize("cls,kind", [(Pointer, "point"), (Gazer, "gaze")])
 def test_perceived_ray_passes_through_the_target(cls, kind, scene_id):
     print("seeds", SEEDS[:10])
-    tutor = cls(lag=0, duration=None, repeat_every=0)
+    tutor = cls(lag=0, duration=0, repeat_every=0)
     steps = rollout(tutor, scene(scene_id), SEEDS[:10])
     shown = 0
     for s in steps:
@@ -98,7 +98,7 @@ def test_cue_schedule_rule():
     assert on == [False, True, True, False, False, True, True, False, False, True]
     assert s.update(6) is False and s.changed  # a new target restarts the lag
     assert s.update(0) is False  # no target, no cue
-    held = CueSchedule(lag=0, duration=None, repeat_every=0)
+    held = CueSchedule(lag=0, duration=0, repeat_every=0)
     assert all(held.update(3) for _ in range(5))
 
 
@@ -106,7 +106,7 @@ def test_schedule_params_reject_repeat_shorter_than_duration():
     from pydantic import ValidationError
 
     with pytest.raises(
-        ValidationError, match="repeat_every must be 0 or greater than a finite duration"
+        ValidationError, match="repeat_every must be 0 or greater than a nonzero duration"
     ):
         Pointer(duration=4, repeat_every=3)
 
@@ -115,7 +115,7 @@ def test_wrong_referent_rate_for_pointing():
     """Synthetic observations whose target changes every step: one draw per change."""
     seed, rate, n = 7, 0.3, 4000
     print("seed", seed)
-    tutor = Pointer(lag=0, duration=None, repeat_every=0, wrong_referent_rate=rate)
+    tutor = Pointer(lag=0, duration=0, repeat_every=0, wrong_referent_rate=rate)
     tutor.reset(np.random.default_rng(seed))
     referents = np.zeros((8, 2))
     wrong = 0

@@ -187,9 +187,7 @@ def test_next_referent_reads_the_goal_sequence():
 
 def test_guidance_looks_and_points_at_what_comes_next():
     rate = 0.3
-    steps = practice(
-        human(guidance_rate=rate, point_lag=0, point_duration=None, point_repeat_every=0)
-    )
+    steps = practice(human(guidance_rate=rate, point_lag=0, point_duration=0, point_repeat_every=0))
     reach = [s for s in steps if next_referent(s.tutor_obs) >= 0]
     ahead = np.array([s.action["gaze"] == next_referent(s.tutor_obs) + 1 for s in reach])
     for s, a in zip(reach, ahead, strict=True):
@@ -277,7 +275,7 @@ def test_inattention_silences_every_cue_but_demonstrations():
 def test_wrong_referent_rate_is_shared_by_gaze_and_hand():
     seed, rate, n = 5, 0.2, 4000
     print("seed", seed)
-    tutor = human(wrong_referent_rate=rate, point_lag=0, point_duration=None, point_repeat_every=0)
+    tutor = human(wrong_referent_rate=rate, point_lag=0, point_duration=0, point_repeat_every=0)
     tutor.reset(np.random.default_rng(seed))
     wrong = 0
     for i in range(n):
@@ -290,7 +288,7 @@ def test_wrong_referent_rate_is_shared_by_gaze_and_hand():
 
 def test_body_options_set_the_angular_error_the_robot_perceives():
     tutor = human(
-        point_noise=0.2, gaze_noise=0.1, point_lag=0, point_duration=None, point_repeat_every=0
+        point_noise=0.2, gaze_noise=0.1, point_lag=0, point_duration=0, point_repeat_every=0
     )
     body = tutor.body_options()
     assert body == {"point_noise": 0.2, "gaze_noise": 0.1}
