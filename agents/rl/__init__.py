@@ -11,6 +11,9 @@ Building blocks (each module has its sources and array shapes):
 - :mod:`agents.rl.cues` -- pointing/gaze posterior over referents, approach bias;
 - :mod:`agents.rl.dqn` -- DQN on the flattened raw observation (torch);
 - :mod:`agents.rl.learner` -- :class:`TabularLearner`, :class:`TDPredictionLearner`.
+
+``DQNLearner`` is imported lazily (``agents.rl.DQNLearner``) so that the
+tabular learners do not pay for importing torch.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from agents.rl.td import ConstantAlphaMC, TD0Prediction, TDControl
 
 __all__ = [
     "STRATEGIES",
+    "DQNLearner",
     "ActionValueTable",
     "ConstantAlphaMC",
     "DecaySchedule",
@@ -65,3 +69,11 @@ __all__ = [
     "state_key",
     "value_iteration",
 ]
+
+
+def __getattr__(name: str):
+    if name == "DQNLearner":
+        from agents.rl.dqn import DQNLearner
+
+        return DQNLearner
+    raise AttributeError(f"module 'agents.rl' has no attribute {name!r}")
