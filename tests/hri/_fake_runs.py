@@ -41,10 +41,13 @@ def synthetic_run(scenario: dict, seed: int, *, run_id: str):
     Takes the scenario dict itself (``scenario_fn=None``). Success in episode e
     is Bernoulli(min(1, max(0, (e - onset) / ramp))); demonstration episodes
     (``budget.demo_episodes``) always succeed; ``seg_f1`` is reported from the
-    end of the demonstrations on, ``seg_ari`` never (all NaN).
+    end of the demonstrations on, ``seg_ari`` never (all NaN). The seed
+    ``learner.params.fail_seed`` raises.
     """
     rng = np.random.default_rng(seed)
     params = scenario["learner"]["params"]
+    if params.get("fail_seed") == seed:
+        raise ValueError(f"synthetic failure of seed {seed}")
     onset, ramp = float(params["onset"]), float(params.get("ramp", 5.0))
     quality = float(params.get("quality", 0.8))
     n_demo = int(scenario["budget"].get("demo_episodes", 0))

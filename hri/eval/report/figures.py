@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from hri.eval.data import Results  # noqa: E402
 from hri.eval.report.analysis import CellStats, RunScores  # noqa: E402
-from hri.eval.stats import bootstrap_band, rng_for  # noqa: E402
+from hri.eval.stats import bootstrap_band, iqm, rng_for  # noqa: E402
 
 __all__ = [
     "CURVE_SMOOTHING",
@@ -183,7 +183,7 @@ def effort_figure(results: Results, scores: list[RunScores]) -> Figure:
 def heatmap_figures(
     results: Results, scores: list[RunScores], keys: tuple[str, str]
 ) -> list[Figure]:
-    """Mean final success and median episodes to criterion over the 2-D sweep ``keys``.
+    """Mean final success and IQM of episodes to criterion over the 2-D sweep ``keys``.
 
     One panel per combination of the other factors (condition, scenario, other grid keys).
     """
@@ -198,44 +198,59 @@ def heatmap_figures(
     figures = []
     for metric, title, cmap in (
         ("final_success", "mean final success rate", "viridis"),
-        ("etc", "median episodes to criterion", "viridis_r"),
+        ("etc", "IQM of episodes to criterion", "viridis_r"),
     ):
-        n = len(groups)
-        fig, axes = plt.subplots(1, n, figsize=(4.2 * n + 0.8, 3.8), squeeze=False)
-        for ax, (name, cells) in zip(axes[0], groups.items(), strict=True):
+        grids = []
+        for cells in groups.values():
             grid = np.full((len(ys), len(xs)), np.nan)
             for cell in cells:
-                vals = [getattr(s, metric) for s in scores if s.cell == cell["label"]]
-                vals = [v for v in vals if math.isfinite(v)]
-                if vals:
+                vals = np.asarray([getattr(s, metric) for s in scores if s.cell == cell["label"]])
+                vals = vals[np.isfinite(vals)]
+                if vals.size:
                     i = ys.index(cell["params"][ky])
                     j = xs.index(cell["params"][kx])
-                    grid[i, j] = np.mean(vals) if metric == "final_success" else np.median(vals)
-            im = ax.imshow(grid, origin="lower", cmap=cmap, aspect="auto")
+                    grid[i, j] = vals.mean() if metric == "final_success" else iqm(vals)
+            grids.append(grid)
+        finite = np.concatenate([g[np.isfinite(g)] for g in grids])
+        vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        if vmin == vmax:
+            vmin, vmax = vmin - 0.5, vmax + 0.5
+        n = len(groups)
+        fig, axes = plt.subplots(
+            1, n, figsize=(3.6 * n + 1.2, 3.6), squeeze=False, layout="constrained"
+        )
+        for ax, name, grid in zip(axes[0], groups, grids, strict=True):
+            im = ax.imshow(grid, origin="lower", cmap=cmap, aspect="auto", vmin=vmin, vmax=vmax)
             for i in range(len(ys)):
                 for j in range(len(xs)):
                     if math.isfinite(grid[i, j]):
+                        r, g, b, _ = im.cmap(im.norm(grid[i, j]))
+                        dark = 0.299 * r + 0.587 * g + 0.114 * b < 0.5
                         ax.text(
                             j,
                             i,
-                            f"{grid[i, j]:.2g}",
+                            f"{grid[i, j]:.3g}",
                             ha="center",
                             va="center",
                             fontsize=8,
-                            color="w",
+                            color="white" if dark else "black",
                         )
             ax.set_xticks(range(len(xs)), [_tick(v) for v in xs])
             ax.set_yticks(range(len(ys)), [_tick(v) for v in ys])
             ax.set_xlabel(kx)
             ax.set_ylabel(ky)
             ax.set_title(name or title, fontsize=9)
-            fig.colorbar(im, ax=ax, shrink=0.85)
-        fig.tight_layout()
+        fig.colorbar(im, ax=list(axes[0]), shrink=0.85, label=title)
         figures.append(
             Figure(
                 name=f"heatmap_{metric}",
                 png=_png(fig),
-                caption=f"Heat map of the {title} over {kx} x {ky}.",
+                caption=f"Heat map of the {title} over {kx} x {ky}"
+                + (
+                    ", one panel per combination of the other factors (one colour scale)."
+                    if n > 1
+                    else "."
+                ),
             )
         )
     return figures

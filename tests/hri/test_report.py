@@ -1,0 +1,144 @@
+"""Study reports: every section, embedded images, the right numbers, the same bytes twice."""
+
+from __future__ import annotations
+
+import base64
+import re
+from pathlib import Path
+
+import pytest
+
+from hri.eval import cli_report, run_study
+from hri.eval.data import load_results
+from hri.eval.report import analysis as an
+from hri.eval.report import build_report
+
+SCENARIO = """
+name = "synthetic"
+[learner]
+params = { onset = 5, ramp = 4 }
+[[tutors]]
+params = { pointing = 1 }
+[budget]
+demo_episodes = 3
+practice_episodes = 40
+"""
+
+SPEC = """
+name = "fixture"
+description = "A synthetic study with known learning speeds."
+scenarios = ["synthetic.toml"]
+seeds = { n = 6 }
+[grid]
+"learner.params.ramp" = [2, 8]
+"tutors.0.params.pointing" = [1, 3]
+[[conditions]]
+name = "fast"
+set = { "learner.params.onset" = 3 }
+[[conditions]]
+name = "slow"
+set = { "learner.params.onset" = 15, "learner.params.fail_seed" = 4 }
+[[conditions]]
+name = "never"
+label = "never learns"
+set = { "learner.params.onset" = 1000 }
+[report]
+baseline = "fast"
+n_bootstrap = 400
+"""
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("report")
+    (root / "synthetic.toml").write_text(SCENARIO)
+    (root / "study.toml").write_text(SPEC)
+    out = root / "out"
+    result = run_study(
+        root / "study.toml",
+        out,
+        progress=False,
+        run_fn="_fake_runs:synthetic_run",
+        scenario_fn=None,
+    )
+    assert (result.planned, result.done, result.failed) == (72, 68, 4)
+    return out
+
+
+def test_report_has_every_section_and_embedded_images(study_dir):
+    html_path, md_path = build_report(study_dir)
+    html = html_path.read_text()
+    for anchor in (
+        "overview",
+        "ablation",
+        "curves",
+        "criterion",
+        "effort",
+        "heatmap",
+        "segmentation",
+        "comparisons",
+        "failed",
+        "spec",
+    ):
+        assert f'<section id="{anchor}">' in html, anchor
+    images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    # 2 learning-curve figures (12 cells, 6 per figure), criterion, effort, 2 heat maps, seg
+    assert len(images) == 7
+    assert all(base64.b64decode(i).startswith(PNG) for i in images)
+    assert "<script" not in html and "http" not in html.split("<pre>")[0]  # opens offline
+    assert "Study created " in html and "A synthetic study with known learning speeds." in html
+    assert "budget + 1" in html  # how never-reaching runs are scored is said
+    assert "synthetic failure of seed 4" in html
+
+    md = md_path.read_text()
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(links) == 7
+    for link in links:
+        assert (study_dir / link).read_bytes().startswith(PNG)
+    assert "## Pairwise comparisons" in md and "| condition | runs |" in md
+
+
+def test_same_data_same_report_and_the_seed_moves_only_intervals(study_dir):
+    html_a = build_report(study_dir, rng_seed=0)[0].read_bytes()
+    md_a = (study_dir / "report.md").read_bytes()
+    fig_a = (study_dir / "report_files" / "episodes_to_criterion.png").read_bytes()
+    assert build_report(study_dir, rng_seed=1)[0].read_bytes() != html_a
+    assert cli_report(study_dir) == 0  # the default seed, 0, again
+    assert (study_dir / "report.html").read_bytes() == html_a
+    assert (study_dir / "report.md").read_bytes() == md_a
+    assert (study_dir / "report_files" / "episodes_to_criterion.png").read_bytes() == fig_a
+
+
+def test_report_numbers(study_dir):
+    results = load_results(study_dir)
+    scores = an.run_scores(results)
+    cells = {c.label: c for c in an.cell_stats(results, scores, seed=0)}
+    fast = cells["fast | ramp=2 | pointing=1"]
+    slow = cells["slow | ramp=2 | pointing=1"]
+    never = cells["never learns | ramp=2 | pointing=1"]
+    assert fast.etc_iqm.point < slow.etc_iqm.point < never.etc_iqm.point
+    assert fast.etc_iqm.low <= fast.etc_iqm.point <= fast.etc_iqm.high
+    # never reaching the criterion scores budget + 1 = 3 + 40 + 1
+    assert never.etc_iqm.point == never.etc_iqm.low == never.etc_iqm.high == 44
+    assert (never.reached, never.done, never.budget) == (0, 6, 43)
+    assert (slow.done, slow.failed) == (5, 1)
+    assert fast.final_success.point == 1.0 and never.final_success.point == 0.0
+    # effort: 3 demos + pointing every episode + one feedback per episode
+    assert fast.effort.point == 3 + 43 * 1 + 43
+    assert set(fast.seg) == {"seg_f1"}  # seg_ari is all NaN: not reported
+    assert 0.7 < fast.seg["seg_f1"].point < 0.9
+
+    comps = an.comparisons(results, scores, seed=0)
+    # every non-baseline cell against the fast cell at the same grid point, 3 metrics each
+    assert len(comps) == 8 * 3
+    never_etc = [c for c in comps if c.a == never.label and c.metric == "etc"][0]
+    assert never_etc.b == fast.label
+    assert never_etc.poi.point == 0.0 and never_etc.cliffs_delta == -1.0
+    assert never_etc.p_value < 0.01 and never_etc.p_holm >= never_etc.p_value
+
+    agg = an.condition_stats(results, scores, seed=0)
+    assert [a.label for a in agg] == ["fast", "slow", "never"]
+    assert agg[0].planned == 24 and agg[1].failed == 4
+    assert an.heatmap_keys(results) == ("learner.params.ramp", "tutors.0.params.pointing")
