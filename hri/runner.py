@@ -184,6 +184,8 @@ def run_scenario(
         rows.append(row)
         if on_episode is not None:
             on_episode(row)
+        if budget.stop_at_criterion and episodes_to_criterion([r["success"] for r in rows]) is not None:
+            break
     scene.close()
     seg = _score_segmentation(learner, demos)
     for row in rows:

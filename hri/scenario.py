@@ -67,6 +67,9 @@ class Budget(_Strict):
     demo_episodes: int = Field(0, ge=0, description="episodes in which tutors demonstrate (first)")
     practice_episodes: int = Field(20, ge=0, description="episodes the robot acts on its own (after)")
     max_steps: int | None = Field(None, ge=1, description="step limit per episode (default: the scene's)")
+    stop_at_criterion: bool = Field(
+        False, description="end a run once success >= 0.95 over 20 episodes (saves compute in studies)"
+    )
 
     @model_validator(mode="after")
     def _some_episodes(self):
