@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from pydantic import ValidationError
 
 from hri.errors import PluginLoadError
@@ -28,7 +29,8 @@ __all__ = ["Step", "TutorCheckError", "check_tutor", "random_robot", "rollout", 
 TUTOR = "tutor_0"
 ROBOT = "robot"
 
-RobotPolicy = Callable[[dict[str, Any], np.random.Generator], int]
+#: ``robot(observation, generator) -> action``
+RobotPolicy = Callable[[dict[str, Any], np.random.Generator], Any]
 
 
 class TutorCheckError(PluginLoadError, AssertionError):
@@ -40,7 +42,8 @@ class Step:
     """One step of a rollout.
 
     ``tutor_obs``: what the tutor saw (and acted on) at step ``t``; ``action``:
-    its cue action; ``robot_action``: what the robot proposed; ``robot_obs``,
+    its cue action; ``robot_action``: what the robot proposed (a
+    demonstration may override it: see ``robot_obs['last_action']``); ``robot_obs``,
     ``reward``, ``info``: what the scene returned after the step;
     ``next_tutor_obs``: the tutor's observation after the step (its
     ``last_action_optimal`` says whether the executed action was optimal).
@@ -50,16 +53,21 @@ class Step:
     t: int
     tutor_obs: dict[str, Any]
     action: dict[str, int]
-    robot_action: int
+    robot_action: Any
     robot_obs: dict[str, Any]
     next_tutor_obs: dict[str, Any]
     reward: float
     info: dict[str, Any] = field(default_factory=dict)
 
 
-def random_robot(observation: dict[str, Any], rng: np.random.Generator, n_actions: int) -> int:
-    """A robot that acts uniformly at random."""
-    return int(rng.integers(n_actions))
+def random_robot(space: spaces.Space) -> RobotPolicy:
+    """A robot that acts uniformly at random in ``space`` (discrete or continuous)."""
+    if isinstance(space, spaces.Discrete):
+        return lambda observation, rng: int(space.start + rng.integers(space.n))
+    if isinstance(space, spaces.Box):
+        low, high = space.low, space.high
+        return lambda observation, rng: rng.uniform(low, high).astype(space.dtype)
+    raise TypeError(f"random_robot supports Discrete and Box robot actions, got {space}")
 
 
 def tutor_generator(seed: int) -> np.random.Generator:
@@ -93,7 +101,7 @@ def rollout(
     "feedback"}`` for a practice episode without demonstrations); ``Step.action``
     keeps what the tutor proposed. Returns every step, in order.
     """
-    n_actions = int(scene.action_space(ROBOT).n)
+    robot = robot or random_robot(scene.action_space(ROBOT))
     steps: list[Step] = []
     for episode, seed in enumerate(seeds):
         obs, _ = scene.reset(seed=seed)
@@ -108,10 +116,7 @@ def rollout(
                 on_act("act")
             if check_action:
                 check_action(action, episode, t)
-            if robot is None:
-                robot_action = random_robot(obs[ROBOT], robot_rng, n_actions)
-            else:
-                robot_action = int(robot(obs[ROBOT], robot_rng))
+            robot_action = robot(obs[ROBOT], robot_rng)
             sent = action
             if allowed_channels is not None:
                 sent = {k: (v if k in allowed_channels else NO_CUE[k]) for k, v in action.items()}

@@ -3,16 +3,16 @@
 Each module holds one tutor, registered under the entry-point group
 ``hri.tutors`` with a stable id:
 
-=============  ================================  ==============================
-id             class                             channels
-=============  ================================  ==============================
-demonstrator   :class:`tutors.demonstrator.Demonstrator`   demo
-pointer        :class:`tutors.pointer.Pointer`             point
-gazer          :class:`tutors.gazer.Gazer`                 gaze
-feedback       :class:`tutors.feedback.FeedbackTutor`      feedback
-human          :class:`tutors.human.HumanTutor`            demo, point, gaze, feedback
-silent         :class:`tutors.silent.Silent`               (none: control condition)
-=============  ================================  ==============================
+============  =========================================  =============================
+id            class                                      channels
+============  =========================================  =============================
+demonstrator  :class:`tutors.demonstrator.Demonstrator`  demo
+pointer       :class:`tutors.pointer.Pointer`            point
+gazer         :class:`tutors.gazer.Gazer`                gaze
+feedback      :class:`tutors.feedback.FeedbackTutor`     feedback
+human         :class:`tutors.human.HumanTutor`           demo, point, gaze, feedback
+silent        :class:`tutors.silent.Silent`              (none: the control condition)
+============  =========================================  =============================
 
 Tutors read only the scene-agnostic privileged observation documented in
 :class:`hri.scenes.base.SocialScene`, so every tutor works on every scene.

@@ -233,3 +233,16 @@ def test_rollout_is_reproducible_and_reports_executed_optimality():
     for s in a:
         optimal = bool(s.tutor_obs["optimal_actions"][s.robot_action])
         assert s.next_tutor_obs["last_action_optimal"] == (1 if optimal else 2)
+
+
+@pytest.mark.skipif("tabletop/pick-place-v0" not in hri.scene_ids(), reason="no tabletop scene")
+def test_check_tutor_drives_a_continuous_robot():
+    """Velocity mode: the random robot samples the Box action space; tutors judge skills."""
+    check_tutor(
+        registry.load("hri.tutors", "human"),
+        "tabletop/pick-place-v0",
+        n_steps=3,
+        n_episodes=1,
+        scene_options={"action_mode": "velocity"},
+        name="human",
+    )
