@@ -9,9 +9,10 @@ touches the robot) that are posed kinematically each step:
   motor noise lives in the elbow and wrist), and the hand sits at the ray's
   origin -- so the pointing ray the scene reports starts at the hand and runs
   along the forearm;
-* two thin cylinders show the ray the robot *perceives* from this tutor (point
-  and gaze, after any cue delay), so they are visible in TinyRenderer images,
-  where ``addUserDebugLine`` is not drawn.
+* two chains of thin cylinders show the rays the robot *perceives* from this
+  tutor (point: yellow, gaze: cyan, after any cue delay), ending where they
+  meet the table top, so they are visible in TinyRenderer images, where
+  ``addUserDebugLine`` is not drawn.
 
 Lengths in m, world frame (see :mod:`hri.scenes.tabletop.layout`).
 """
@@ -34,7 +35,9 @@ FOREARM = 0.27
 ARM_LENGTH = UPPER_ARM + FOREARM
 SHOULDER_HEIGHT = 0.55
 HEAD_HEIGHT = 0.8
-RAY_LENGTH = 1.0
+RAY_LENGTH = 1.5  # m, or less: a ray drawn down ends at the table top
+RAY_RADIUS = 0.008
+RAY_SEGMENT = 0.1  # a ray is drawn as a chain of short cylinders, cut where it meets the table
 HIDDEN = np.array([0.0, 0.0, FLOOR_Z - 5.0])  # where an inactive ray is parked
 SKIN = (0.95, 0.78, 0.65, 1.0)
 SHIRT = (0.25, 0.45, 0.7, 1.0)
@@ -82,8 +85,14 @@ class TutorAvatar:
         self.fore_id = self._capsule(FOREARM, 0.03, SKIN)
         hand_vis = p.createVisualShape(p.GEOM_SPHERE, radius=0.04, rgbaColor=SKIN)
         self.hand_id = p.createMultiBody(0, -1, hand_vis, self.rest_hand.tolist())
-        self.point_ray = self._capsule(RAY_LENGTH, 0.006, POINT_RGBA, kind=p.GEOM_CYLINDER)
-        self.gaze_ray = self._capsule(RAY_LENGTH, 0.006, GAZE_RGBA, kind=p.GEOM_CYLINDER)
+        n_seg = int(np.ceil(RAY_LENGTH / RAY_SEGMENT))
+        self.point_ray = [
+            self._capsule(RAY_SEGMENT, RAY_RADIUS, POINT_RGBA, p.GEOM_CYLINDER)
+            for _ in range(n_seg)
+        ]
+        self.gaze_ray = [
+            self._capsule(RAY_SEGMENT, RAY_RADIUS, GAZE_RGBA, p.GEOM_CYLINDER) for _ in range(n_seg)
+        ]
         self.elbow = self.shoulder + 0.5 * (self.rest_hand - self.shoulder)
         self.hand = self.rest_hand.copy()
         self.heading = self.facing.copy()
@@ -139,12 +148,19 @@ class TutorAvatar:
 
     def show_rays(self, point: np.ndarray | None, gaze: np.ndarray | None) -> None:
         """Draw the perceived rays: rows ``[active, origin (3), direction (3)]`` or ``None``."""
-        for body, row in ((self.point_ray, point), (self.gaze_ray, gaze)):
-            if row is None or row[0] < 0.5:
+        for segments, row in ((self.point_ray, point), (self.gaze_ray, gaze)):
+            n_shown = 0
+            if row is not None and row[0] >= 0.5:
+                origin, d = np.asarray(row[1:4], float), np.asarray(row[4:7], float)
+                length = RAY_LENGTH
+                if d[2] < -1e-6 and origin[2] > 0:  # end where the ray meets the table top
+                    length = min(RAY_LENGTH, -origin[2] / d[2])
+                n_shown = int(np.ceil(length / RAY_SEGMENT))
+                for i in range(n_shown):
+                    a = origin + i * RAY_SEGMENT * d
+                    self._place_segment(segments[i], a, a + RAY_SEGMENT * d)
+            for body in segments[n_shown:]:
                 self.p.resetBasePositionAndOrientation(body, HIDDEN.tolist(), [0, 0, 0, 1])
-                continue
-            origin, d = np.asarray(row[1:4], float), np.asarray(row[4:7], float)
-            self._place_segment(body, origin, origin + RAY_LENGTH * d)
 
     def joint_angles(self) -> dict[str, float]:
         """Shoulder yaw/pitch, elbow flexion and head yaw/pitch (rad) of the current pose."""

@@ -85,6 +85,9 @@ def execute_joint(world: TabletopWorld, plan: list[Waypoint], n_steps: int) -> N
     time holds the goal so the arm settles.
     """
     arm = world.arm
+    if not plan:  # wait: the motors hold their targets
+        world.step(n_steps)
+        return
     for wp, steps in zip(plan, split_steps(plan, n_steps), strict=True):
         _gripper_events(world, wp, start=True)
         q0 = arm.q_target.copy()

@@ -130,16 +130,18 @@ class TabletopScene(SocialScene):
         return a.rest_hand, a.head, a.heading
 
     def _robot_act(self, action: int) -> float:
-        world = self.world
-        if self._pending_velocity is not None and not self._demo_now:
+        world, o = self.world, self.options
+        if self._demo_now:  # the tutor guides the arm through the skill's via-points
+            self.demonstrator.perform(
+                world, self.skills.plan(world, action), o.skill_steps, self.np_random
+            )
+            self._velocity.reset(world)
+        elif self._pending_velocity is not None:
             self._velocity.apply(world, self._pending_velocity)
-        elif self._demo_now:
-            plan = self.skills.plan(world, action)
-            self.demonstrator.perform(world, plan, self.options.skill_steps, self.np_random)
+        elif o.action_mode == "velocity":  # no command: hold still for one velocity period
+            world.step(o.velocity_steps)
         else:
-            execute_joint(world, self.skills.plan(world, action), self.options.skill_steps)
-        if self.options.action_mode == "velocity":
-            self._velocity.reset(world)  # the next velocity command starts where the hand is
+            execute_joint(world, self.skills.plan(world, action), o.skill_steps)
         done = self._task_done()
         if self.options.reward == "sparse":
             return 1.0 if done else 0.0
