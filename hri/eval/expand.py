@@ -167,8 +167,9 @@ def _read_scenario(path: Path, study_path: Path) -> dict[str, Any]:
 
 
 def _short_names(keys: list[str]) -> dict[str, str]:
-    """The last path component of every key, or the whole key where that is ambiguous."""
-    last = [k.rsplit(".", 1)[-1] for k in keys]
+    """The last path component of every key (``learner.id`` -> ``learner``), or the whole
+    key where that is ambiguous."""
+    last = [k.removesuffix(".id") if k.endswith(".id") else k.rsplit(".", 1)[-1] for k in keys]
     return {k: (s if last.count(s) == 1 else k) for k, s in zip(keys, last, strict=True)}
 
 
