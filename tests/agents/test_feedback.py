@@ -5,11 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.rl import StepHistory, TDControl, credit_weights, epsilon_greedy_probs, make_strategy
+import hri
+from agents.rl import (
+    StepHistory,
+    TabularLearner,
+    TDControl,
+    credit_weights,
+    epsilon_greedy_probs,
+    make_strategy,
+)
 from agents.rl.feedback import (
     STRATEGIES,
     ActionBiasing,
     ControlSharing,
+    FeedbackStrategy,
     HumanRewardModel,
     PolicyShaping,
     RewardShaping,
@@ -168,3 +177,60 @@ def test_strategies_by_name():
         assert (s.__doc__ or "").strip(), name
     with pytest.raises(ValueError, match="unknown feedback strategy"):
         make_strategy("telepathy")
+
+
+# -- the scenes' timing convention, end to end ----------------------------------------------------
+class _Recorder(FeedbackStrategy):
+    """Records which (state, action) each signal was credited to."""
+
+    name = "recorder"
+
+    def setup(self, n_actions):
+        super().setup(n_actions)
+        self.log = []
+
+    def give(self, credited, h, td):
+        super().give(credited, h, td)
+        self.log.append((h, [(a, w) for _, a, w in credited]))
+
+
+EAST = 4
+
+
+@pytest.mark.parametrize("delay", [0, 2])
+def test_feedback_lag_one_plus_delay_credits_the_judged_action(delay):
+    """The tutor says +1 exactly when the robot's last action was EAST (-1 otherwise);
+    with ``feedback_lag = 1 + feedback_delay`` every +1 lands on an EAST step."""
+    seed = 11
+    env = hri.make("grid/fetch-v0", layout="open", feedback_delay=delay, max_cycles=60)
+    credited_at = {}
+    for lag in (1 + delay, 2 + delay):
+        learner = TabularLearner(epsilon=1.0, feedback_lag=lag)
+        learner.setup(
+            env.observation_space("robot"), env.action_space("robot"), np.random.default_rng(seed)
+        )
+        learner.strategy = _Recorder()
+        learner.strategy.setup(7)
+        obs, _ = env.reset(seed=seed)
+        learner.start_episode(obs["robot"])
+        done = False
+        while not done:
+            a = learner.act(obs["robot"])
+            last = int(obs["tutor_0"]["last_action"])
+            fb = 1 if last == 0 else (2 if last - 1 == EAST else 0)
+            obs, r, term, trunc, info = env.step(
+                {"robot": a, "tutor_0": {"point": 0, "gaze": 0, "feedback": fb, "demo": 0}}
+            )
+            learner.observe(obs["robot"], r["robot"], term["robot"], trunc["robot"], info["robot"])
+            done = term["robot"] or trunc["robot"]
+        pos = [acts for h, acts in learner.strategy.log if h > 0]
+        neg = [acts for h, acts in learner.strategy.log if h < 0]
+        credited_at[lag] = (
+            np.mean([a == EAST for acts in pos for a, _ in acts]),
+            np.mean([a == EAST for acts in neg for a, _ in acts]),
+        )
+    print(
+        f"seed {seed}, feedback_delay {delay}: fraction of +1 / -1 credited to EAST by lag: {credited_at}"
+    )
+    assert credited_at[1 + delay] == (1.0, 0.0)
+    assert credited_at[2 + delay][0] < 0.6  # one step off: the credit misses
