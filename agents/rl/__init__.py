@@ -24,6 +24,8 @@ from agents.rl.cues import (
     approach_distribution,
     grid_referents,
     kappa_from_sigma,
+    referents,
+    tabletop_referents,
 )
 from agents.rl.exploration import (
     DecaySchedule,
@@ -64,9 +66,11 @@ __all__ = [
     "make_strategy",
     "policy_evaluation",
     "q_from_v",
+    "referents",
     "sample",
     "softmax_probs",
     "state_key",
+    "tabletop_referents",
     "value_iteration",
 ]
 

@@ -38,6 +38,8 @@ __all__ = [
     "direction_loglik",
     "grid_referents",
     "kappa_from_sigma",
+    "referents",
+    "tabletop_referents",
 ]
 
 #: concentration used for noise-free cues (sigma = 0), ~ sigma of 0.01 rad
@@ -204,6 +206,28 @@ def grid_referents(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     known = np.concatenate([visible, np.ones(len(places), bool)])
     pos[~known] = 0.0
     return pos, known
+
+
+def tabletop_referents(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate positions ``(n_objects + n_bins, 3)`` (m) and a known mask from a tabletop observation.
+
+    ``obs["objects"]`` centres then ``obs["bins"]`` centres, the scene's referent order.
+    """
+    pos = np.concatenate(
+        [np.asarray(obs["objects"], float), np.asarray(obs["bins"], float)], axis=0
+    )
+    return pos, np.ones(len(pos), bool)
+
+
+def referents(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Candidates of a grid (``places``) or tabletop (``bins``) observation."""
+    if "places" in obs:
+        return grid_referents(obs)
+    if "bins" in obs:
+        return tabletop_referents(obs)
+    raise ValueError(
+        f"no referents in the observation: expected 'objects' with 'places' or 'bins', got {sorted(obs)}"
+    )
 
 
 def approach_distribution(

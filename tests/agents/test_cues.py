@@ -15,7 +15,9 @@ from agents.rl.cues import (
     direction_loglik,
     grid_referents,
     kappa_from_sigma,
+    referents,
 )
+from hri.cues import noisy_direction
 
 
 # -- the likelihood ---------------------------------------------------------------------
@@ -88,6 +90,30 @@ def test_unknown_positions_get_the_uniform_density_and_evidence_decays():
     )  # a zero prior stays zero
     with pytest.raises(ValueError, match="prior"):
         ReferentPosterior(4, prior=np.ones(3))
+
+
+def test_three_d_rays_on_tabletop_style_observations():
+    obs = {
+        "objects": np.array([[0.5, -0.2, 0.03], [0.5, 0.2, 0.03], [0.35, 0.0, 0.03]]),
+        "bins": np.array([[0.3, -0.35, 0.0], [0.3, 0.35, 0.0]]),
+    }
+    pos, known = referents(obs)
+    assert pos.shape == (5, 3) and known.all()
+    hand = np.array([1.0, 0.0, 0.4])
+    rng = np.random.default_rng(2)
+    hits = 0
+    for _ in range(100):
+        k = int(rng.integers(5))
+        d = pos[k] - hand
+        d /= np.linalg.norm(d)
+        noisy = noisy_direction(d, 0.05, rng)
+        post = ReferentPosterior(5, point_noise=0.05, dim=3)
+        p = post.update(pos, point=np.concatenate([[1.0], hand, noisy])[None])
+        hits += int(np.argmax(p)) == k
+    print(f"3-D pointing, sigma 0.05 rad, 5 referents, seed 2: mode accuracy {hits / 100:.2f}")
+    assert hits >= 85
+    with pytest.raises(ValueError, match="no referents"):
+        referents({"objects": np.zeros((1, 2))})
 
 
 # -- the posterior in the grid scene ----------------------------------------------------------
