@@ -32,7 +32,11 @@ Feedback (what is said)
     agent should do *next* (rewarding an object to mean "use this"), and a
     separate guidance channel when given one. Modelled as, with this
     probability per step, looking and pointing at the *next* referent of the
-    task (after the current target) instead of the current one.
+    task (after the current target) instead of the current one; with
+    ``guidance_feedback`` the person also says +1 on that step, a reward about
+    what to do next that a learner reading feedback as an evaluation of its
+    last action will misread (the ambiguity that led Thomaz & Breazeal to add a
+    separate guidance channel).
 
     ``policy_dependent`` and ``policy_*``: MacGlashan et al. (2017),
     "Interactive Learning from Policy-Dependent Human Feedback" (COACH), ICML
@@ -136,6 +140,10 @@ class HumanParams(TutorParams):
         0.1,
         **_P,
         description="probability per step of looking/pointing at the next referent instead (Thomaz & Breazeal 2008)",
+    )
+    guidance_feedback: bool = Field(
+        False,
+        description="on a guidance step also say +1 about the referent shown (future-directed reward, Thomaz & Breazeal 2008)",
     )
     policy_dependent: bool = Field(
         False,
@@ -295,7 +303,6 @@ class HumanTutor(Tutor):
                         rng, p.delay_distribution, p.delay_min, p.delay_max, p.delay_p
                     )
                     self._labels.push(said, self._t + delay)
-        action["feedback"] = feedback_action(self._labels.pop(self._t))
 
         target = int(observation["target"])
         look = self._gaze.update(target)
@@ -304,13 +311,20 @@ class HumanTutor(Tutor):
             self._referent = target
             if target > 0 and p.wrong_referent_rate and rng.random() < p.wrong_referent_rate:
                 self._referent = other_referent(target - 1, len(observation["referents"]), rng) + 1
-        if attending and target > 0:
-            if p.guidance_rate and rng.random() < p.guidance_rate:
-                ahead = next_referent(observation)
-                action["gaze"] = action["point"] = ahead + 1 if ahead >= 0 else self._referent
-            else:
-                action["gaze"] = self._referent if look else 0
-                action["point"] = self._referent if point else 0
+        guiding = (
+            attending and target > 0 and p.guidance_rate > 0 and rng.random() < p.guidance_rate
+        )
+        if guiding:
+            ahead = next_referent(observation)
+            action["gaze"] = action["point"] = ahead + 1 if ahead >= 0 else self._referent
+        elif attending and target > 0:
+            action["gaze"] = self._referent if look else 0
+            action["point"] = self._referent if point else 0
+
+        if guiding and p.guidance_feedback:
+            action["feedback"] = feedback_action(+1)  # future-directed; queued labels wait a step
+        else:
+            action["feedback"] = feedback_action(self._labels.pop(self._t))
 
         self._t += 1
         self.session_steps += 1

@@ -327,3 +327,49 @@ def test_invalid_delay_window_is_rejected():
 def test_every_parameter_is_documented():
     for name, field in HumanTutor.Params.model_fields.items():
         assert field.description, name
+
+
+def test_human_gaze_leads_and_pointing_follows_after_each_target_change():
+    """Driven by its own demonstrations the target changes often; onsets follow the lags."""
+    gaze_lag, point_lag = 1, 3
+    tutor = human(gaze_lag=gaze_lag, point_lag=point_lag, point_duration=2, point_repeat_every=0)
+    env = hri.make("grid/sort-v0", n_tutors=1, **EXACT)
+    steps = rollout(tutor, env, SEEDS[:10])
+    onsets: list[tuple[int, int]] = []
+    since, previous, episode, gaze_on, point_on = 0, None, -1, None, None
+    for s in steps + [None]:
+        target = None if s is None else int(s.tutor_obs["target"])
+        if s is None or s.episode != episode or target != previous:
+            if previous is not None and previous > 0 and point_on is not None:
+                onsets.append((gaze_on, point_on))
+            if s is None:
+                break
+            since, previous, episode, gaze_on, point_on = 0, target, s.episode, None, None
+        else:
+            since += 1
+        if s.action["gaze"] and gaze_on is None:
+            gaze_on = since
+        if s.action["point"] and point_on is None:
+            point_on = since
+    print("onsets (gaze, point) after target changes:", onsets[:10], "n", len(onsets))
+    assert len(onsets) >= 30
+    assert all(o == (gaze_lag, point_lag) for o in onsets)
+
+
+def test_guidance_feedback_is_future_directed_praise():
+    """With guidance_feedback, a guidance step says +1 whatever the robot just did."""
+    params = dict(guidance_rate=0.5, likelihood=0.0)
+    quiet = practice(human(**params), seeds=SEEDS[:10])
+    assert not any(s.robot_obs["feedback"][0] for s in quiet)  # L = 0: no evaluative labels
+    loud = practice(human(guidance_feedback=True, **params), seeds=SEEDS[:10])
+    for s in loud:
+        ahead = next_referent(s.tutor_obs)
+        if ahead >= 0:  # guidance is visible as a look at the next referent
+            guided = s.action["gaze"] == ahead + 1
+            assert s.robot_obs["feedback"][0] == (1.0 if guided else 0.0)
+        else:  # last referent of the task: guidance looks at the target itself
+            assert s.robot_obs["feedback"][0] in (0.0, 1.0)
+    seen, truth = labels(loud)
+    given = seen != 0
+    print("praise on non-optimal actions:", np.mean(truth[given] == -1), "n", int(given.sum()))
+    assert np.mean(truth[given] == -1) > 0.4  # praise that is not about the last action
