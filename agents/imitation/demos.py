@@ -208,7 +208,12 @@ def record_grid_demos(
         "scene_options": options,
         "seed": int(seed),
         "feature_names": list(GRID_FEATURES),
-        "demonstrator": {"kind": "oracle", "noise": noise, "hesitation": hesitation, "noise_actions": noise_actions},
+        "demonstrator": {
+            "kind": "oracle",
+            "noise": noise,
+            "hesitation": hesitation,
+            "noise_actions": noise_actions,
+        },
     }
     return out
 
@@ -246,7 +251,9 @@ def save_demos(
         raise ValueError("save_demos needs at least one demonstration")
     widths = {d.shape[1] if d.ndim == 2 else -1 for d in demos}
     if len(widths) != 1 or -1 in widths:
-        raise ValueError(f"every demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[d.shape for d in demos]}")
+        raise ValueError(
+            f"every demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[d.shape for d in demos]}"
+        )
     arrays: dict[str, np.ndarray] = {f"features_{i}": d for i, d in enumerate(demos)}
     if phases is not None:
         if len(phases) != len(demos):
@@ -272,7 +279,9 @@ def save_demos(
     return path
 
 
-def load_demos(path: str | Path) -> tuple[list[np.ndarray], list[np.ndarray] | None, dict[str, Any]]:
+def load_demos(
+    path: str | Path,
+) -> tuple[list[np.ndarray], list[np.ndarray] | None, dict[str, Any]]:
     """Read a file written by :func:`save_demos`.
 
     Returns
@@ -313,7 +322,9 @@ def load_demos(path: str | Path) -> tuple[list[np.ndarray], list[np.ndarray] | N
     if not isinstance(header, dict) or header.get("format") != "hri-demonstrations":
         raise bad("'meta' does not declare format 'hri-demonstrations'")
     if header.get("version") != FORMAT_VERSION:
-        raise bad(f"format version {header.get('version')!r} is not supported (this reader reads {FORMAT_VERSION})")
+        raise bad(
+            f"format version {header.get('version')!r} is not supported (this reader reads {FORMAT_VERSION})"
+        )
     n = header.get("n_demos")
     if not isinstance(n, int) or n < 1:
         raise bad(f"'n_demos' is {n!r}, expected a positive integer")
@@ -325,7 +336,9 @@ def load_demos(path: str | Path) -> tuple[list[np.ndarray], list[np.ndarray] | N
             raise bad(f"missing array {key!r} (n_demos is {n})")
         d = contents[key]
         if d.ndim != 2 or not np.issubdtype(d.dtype, np.number):
-            raise bad(f"{key!r} has shape {d.shape} and dtype {d.dtype}, expected a 2-D numeric array")
+            raise bad(
+                f"{key!r} has shape {d.shape} and dtype {d.dtype}, expected a 2-D numeric array"
+            )
         demos.append(d.astype(float))
         if phases is not None:
             pkey = f"phases_{i}"
@@ -333,7 +346,9 @@ def load_demos(path: str | Path) -> tuple[list[np.ndarray], list[np.ndarray] | N
                 raise bad(f"missing array {pkey!r}")
             p = contents[pkey]
             if p.shape != (len(d),) or not np.issubdtype(p.dtype, np.integer):
-                raise bad(f"{pkey!r} has shape {p.shape} and dtype {p.dtype}, expected ({len(d)},) integers")
+                raise bad(
+                    f"{pkey!r} has shape {p.shape} and dtype {p.dtype}, expected ({len(d)},) integers"
+                )
             phases.append(p.astype(np.int64))
     if len({d.shape[1] for d in demos}) != 1:
         raise bad("demonstrations have different numbers of features")

@@ -39,7 +39,7 @@ from typing import Literal
 import numpy as np
 from hmmlearn.hmm import GaussianHMM
 
-__all__ = ["HMMSegmenter", "derive_features"]
+__all__ = ["HMMSegmenter", "derive_features", "feature_kinds"]
 
 FeatureKind = Literal["position", "velocity", "state"]
 _KINDS = ("position", "velocity", "state")
@@ -58,6 +58,7 @@ def derive_features(
     demo: np.ndarray,
     position_dims: Sequence[int] | None = None,
     features: Sequence[FeatureKind] = ("velocity", "state"),
+    velocity_window: int = 1,
 ) -> np.ndarray:
     """The features the HMM models for one demonstration (not standardised).
 
@@ -79,7 +80,9 @@ def derive_features(
     """
     demo = np.asarray(demo, dtype=float)
     if demo.ndim != 2 or len(demo) == 0:
-        raise ValueError(f"a demonstration must be a non-empty 2-D array (n_steps, n_features), got shape {demo.shape}")
+        raise ValueError(
+            f"a demonstration must be a non-empty 2-D array (n_steps, n_features), got shape {demo.shape}"
+        )
     unknown = set(features) - set(_KINDS)
     if unknown or not features:
         raise ValueError(f"features must be a non-empty subset of {_KINDS}, got {tuple(features)}")
@@ -94,32 +97,79 @@ def derive_features(
         elif kind == "velocity":
             vel = np.zeros((len(demo), len(pos)))
             vel[:-1] = np.diff(demo[:, pos], axis=0)
+            if velocity_window > 1:
+                vel = _moving_average(vel, velocity_window)
             parts.append(vel)
         else:
             parts.append(demo[:, state])
     out = np.concatenate(parts, axis=1)
     if out.shape[1] == 0:
-        raise ValueError(f"features {tuple(features)} select no column of a demonstration with {demo.shape[1]} features")
+        raise ValueError(
+            f"features {tuple(features)} select no column of a demonstration with {demo.shape[1]} features"
+        )
+    return out
+
+
+def feature_kinds(
+    n_features: int,
+    position_dims: Sequence[int] | None = None,
+    features: Sequence[FeatureKind] = ("velocity", "state"),
+) -> list[str]:
+    """The kind (``"position"``, ``"velocity"``, ``"state"``) of every column :func:`derive_features` returns."""
+    pos = _position_dims(n_features, position_dims)
+    n_state = n_features - len(pos)
+    sizes = {"position": len(pos), "velocity": len(pos), "state": n_state}
+    return [kind for kind in _KINDS if kind in features for _ in range(sizes[kind])]
+
+
+def _moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average over ``window`` steps along axis 0, shrinking at the ends."""
+    kernel = np.ones(window)
+    pad = window // 2
+    out = np.empty_like(x)
+    counts = np.convolve(np.ones(len(x)), kernel, mode="full")[pad : pad + len(x)]
+    for j in range(x.shape[1]):
+        out[:, j] = np.convolve(x[:, j], kernel, mode="full")[pad : pad + len(x)] / counts
     return out
 
 
 class _MaskedGaussianHMM(GaussianHMM):
-    """GaussianHMM whose transitions stay inside a fixed mask after every M-step.
+    """GaussianHMM whose transitions stay in a fixed mask and variances above a floor.
 
     hmmlearn keeps zeros of ``transmat_`` only as long as nothing renormalises
     them away, and a state that receives no posterior mass leaves a zero row.
     Here every M-step projects onto the mask and gives an empty row a self-loop,
-    so the topology holds by construction.
+    so the topology holds by construction. hmmlearn 0.3 applies ``min_covar``
+    only when it initialises covariances itself, never in the M-step, so a
+    state over a constant (e.g. binary) feature collapses to a spike; the floor
+    is applied here after every M-step.
     """
 
-    def __init__(self, mask: np.ndarray | None = None, **kwargs) -> None:
+    def __init__(
+        self, mask: np.ndarray | None = None, floor: np.ndarray | None = None, **kwargs
+    ) -> None:
         super().__init__(**kwargs)
         self.mask = mask
+        self.floor = floor
 
     def _do_mstep(self, stats):
         super()._do_mstep(stats)
         if self.mask is not None:
             self.transmat_ = _project(self.transmat_, self.mask)
+        if "c" in self.params and self.floor is not None:
+            self._covars_ = _floor_covars(self._covars_, self.floor, self.covariance_type)
+
+
+def _floor_covars(covars: np.ndarray, floor: np.ndarray, covariance_type: str) -> np.ndarray:
+    """Variances at least ``floor`` ``(d,)``: diag ``(n, d)`` clipped; full ``(n, d, d)`` by
+    flooring the eigenvalues at 1 in the space whitened by ``floor``."""
+    if covariance_type == "diag":
+        return np.maximum(covars, floor)
+    root = np.sqrt(floor)
+    white = covars / root[None, :, None] / root[None, None, :]
+    vals, vecs = np.linalg.eigh(white)
+    white = np.einsum("kij,kj,klj->kil", vecs, np.maximum(vals, 1.0), vecs)
+    return white * root[None, :, None] * root[None, None, :]
 
 
 def _project(transmat: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -130,6 +180,46 @@ def _project(transmat: np.ndarray, mask: np.ndarray) -> np.ndarray:
     t[empty, np.flatnonzero(empty)] = 1.0
     sums[empty] = 1.0
     return t / sums[:, None]
+
+
+def _change_point_order(z: np.ndarray, floor: np.ndarray, half: int = 2) -> np.ndarray:
+    """Candidate change points of ``z`` ``(n_steps, d)``, strongest first.
+
+    The score of index ``t`` is ``sum_j (mean(z[t-half:t, j]) - mean(z[t:t+half, j]))**2 / floor[j]``:
+    a jump counts in units of the noise floor of its feature, as the model
+    will count it. Points are taken greedily, best first, at least ``half``
+    steps apart; indices with no change are left out.
+    """
+    length = len(z)
+    csum = np.concatenate([np.zeros((1, z.shape[1])), np.cumsum(z, axis=0)])
+    t = np.arange(1, length)
+    lo, hi = np.maximum(0, t - half), np.minimum(length, t + half)
+    before = (csum[t] - csum[lo]) / (t - lo)[:, None]
+    after = (csum[hi] - csum[t]) / (hi - t)[:, None]
+    score = np.concatenate([[0.0], np.sum((after - before) ** 2 / floor, axis=1)])
+    chosen: list[int] = []
+    for i in np.argsort(-score, kind="stable"):
+        if score[i] <= 1e-9:
+            break
+        if all(abs(int(i) - c) >= half for c in chosen):
+            chosen.append(int(i))
+    return np.array(chosen, dtype=int)
+
+
+def _cuts(order: np.ndarray, length: int, k: int) -> np.ndarray:
+    """``k`` sorted cut indices: the ``k`` strongest change points, or equal slices if too few."""
+    if k <= 0:
+        return np.zeros(0, dtype=int)
+    if len(order) < k:
+        return np.round(np.linspace(0, length, k + 2)[1:-1]).astype(int)
+    return np.sort(order[:k])
+
+
+def _expected_durations(transmat: np.ndarray) -> np.ndarray:
+    """``(n,)`` expected number of steps spent in each state, ``1 / (1 - a_kk)`` (inf if absorbing)."""
+    stay = np.clip(np.diag(transmat), 0.0, 1.0)
+    with np.errstate(divide="ignore"):
+        return np.where(stay < 1.0, 1.0 / (1.0 - stay), np.inf)
 
 
 def _as_sequences(X, lengths) -> list[np.ndarray]:
@@ -143,13 +233,17 @@ def _as_sequences(X, lengths) -> list[np.ndarray]:
         X = np.asarray(X, dtype=float)
         lengths = np.asarray(lengths, dtype=int)
         if X.ndim != 2 or lengths.sum() != len(X) or (lengths <= 0).any():
-            raise ValueError(f"lengths must be positive and sum to len(X)={len(X)}, got sum {lengths.sum()}")
+            raise ValueError(
+                f"lengths must be positive and sum to len(X)={len(X)}, got sum {lengths.sum()}"
+            )
         seqs = np.split(X, np.cumsum(lengths)[:-1])
     if not seqs:
         raise ValueError("need at least one demonstration")
     widths = {s.shape[1] if s.ndim == 2 else -1 for s in seqs}
     if len(widths) != 1 or -1 in widths:
-        raise ValueError(f"each demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[s.shape for s in seqs]}")
+        raise ValueError(
+            f"each demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[s.shape for s in seqs]}"
+        )
     return [np.asarray(s, dtype=float) for s in seqs]
 
 
@@ -209,9 +303,13 @@ class HMMSegmenter:
         position_dims: Sequence[int] | None = None,
         features: Sequence[FeatureKind] = ("velocity", "state"),
         covariance_type: Literal["diag", "full"] = "diag",
-        min_covar: float = 1e-2,
+        min_covar: float | Sequence[float] = 0.1,
+        velocity_min_covar: float = 1.0,
         tol: float = 1e-3,
         n_init: int = 1,
+        min_duration: float = 2.0,
+        velocity_window: int = 1,
+        patience: int | None = 3,
     ) -> None:
         self.n_states = n_states
         self.topology = topology
@@ -224,14 +322,18 @@ class HMMSegmenter:
         self.features = features
         self.covariance_type = covariance_type
         self.min_covar = min_covar
+        self.velocity_min_covar = velocity_min_covar
         self.tol = tol
         self.n_init = n_init
+        self.min_duration = min_duration
+        self.velocity_window = velocity_window
+        self.patience = patience
 
     # -- sklearn plumbing ------------------------------------------------------------
     def get_params(self, deep: bool = True) -> dict:
         names = (
             "n_states topology n_iter max_states random_state min_states criterion position_dims "
-            "features covariance_type min_covar tol n_init"
+            "features covariance_type min_covar velocity_min_covar tol n_init min_duration velocity_window patience"
         ).split()
         return {k: getattr(self, k) for k in names}
 
@@ -239,7 +341,9 @@ class HMMSegmenter:
         valid = self.get_params()
         for k, v in params.items():
             if k not in valid:
-                raise ValueError(f"invalid parameter {k!r} for HMMSegmenter; valid: {sorted(valid)}")
+                raise ValueError(
+                    f"invalid parameter {k!r} for HMMSegmenter; valid: {sorted(valid)}"
+                )
             setattr(self, k, v)
         return self
 
@@ -249,24 +353,30 @@ class HMMSegmenter:
         if self.criterion not in ("icl", "bic"):
             raise ValueError(f"criterion must be 'icl' or 'bic', got {self.criterion!r}")
         if self.covariance_type not in ("diag", "full"):
-            raise ValueError(f"covariance_type must be 'diag' or 'full', got {self.covariance_type!r}")
+            raise ValueError(
+                f"covariance_type must be 'diag' or 'full', got {self.covariance_type!r}"
+            )
         if self.n_states is not None and self.n_states < 1:
             raise ValueError(f"n_states must be >= 1 or None, got {self.n_states}")
         if self.n_states is None and not 1 <= self.min_states <= self.max_states:
-            raise ValueError(f"need 1 <= min_states <= max_states, got {self.min_states}, {self.max_states}")
+            raise ValueError(
+                f"need 1 <= min_states <= max_states, got {self.min_states}, {self.max_states}"
+            )
         if self.n_init < 1:
             raise ValueError(f"n_init must be >= 1, got {self.n_init}")
 
     # -- features --------------------------------------------------------------------
     def _derive(self, demo: np.ndarray) -> np.ndarray:
-        return derive_features(demo, self.position_dims, self.features)
+        return derive_features(demo, self.position_dims, self.features, self.velocity_window)
 
     def transform(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps, n_derived)`` standardised features of one demonstration."""
         self._check_fitted()
         demo = np.asarray(demo, dtype=float)
         if demo.ndim != 2 or demo.shape[1] != self.n_features_in_:
-            raise ValueError(f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}")
+            raise ValueError(
+                f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}"
+            )
         return (self._derive(demo) - self.feature_mean_) / self.feature_scale_
 
     # -- fitting ---------------------------------------------------------------------
@@ -293,6 +403,7 @@ class HMMSegmenter:
         scale = stacked.std(axis=0)
         self.feature_scale_ = np.where(scale > 1e-12, scale, 1.0)
         Z = [(d - self.feature_mean_) / self.feature_scale_ for d in derived]
+        self.floor_ = self._floor(stacked.shape[1])
         shortest = min(len(z) for z in Z)
         if self.n_states is not None:
             candidates = [self.n_states]
@@ -300,28 +411,62 @@ class HMMSegmenter:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
             candidates = list(range(self.min_states, max(top, self.min_states) + 1))
         self.scores_ = {}
-        best = None
+        self.durations_ = {}
+        best = fallback = None
+        since_best = 0
         for n in candidates:
+            if self.patience is not None and since_best >= self.patience:
+                break  # the criterion has stopped improving
             model = self._fit_n(Z, n)
             score = self._criterion(model, Z)
             self.scores_[n] = score
+            self.durations_[n] = _expected_durations(model.transmat_)
+            if fallback is None or score < fallback[0]:
+                fallback = (score, n, model)
+            if self.durations_[n].min() < self.min_duration and len(candidates) > 1:
+                continue  # a state that lasts less than a skill does is an event, not a skill
             if best is None or score < best[0]:
                 best = (score, n, model)
-        _, self.n_states_, self.model_ = best
+                since_best = 0
+            else:
+                since_best += 1
+        _, self.n_states_, self.model_ = best if best is not None else fallback
         return self
+
+    def _floor(self, d: int) -> np.ndarray:
+        """``(d,)`` variance floor of each derived feature, in standardised units."""
+        if np.ndim(self.min_covar) == 1:
+            floor = np.asarray(self.min_covar, dtype=float)
+            if floor.shape != (d,):
+                raise ValueError(
+                    f"min_covar has {floor.size} values but there are {d} derived features"
+                )
+            return floor
+        kinds = feature_kinds(self.n_features_in_, self.position_dims, self.features)
+        return np.array(
+            [self.velocity_min_covar if k == "velocity" else self.min_covar for k in kinds],
+            dtype=float,
+        )
 
     def _mask(self, n: int) -> np.ndarray:
         if self.topology == "ergodic":
             return np.ones((n, n), dtype=bool)
         return np.eye(n, dtype=bool) | np.eye(n, k=1, dtype=bool)
 
-    def _initial_slices(self, length: int, n: int, jitter: bool) -> np.ndarray:
-        """``(length,)`` initial state of each step: ``n`` equal (or jittered) time slices."""
-        if not jitter:
-            edges = np.linspace(0, length, n + 1)
-        else:
+    def _initial_labels(self, z: np.ndarray, order: np.ndarray, n: int, run: int) -> np.ndarray:
+        """``(len(z),)`` initial state of each step of one standardised demonstration.
+
+        Run 0 cuts the demonstration at its ``n - 1`` strongest change points
+        (see :func:`_change_point_order`), falling back to equal time slices
+        where there are too few; later runs cut at random times.
+        """
+        length = len(z)
+        if run > 0:
             inner = np.sort(self.random_state_.uniform(0, length, n - 1))
-            edges = np.concatenate([[0], inner, [length]])
+            cuts = np.round(inner).astype(int)
+        else:
+            cuts = _cuts(order, length, n - 1)
+        edges = np.concatenate([[0], np.clip(cuts, 0, length), [length]])
         return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
 
     def _fit_n(self, Z: list[np.ndarray], n: int) -> _MaskedGaussianHMM:
@@ -330,8 +475,11 @@ class HMMSegmenter:
         lengths = [len(z) for z in Z]
         d = X.shape[1]
         mask = self._mask(n)
+        orders = [_change_point_order(z, self.floor_) for z in Z]
         for run in range(self.n_init):
-            labels = np.concatenate([self._initial_slices(len(z), n, jitter=run > 0) for z in Z])
+            labels = np.concatenate(
+                [self._initial_labels(z, o, n, run) for z, o in zip(Z, orders, strict=True)]
+            )
             means = np.zeros((n, d))
             var = np.ones((n, d))
             for k in range(n):
@@ -339,18 +487,19 @@ class HMMSegmenter:
                 if len(rows):
                     means[k] = rows.mean(axis=0)
                     var[k] = rows.var(axis=0) if len(rows) > 1 else 1.0
-            var = var + self.min_covar
+            var = np.maximum(var, self.floor_)
             mean_len = float(np.mean(lengths))
             stay = float(np.clip(1.0 - n / mean_len, 0.5, 0.99))
             if self.topology == "left-right":
-                trans = np.where(mask, 1.0 - stay, 0.0) + np.eye(n) * (2 * stay - 1.0)
+                trans = stay * np.eye(n) + (1.0 - stay) * np.eye(n, k=1)
                 trans[-1, -1] = 1.0
                 start = np.eye(n)[0]
                 params = "tmc"
             else:
-                trans = np.full((n, n), (1.0 - stay) / max(n - 1, 1)) + np.eye(n) * (stay - (1.0 - stay) / max(n - 1, 1))
-                if n == 1:
-                    trans = np.ones((1, 1))
+                off = (1.0 - stay) / max(n - 1, 1)
+                trans = (
+                    np.full((n, n), off) + np.eye(n) * (stay - off) if n > 1 else np.ones((1, 1))
+                )
                 start = np.full(n, 1.0 / n)
                 params = "stmc"
             trans = _project(trans, mask)
@@ -358,10 +507,11 @@ class HMMSegmenter:
                 mask=mask,
                 n_components=n,
                 covariance_type=self.covariance_type,
-                min_covar=self.min_covar,
+                floor=self.floor_,
                 n_iter=self.n_iter,
                 tol=self.tol,
                 init_params="",
+                implementation="scaling",
                 params=params,
                 random_state=int(self.random_state_.integers(2**31 - 1)),
             )
