@@ -282,6 +282,10 @@ class TabularLearner(Learner):
         self._flush_pending()
 
     def stats(self) -> dict[str, float]:
+        """This episode's ``return``, ``steps``, ``demonstrated_steps`` and
+        ``feedback_received`` (nonzero signals), the current ``epsilon``, the
+        states in the Q table, and the strategy's figures (``feedback_signals``
+        counts every signal it learned from since :meth:`setup`)."""
         out = dict(self._ep)
         out.update({"epsilon": float(self.epsilon_), "n_states": float(len(self.td.q))})
         out.update(self.strategy.stats())

@@ -127,13 +127,14 @@ def _random_episode(env, rng):
             return r
 
 
-def test_dqn_is_reproducible_from_the_generator():
-    short = {**PARAMS, "learning_starts": 20, "epsilon_steps": 100}
+@pytest.mark.parametrize("double", [False, True])
+def test_dqn_is_reproducible_from_the_generator(double):
+    short = {**PARAMS, "learning_starts": 20, "epsilon_steps": 100, "double": double}
     a = DQNLearner(**short)
     b = DQNLearner(**short)
     ra, rb = run(a, Chain(), 8, seed=3), run(b, Chain(), 8, seed=3)
     np.testing.assert_array_equal(ra, rb)
-    assert a.losses_ == b.losses_ and len(a.losses_) > 0
+    assert a.losses_ == b.losses_ and len(a.losses_) > 0 and np.isfinite(a.losses_).all()
     for pa, pb in zip(a.q_net.parameters(), b.q_net.parameters(), strict=True):
         assert torch.equal(pa, pb)
     c = DQNLearner(**short)
