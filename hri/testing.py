@@ -219,6 +219,11 @@ def check_tutor(
     seeds = [seed + i for i in range(n_episodes)]
     scene_options = {"n_tutors": 1, **(scene_options or {})}
 
+    # one scene for both runs: reset(seed) makes it the same world again, and
+    # building a physics scene costs more than stepping it
+    scene = make(scene_id, **scene_options)
+    space = scene.action_space(TUTOR)
+
     def run() -> list[dict[str, int]]:
         try:
             tutor = cls(**(params or {}))
@@ -228,8 +233,6 @@ def check_tutor(
             body_options_of(tutor, name)
         except PluginLoadError as exc:
             raise _fail(name, str(exc).removeprefix(f"tutor {name!r}: ")) from None
-        scene = make(scene_id, **scene_options)
-        space = scene.action_space(TUTOR)
         np_state, py_state = np.random.get_state(), random.getstate()
 
         def watch(method: str) -> None:
