@@ -24,7 +24,7 @@ A demonstration at step t is executed at step t, in the state the tutor saw.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
@@ -116,14 +116,29 @@ class Oracle:
     goal: np.ndarray
 
 
-@dataclass
 class _TutorBody:
     """Where a tutor's hand and head are and which way its head faces."""
 
-    hand: np.ndarray
-    head: np.ndarray
-    heading: np.ndarray  # unit vector
-    effort: dict[str, int] = field(default_factory=lambda: dict.fromkeys(CHANNELS, 0))
+    def __init__(self, hand: np.ndarray, head: np.ndarray, heading: np.ndarray) -> None:
+        self.hand = hand
+        self.head = head
+        self.heading = heading
+        self.effort: dict[str, int] = dict.fromkeys(CHANNELS, 0)
+
+    @property
+    def heading(self) -> np.ndarray:
+        """``(dim,)`` unit vector. Every gaze turns the head but few readers look, so a
+        gaze stores a plain tuple and it becomes an array when read."""
+        if not isinstance(self._heading, np.ndarray):
+            self._heading = np.array(self._heading, dtype=float)
+        return self._heading
+
+    @heading.setter
+    def heading(self, value: Any) -> None:
+        self._heading = value
+
+    def __repr__(self) -> str:
+        return f"_TutorBody(hand={self.hand}, head={self.head}, heading={self.heading}, effort={self.effort})"
 
 
 class SocialScene(ParallelEnv):
@@ -348,6 +363,8 @@ class SocialScene(ParallelEnv):
         """Turn each tutor's point/gaze/feedback decision into a cue in flight."""
         opts = self.options
         referents = np.asarray(self._referent_positions(), float)
+        if self.dim == 2:  # rows as float pairs for the scalar ray math
+            referents = referents.tolist()
         cue_due, feedback_due = self._t + opts.cue_delay, self._t + opts.feedback_delay
         for i, act in tutor_actions:
             body = self._bodies[i]
@@ -356,11 +373,10 @@ class SocialScene(ParallelEnv):
                 int(act["gaze"]),
                 FEEDBACK_VALUES[int(act["feedback"])],
             )
-            if (
-                gaze > 0
-            ):  # gaze before point: the order of the noise draws is part of the seed's meaning
+            # gaze before point: the order of the noise draws is part of what a seed means
+            if gaze > 0:
                 origin, seen = self._noisy_ray(body.head, referents[gaze - 1], self._gaze_sigma[i])
-                body.heading = np.array(seen, dtype=float)  # the head turns where it looks
+                body.heading = seen  # the head turns where it looks
                 self._send(cue_due, i, "gaze", (origin, seen))
                 self._count_effort(i, "gaze")
             if point > 0:
@@ -382,7 +398,7 @@ class SocialScene(ParallelEnv):
             if self._normals.rng is not self.np_random:  # the generator was replaced: follow it
                 self._normals = NormalStream(self.np_random)
             o = tuple(origin.tolist())
-            return o, noisy_ray_2d(o, target.tolist(), self._normals() * sigma)
+            return o, noisy_ray_2d(o, target, self._normals() * sigma)
         return origin.copy(), noisy_direction(ray_to(origin, target), sigma, self.np_random)
 
     def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
@@ -401,9 +417,15 @@ class SocialScene(ParallelEnv):
             self._seen_feedback[tutor] = value
             return
         origin, direction = value
-        row = (1.0, *origin, *direction)
-        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = row
-        if max(map(abs, row)) > self.extent:
+        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = (
+            1.0,
+            *origin,
+            *direction,
+        )
+        # the active flag and a unit direction stay within any extent >= 1, so only the origin
+        # can leave the bounds (after the float32 cast a unit component is at most 1.0)
+        ext = self.extent
+        if ext < 1.0 or max(origin) > ext or min(origin) < -ext:
             self._seen_out_of_bounds = True
 
     def _count_effort(self, tutor: int, channel: str) -> None:

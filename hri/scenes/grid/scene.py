@@ -110,6 +110,7 @@ class GridScene(SocialScene):
             [(x, y, k) for k, (x, y) in enumerate(self.place_cells)], dtype=np.float32
         )
         self._refs_key: bytes | None = None
+        self._robot_xy_key: bytes | None = None
         self._objects_key: bytes | None = None
 
     # -- the task -----------------------------------------------------------------
@@ -173,6 +174,7 @@ class GridScene(SocialScene):
         self.held = -1
         self.done_mask = np.zeros(len(self.task.subgoals), dtype=bool)
         self._progress_stale = True  # the first step recomputes progress whatever the action
+        self._all_done = False
 
     def _place_at(self, cell: tuple[int, int]) -> int:
         try:
@@ -195,6 +197,7 @@ class GridScene(SocialScene):
         else:
             for j in range(len(self.task.subgoals)):
                 self.done_mask[j] = self._subgoal_satisfied(j)
+        self._all_done = bool(self.done_mask.all())
         return int(self.done_mask.sum()) - before
 
     def _robot_act(self, action: int) -> float:
@@ -232,7 +235,7 @@ class GridScene(SocialScene):
         return not others
 
     def _task_done(self) -> bool:
-        return bool(self.done_mask.all())
+        return self._all_done  # done_mask.all(), kept by _refresh_progress
 
     def _current_subgoal(self) -> int:
         """Index of the subgoal the robot should work on now (-1: all done)."""
@@ -352,7 +355,11 @@ class GridScene(SocialScene):
         return hand, head, heading
 
     def _robot_position(self) -> np.ndarray:
-        return self.robot.astype(float) + 0.5
+        key = self.robot.tobytes()  # rebuilt only when the robot moved
+        if key != self._robot_xy_key:
+            self._robot_xy = self.robot + 0.5  # the cell centre
+            self._robot_xy_key = key
+        return self._robot_xy.copy()
 
     # -- the robot's perception ---------------------------------------------------
     def _robot_world_space(self) -> dict[str, spaces.Space]:
