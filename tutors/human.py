@@ -9,7 +9,7 @@ Feedback (what is said)
     (L, probability of giving a label at all): Griffith, Subramanian, Scholz,
     Isbell & Thomaz (2013), "Policy Shaping: Integrating Human Feedback with
     Reinforcement Learning", NeurIPS -- their simulated teacher, with C and L
-    swept over [0, 1]; the defaults (C = 0.9, L = 0.6) are illustrative, not fitted.
+    varied as experimental factors; the defaults (C = 0.9, L = 0.6) are illustrative, not fitted.
 
     ``delay_*``: people react late. Knox & Stone (2009), "Interactively Shaping
     Agents via Human Reinforcement: the TAMER framework", K-CAP -- feedback
@@ -51,10 +51,11 @@ Attention (whether anything is shown)
     over the whole run (the tutor object persists across episodes). Trainers
     give feedback less often as a session goes on (Li, Whiteson, Knox & Hung
     2013, "Using informative behavior to increase engagement in the TAMER
-    framework", AAMAS, report feedback frequency decaying over training). The
+    framework", AAMAS, observe trainers' feedback frequency falling over
+    training and engagement-raising behaviour countering it). The
     exponential form and the default ``tau`` are a modelling choice. An
-    inattentive step gives no new label, no gaze and no pointing
-    (demonstrations, once started, go on; already decided labels are still said).
+    inattentive step gives no new label, no gaze and no pointing; the
+    demonstration proposal is unaffected and labels already decided are still said.
 
 Reference (where the cues go)
     ``gaze_*`` and ``point_*`` schedules: joint attention -- gaze leads and
@@ -82,9 +83,10 @@ Reference (where the cues go)
 
 Demonstration (when the protocol lets the human drive)
     ``demo_*``: the imperfect demonstrations of :mod:`tutors.demonstrator`
-    (slips, detours, hesitations). Illustrative defaults; people's kinesthetic
-    demonstrations are suboptimal and pause-ridden (Argall, Chernova, Veloso &
-    Browning 2009, "A survey of robot learning from demonstration", RAS 57).
+    (slips, detours, hesitations). Illustrative defaults; that human
+    demonstrations are often suboptimal is a standing concern of learning from
+    demonstration (Argall, Chernova, Veloso & Browning 2009, "A survey of robot
+    learning from demonstration", RAS 57).
 """
 
 from __future__ import annotations
