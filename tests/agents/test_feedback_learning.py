@@ -20,13 +20,28 @@ N_EPISODES = 40
 BASE = {"alpha": 0.5, "gamma": 0.95, "epsilon": 0.1}
 
 
-def run_fetch(params, seed, n_episodes=N_EPISODES, feedback=True, point=False, **scene):
-    """Steps per episode ``(n_episodes,)`` of a TabularLearner on grid/fetch-v0 'open'."""
+def run_fetch(
+    params,
+    seed,
+    n_episodes=N_EPISODES,
+    feedback=True,
+    point=False,
+    teacher_c=1.0,
+    out=None,
+    **scene,
+):
+    """Steps per episode ``(n_episodes,)`` of a TabularLearner on grid/fetch-v0 'open'.
+
+    ``teacher_c``: the oracle's consistency (each label flipped with probability
+    ``1 - teacher_c``, drawn from its own generator seeded ``1000 + seed``).
+    ``out``: a list that receives the learner's last stats.
+    """
     env = hri.make("grid/fetch-v0", layout="open", random_start=True, **scene)
     learner = TabularLearner(**params)
     learner.setup(
         env.observation_space("robot"), env.action_space("robot"), np.random.default_rng(seed)
     )
+    teacher_rng = np.random.default_rng(1000 + seed)
     steps = []
     for ep in range(n_episodes):
         obs, _ = env.reset(seed=seed * 1000 + ep)
@@ -36,6 +51,8 @@ def run_fetch(params, seed, n_episodes=N_EPISODES, feedback=True, point=False, *
             action = learner.act(obs["robot"])
             tutor = obs["tutor_0"]
             fb = {0: 1, 1: 2, 2: 0}[int(tutor["last_action_optimal"])] if feedback else 1
+            if fb != 1 and teacher_c < 1.0 and teacher_rng.random() >= teacher_c:
+                fb = 2 - fb  # a wrong label
             ref = int(tutor["target"]) if point else 0
             cue = {"point": ref, "gaze": ref, "feedback": fb, "demo": 0}
             obs, rew, term, trunc, info = env.step({"robot": action, "tutor_0": cue})
@@ -45,11 +62,42 @@ def run_fetch(params, seed, n_episodes=N_EPISODES, feedback=True, point=False, *
             done = term["robot"] or trunc["robot"]
         learner.end_episode()
         steps.append(learner.stats()["steps"])
+    if out is not None:
+        out.append(learner.stats())
     return np.array(steps)
 
 
 def mean_steps(params, **kw):
     return float(np.mean([run_fetch(params, s, **kw) for s in SEEDS]))
+
+
+def test_an_inconsistent_teacher_still_helps_and_advise_estimates_its_consistency(baseline):
+    """The oracle is right with probability C = 0.8. Advise multiplies the Q policy:
+    with epsilon-greedy the greedy mass on untried actions swamps a factor C/(1-C),
+    so it is run with a softmax over Q (as in Griffith et al. 2013)."""
+    res, stats = {}, []
+    softmax = {"exploration": "softmax", "temperature": 0.05}
+    for name, extra in (
+        ("policy_shaping", softmax),
+        ("reward_shaping", {}),
+        ("action_biasing", {}),
+        ("tamer", {}),
+    ):
+        out = stats if name == "policy_shaping" else None
+        res[name] = float(
+            np.mean(
+                [
+                    run_fetch({**BASE, **extra, "feedback": name}, s, teacher_c=0.8, out=out)
+                    for s in SEEDS
+                ]
+            )
+        )
+    c_hat = [s["consistency"] for s in stats]
+    print(
+        f"seeds {SEEDS}, teacher C=0.8, mean steps/episode: none {baseline:.1f}, {res}; Advise C estimates {np.round(c_hat, 3)}"
+    )
+    assert all(v < 0.8 * baseline for v in res.values())
+    assert np.allclose(c_hat, 0.8, atol=0.06)
 
 
 @pytest.fixture(scope="module")

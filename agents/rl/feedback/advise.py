@@ -12,12 +12,14 @@ and the action distribution is the product with the RL policy,
 ``pi(a) ∝ pi_Q(a) * P(a optimal | feedback)`` (eq. 3; pi_Q is Boltzmann of Q
 in the paper, here whatever exploration rule the learner uses).
 
-``C`` is fixed, or estimated online as the mean of a Beta posterior on
-"a label is right", with evidence from either
+``C`` is fixed, or estimated online from the mean of a Beta posterior on an
+agreement rate, with evidence from either
 
-- ``"self_agreement"``: a new label on ``(s, a)`` agrees with the sign of
-  the counts already there (needs no Q values; converges to ``C`` as the
-  majority becomes reliable), or
+- ``"self_agreement"``: every pair of labels on the same ``(s, a)``. Two
+  independent labels of a teacher with consistency ``C`` agree with
+  probability ``q = C**2 + (1 - C)**2``; the Beta posterior is on ``q`` and
+  ``C = (1 + sqrt(2 q - 1)) / 2`` (needs no Q values, and is unbiased
+  however few labels each pair has), or
 - ``"greedy_agreement"``: a label agrees with the current greedy policy of
   Q (``+1`` on a greedy action or ``-1`` on a non-greedy one), counted only
   where the greedy action is unique.
@@ -56,7 +58,8 @@ class PolicyShaping(FeedbackStrategy):
     ----------
     consistency : the teacher's C in (0.5, 1); ``None`` estimates it online.
     estimate : ``"self_agreement"`` or ``"greedy_agreement"`` (see module docstring).
-    prior : ``(a, b)`` of the Beta prior on C (prior mean ``a / (a + b)``).
+    prior : ``(a, b)`` of the Beta prior on the agreement rate (mean ``a / (a + b)``;
+        the default 2/3 means C ~ 0.79 for self-agreement, 0.67 for greedy agreement).
     """
 
     name = "policy_shaping"
@@ -80,23 +83,29 @@ class PolicyShaping(FeedbackStrategy):
                 f"estimate must be 'self_agreement' or 'greedy_agreement', got {self.estimate!r}"
             )
         self.delta_ = ActionValueTable(n_actions, init=0.0)
+        self.pos_ = ActionValueTable(n_actions, init=0.0)  # label counts, for self-agreement
+        self.neg_ = ActionValueTable(n_actions, init=0.0)
         self.agree_, self.disagree_ = float(self.prior[0]), float(self.prior[1])
 
     @property
     def consistency_(self) -> float:
-        """The C in use: the fixed value, or the clipped Beta posterior mean."""
+        """The C in use: the fixed value, or the clipped online estimate."""
         if self.consistency is not None:
             return float(self.consistency)
-        return float(np.clip(self.agree_ / (self.agree_ + self.disagree_), C_MIN, C_MAX))
+        rate = self.agree_ / (self.agree_ + self.disagree_)
+        if self.estimate == "self_agreement":  # rate estimates q = C^2 + (1 - C)^2
+            rate = 0.5 * (1.0 + np.sqrt(max(2.0 * rate - 1.0, 0.0)))
+        return float(np.clip(rate, C_MIN, C_MAX))
 
     def give(self, credited: Credited, h: float, td: TDControl) -> None:
         super().give(credited, h, td)
         sign = float(np.sign(h))
         for state, action, weight in credited:
             if self.estimate == "self_agreement":
-                before = self.delta_.get(state, action)
-                if before != 0.0:
-                    self._count(np.sign(before) == sign, weight)
+                same, other = (self.pos_, self.neg_) if sign > 0 else (self.neg_, self.pos_)
+                self.agree_ += weight * same.get(state, action)
+                self.disagree_ += weight * other.get(state, action)
+                same.add(state, action, weight)
             else:
                 q = td.q.row(state)
                 greedy = np.flatnonzero(q >= q.max() - 1e-12)
