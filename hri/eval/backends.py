@@ -18,7 +18,7 @@ from typing import Any
 from hri.errors import OptionError
 from hri.eval.worker import execute_run
 
-__all__ = ["BACKENDS", "MP_CONTEXT", "run_tasks"]
+__all__ = ["BACKENDS", "MP_CONTEXT", "limit_threads", "run_tasks"]
 
 BACKENDS = ("local", "ray")
 #: the multiprocessing start method of the local pool: a fresh interpreter per worker, so a
@@ -47,9 +47,36 @@ def run_tasks(
     return _pool(tasks, workers)
 
 
+#: environment variables that cap the thread pools of numerical libraries loaded later
+THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def limit_threads() -> None:
+    """Give a pool worker one BLAS/OpenMP thread, as Ray does for its workers.
+
+    N single-run workers on N cores are faster than N workers that each spin
+    up (and busy-wait in) a BLAS thread per core. Episodes do not change: the
+    tests compare a pool's episodes with those of a run in the parent.
+    """
+    for name in THREAD_ENV:
+        os.environ[name] = "1"
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - installed with scikit-learn
+        return
+    threadpool_limits(1)
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)
+
+
 def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
     ctx = multiprocessing.get_context(MP_CONTEXT)
-    pool = ProcessPoolExecutor(max_workers=min(workers, max(1, len(tasks))), mp_context=ctx)
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, max(1, len(tasks))),
+        mp_context=ctx,
+        initializer=limit_threads,
+    )
     try:
         # Keep at most 2 tasks per worker in flight: an interrupt then cancels
         # the rest at once instead of after every queued task was pickled.

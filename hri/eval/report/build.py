@@ -101,11 +101,12 @@ def _sections(results: Results, seed: int) -> list[Section]:
     table.tables.append(_stats_table(cells, seg_cols, "condition"))
     agg = an.condition_stats(results, scores, seed)
     if agg is not None:
-        table.paragraphs.append(
+        aggregated = _stats_table(agg, seg_cols, "condition (all cells)")
+        aggregated.caption = (
             "Aggregated per named condition over its cells (scenarios and grid points), "
             "with a stratified bootstrap that resamples seeds within each cell."
         )
-        table.tables.append(_stats_table(agg, seg_cols, "condition (all cells)"))
+        table.tables.append(aggregated)
     sections.append(table)
 
     if scores:

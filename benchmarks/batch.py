@@ -1,0 +1,180 @@
+"""Batch-evaluation throughput: runs per second with 1 and 2 local workers, and Ray's overhead.
+
+Runs one study of short runs (the grid fetch task, human-model tutor,
+interactive tabular Q-learning) four times in fresh directories:
+
+1. local backend, 1 worker (in this process);
+2. local backend, 2 workers (a ``spawn`` process pool, started inside the timing);
+3. Ray, 2 workers, on a local instance started *before* the timing (as when
+   joining a running cluster), so the figure is Ray's per-run overhead;
+4. the time ``ray.init`` itself took, reported separately.
+
+Targets: 2 workers >= 1.7x the runs/s of 1 worker; Ray at most 15% slower
+than the local pool. The machine's other load moves these figures; the
+runs are identical in every configuration (checked at the end).
+
+    python benchmarks/batch.py                # 60 runs of 20 episodes
+    python benchmarks/batch.py --runs 60 --skip-ray
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sqlite3
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from hri.eval import run_study
+from hri.eval.store import DB_NAME
+
+SCENARIO = """
+name = "batch_bench"
+[scene]
+id = "grid/fetch-v0"
+options = { layout = "open", target = "blue cup" }
+[[tutors]]
+id = "human"
+params = { consistency = 0.8, likelihood = 0.5 }
+[learner]
+id = "tabular"
+params = { feedback = "policy_shaping", use_cues = true }
+[budget]
+practice_episodes = EPISODES
+max_steps = 40
+"""
+
+SPEC = """
+name = "batch_bench"
+scenarios = ["scenario.toml"]
+seeds = {{ n = {n_seeds} }}
+[grid]
+"tutors.0.params.consistency" = [0.7, 0.9]
+"""
+
+
+@dataclass
+class Args:
+    """Command-line arguments."""
+
+    runs: int = 60
+    """runs in the study (rounded to an even number: 2 grid points x runs/2 seeds)"""
+    episodes: int = 20
+    """practice episodes per run"""
+    skip_ray: bool = False
+    """measure the local backend only"""
+
+
+def parse() -> Args:
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--runs", type=int, default=Args.runs, help="runs in the study (default 60)")
+    p.add_argument(
+        "--episodes", type=int, default=Args.episodes, help="practice episodes per run (default 20)"
+    )
+    p.add_argument("--skip-ray", action="store_true", help="measure the local backend only")
+    a = p.parse_args()
+    return Args(runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray)
+
+
+def episodes(out: Path) -> list[tuple]:
+    conn = sqlite3.connect(out / DB_NAME)
+    rows = sorted(conn.execute("SELECT * FROM episodes").fetchall())
+    conn.close()
+    return rows
+
+
+def timed(spec: Path, out: Path, **kwargs) -> tuple[float, float]:
+    """Wall seconds of the whole study, and its steady-state runs/s.
+
+    Steady state: runs finished after the first one, over the time between the
+    first and the last finish (so worker start-up and imports are left out).
+    """
+    t0 = time.perf_counter()
+    result = run_study(spec, out, progress=False, **kwargs)
+    seconds = time.perf_counter() - t0
+    if result.done != result.planned:
+        sys.exit(f"{out}: only {result.done}/{result.planned} runs done")
+    conn = sqlite3.connect(out / DB_NAME)
+    finished = sorted(f for (f,) in conn.execute("SELECT finished FROM runs"))
+    conn.close()
+    steady = (len(finished) - 1) / (finished[-1] - finished[0])
+    return seconds, steady
+
+
+def line(name: str, measured: float, target: str, ok: bool, unit: str = "") -> None:
+    print(f"{name:<40} {measured:>8.3f}{unit:<6} target {target:<10} {'ok' if ok else 'MISSED'}")
+
+
+def main() -> None:
+    args = parse()
+    n_seeds = max(1, args.runs // 2)
+    n_runs = 2 * n_seeds
+    root = Path(tempfile.mkdtemp(prefix="hri-batch-bench-"))
+    (root / "scenario.toml").write_text(SCENARIO.replace("EPISODES", str(args.episodes)))
+    spec = root / "study.toml"
+    spec.write_text(SPEC.format(n_seeds=n_seeds))
+    print(
+        f"study: {n_runs} runs of {args.episodes} practice episodes (grid fetch, human tutor, tabular)"
+    )
+    print(f"directory: {root}")
+
+    load = os.getloadavg()[0]
+    cores = os.cpu_count() or 1
+    print(
+        f"load average {load:.1f} on {cores} cores"
+        + ("  (busy machine: figures are noisy)" if load > cores else "")
+    )
+
+    t1, s1 = timed(spec, root / "w1", workers=1)
+    t2, s2 = timed(spec, root / "w2", workers=2)
+    r1, r2 = n_runs / t1, n_runs / t2
+    print(f"local, 1 worker : {t1:7.2f} s  {r1:6.2f} runs/s end to end, {s1:6.2f} runs/s steady")
+    print(f"local, 2 workers: {t2:7.2f} s  {r2:6.2f} runs/s end to end, {s2:6.2f} runs/s steady")
+    same = episodes(root / "w1") == episodes(root / "w2")
+
+    ray_figures = None
+    if not args.skip_ray:
+        import ray
+
+        from hri.eval.backends import _init_local_ray
+
+        t0 = time.perf_counter()
+        _init_local_ray(ray, 2)
+        t_init = time.perf_counter() - t0
+        try:
+            t_ray, s_ray = timed(spec, root / "ray", workers=2, backend="ray")
+        finally:
+            ray.shutdown()
+        same = same and episodes(root / "ray") == episodes(root / "w1")
+        print(
+            f"ray, 2 workers  : {t_ray:7.2f} s  {n_runs / t_ray:6.2f} runs/s end to end, "
+            f"{s_ray:6.2f} runs/s steady (ray.init {t_init:.1f} s not included)"
+        )
+        ray_figures = (t_ray / t2 - 1.0, s2 / s_ray - 1.0, t_init)
+
+    print()
+    line("speed-up 2 vs 1 worker, end to end", r2 / r1, ">= 1.70", r2 / r1 >= 1.7, "x")
+    line("speed-up 2 vs 1 worker, steady state", s2 / s1, ">= 1.70", s2 / s1 >= 1.7, "x")
+    if ray_figures is not None:
+        over_e2e, over_steady, t_init = ray_figures
+        line("ray overhead vs pool, end to end", 100 * over_e2e, "<= 15%", over_e2e <= 0.15, "%")
+        line(
+            "ray overhead vs pool, steady state",
+            100 * over_steady,
+            "<= 15%",
+            over_steady <= 0.15,
+            "%",
+        )
+        print(f"{'ray.init (once per session)':<40} {t_init:>8.3f}s")
+    print(f"identical episodes in every configuration: {same}")
+    if not same:
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
