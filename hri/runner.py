@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from hri import registry
+from hri.errors import HRIError
 from hri.make import scene_factory
 from hri.scenario import Scenario, TutorSpec
 from hri.scenes.base import CHANNELS, tutor_id
@@ -132,6 +133,10 @@ def run_scenario(
     learner_cls = registry.load("hri.learners", scenario.learner.id)
     learner = learner_cls(**scenario.learner.params)
     learner.setup(scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(learner_ss))
+    if getattr(learner, "requires_model", False):  # planners for textbook checks, given the exact model
+        if not hasattr(scene, "model_arrays"):
+            raise HRIError(f"learner {scenario.learner.id!r} needs a scene with an exact model; {scenario.scene.id!r} has none")
+        learner.set_model(*scene.model_arrays(), scene.discount)
 
     rows: list[dict[str, Any]] = []
     demos: list[dict[str, np.ndarray]] = []
