@@ -333,13 +333,14 @@ class GridScene(SocialScene):
 
     # -- geometry -----------------------------------------------------------------
     def _referent_positions(self) -> np.ndarray:
-        key = self.obj_pos.tobytes()  # places never move: rebuild only when an object did
+        """``(n_referents, 2)`` cell centres, objects then places; read-only, shared until
+        an object moves (places never do)."""
+        key = self.obj_pos.tobytes()
         if key != self._refs_key:
-            self._refs = np.concatenate(
-                [self.obj_pos + 0.5, self._place_xy], axis=0
-            )  # cell centres
+            self._refs = np.concatenate([self.obj_pos + 0.5, self._place_xy], axis=0)
+            self._refs.flags.writeable = False
             self._refs_key = key
-        return self._refs.copy()
+        return self._refs
 
     def referent_names(self) -> list[str]:
         return self.object_names + self.place_names
@@ -355,11 +356,13 @@ class GridScene(SocialScene):
         return hand, head, heading
 
     def _robot_position(self) -> np.ndarray:
-        key = self.robot.tobytes()  # rebuilt only when the robot moved
+        """``(2,)`` the centre of the robot's cell; read-only, shared until the robot moves."""
+        key = self.robot.tobytes()
         if key != self._robot_xy_key:
-            self._robot_xy = self.robot + 0.5  # the cell centre
+            self._robot_xy = self.robot + 0.5
+            self._robot_xy.flags.writeable = False
             self._robot_xy_key = key
-        return self._robot_xy.copy()
+        return self._robot_xy
 
     # -- the robot's perception ---------------------------------------------------
     def _robot_world_space(self) -> dict[str, spaces.Space]:
