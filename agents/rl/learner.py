@@ -75,7 +75,8 @@ class TabularParams(LearnerParams):
         None,
         gt=0.0,
         lt=1.0,
-        description="policy_shaping: the tutor's consistency C (None: estimated online)",
+        description="policy_shaping: the tutor's consistency C (None: estimated online); "
+        "Advise works best with exploration='softmax' (the paper's Boltzmann Q policy)",
     )
     consistency_estimate: Literal["self_agreement", "greedy_agreement"] = Field(
         "self_agreement", description="policy_shaping: evidence used to estimate C online"
@@ -107,6 +108,12 @@ class TabularParams(LearnerParams):
     credit_spread: int = Field(
         1, ge=0, le=20, description="uniform credit: half-width in steps around the lag"
     )
+    credit_shape: float = Field(
+        2.0,
+        gt=1.0,
+        le=50.0,
+        description="gamma credit: shape of the delay density (mode at the lag)",
+    )
     use_cues: bool = Field(
         False, description="bias exploration toward referents inferred from pointing/gaze rays"
     )
@@ -122,7 +129,12 @@ class TabularParams(LearnerParams):
 
 
 class TabularLearner(Learner):
-    """Tabular Q-learning / Sarsa / expected Sarsa with human feedback and cues."""
+    """Tabular Q-learning / Sarsa / expected Sarsa with human feedback and cues.
+
+    Subclasses (``agents.combined``) may use ``td`` (the :class:`TDControl`),
+    ``_explore(values)``, ``_state`` (the key of the last observation) and
+    ``_proposed`` (the action :meth:`act` returned last).
+    """
 
     description: ClassVar[str] = (
         "tabular TD control with feedback strategies (shaping, Advise, TAMER+RL) and cue bias"
@@ -165,7 +177,7 @@ class TabularLearner(Learner):
         self.td = TDControl(self.n_actions, p.algorithm, p.alpha, p.gamma, p.q_init)
         self.strategy = self._make_strategy()
         self.strategy.setup(self.n_actions)
-        self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread)
+        self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
         self.history = StepHistory(len(self.credit_))
         self.cues_: ReferentPosterior | None = None
         if p.use_cues:
