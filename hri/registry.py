@@ -28,8 +28,12 @@ GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters")
 OWN_DISTRIBUTION = "hri-sim"
 DISABLE_ENV = "HRI_DISABLE_PLUGIN_AUTOLOAD"
 
-#: validators run on a plugin when it is loaded: group -> callable(obj, name)
-_validators: dict[str, Callable[[Any, str], None]] = {}
+#: validators run on a plugin when it is loaded: group -> callable(obj, name), or a
+#: "module:attr" string imported on first use (so a plugin is checked even when
+#: nothing imported the module that defines its protocol)
+_validators: dict[str, Callable[[Any, str], None] | str] = {
+    "hri.tutors": "hri.tutor_api:validate_tutor_class",
+}
 #: plugins registered in-process (tests, notebooks): group -> name -> target
 _registered: dict[str, dict[str, str | Any]] = {g: {} for g in GROUPS}
 _cache: dict[tuple[str, str], Any] = {}
@@ -129,6 +133,8 @@ def load(group: str, name: str) -> Any:
             f" (or give 'package.module:Attr')"
         )
     validator = _validators.get(group)
+    if isinstance(validator, str):
+        validator = _validators[group] = load_object(validator, what="validator")
     if validator is not None:
         validator(obj, name)
     _cache[key] = obj

@@ -26,7 +26,7 @@ from hri.errors import HRIError
 from hri.make import scene_factory
 from hri.scenario import Scenario, TutorSpec
 from hri.scenes.base import CHANNELS, tutor_id
-from hri.tutor_api import NO_CUE
+from hri.tutor_api import NO_CUE, body_options_of
 
 __all__ = ["COLUMNS", "RunResult", "episodes_to_criterion", "run_scenario"]
 
@@ -121,7 +121,7 @@ def run_scenario(
         options["render_mode"] = "rgb_array"
     factory = scene_factory(scenario.scene.id)
     if tutors:
-        bodies = [t.body_options() if hasattr(t, "body_options") else {} for t in tutors]
+        bodies = [body_options_of(t, spec.id) for t, spec in zip(tutors, scenario.tutors, strict=True)]
         defaults = {**getattr(factory, "presets", {}), **options}
         for key in ("point_noise", "gaze_noise"):
             if any(key in b for b in bodies):
