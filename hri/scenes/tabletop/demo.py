@@ -59,10 +59,10 @@ REACH, GRASP, TRANSPORT, RELEASE, RETREAT = range(len(PHASES))
 NOMINAL = {
     "above": 1.0,
     "down": 0.6,
-    "close": 0.5,
+    "close": 1.0,
     "lift": 0.5,
     "carry": 1.3,
-    "open": 0.4,
+    "open": 0.5,
     "up": 0.4,
     "home": 0.8,
 }
@@ -197,7 +197,9 @@ class Demonstrator:
         object_pos = world.object_positions()[obj].copy()
         bin_pos = world.bin_positions()[bin_].copy()
         rec = _Recorder(world)
-        execute_cartesian(world, plan, steps, Tremor(rng, self.tremor), on_control=rec)
+        execute_cartesian(
+            world, plan, steps, Tremor(rng, self.tremor), on_control=rec, feel_fingers=True
+        )
         world.step(30)  # let the object settle in the bin
         rows = np.array(rec.rows)
         return Demonstration(

@@ -124,32 +124,49 @@ def execute_cartesian(
     steps: list[int],
     tremor: Tremor | None,
     on_control=None,
+    feel_fingers: bool = False,
 ) -> None:
     """The demonstrator's hand: minimum-jerk Cartesian motion between via-points.
 
     ``steps``: physics steps per waypoint. At every control tick the hand's
-    target (plus tremor) is turned into joint targets by IK, the finger
-    command moves on the same minimum-jerk profile (a hand squeezing or
-    releasing a trigger), and
+    target (plus tremor) is turned into joint targets by IK and
     ``on_control(phase)`` is called after the physics advanced (the recorder).
+    The finger command ramps linearly from the measured opening to the
+    waypoint's (a hand squeezing or releasing a trigger). With
+    ``feel_fingers`` a finger segment ends as soon as the fingers stop on the
+    object (closing; then they squeeze) or are fully open (opening), as a
+    person who feels the grasp moves on -- so the recorded grasp and release
+    phases are the times the fingers actually move.
     """
     arm = world.arm
     start = arm.ee_pose()[0]
     for wp, n in zip(plan, steps, strict=True):
         _gripper_events(world, wp, start=True)
         goal = np.asarray(wp.position, float)
-        g0 = arm.gripper_target
-        g1 = g0 if wp.gripper is None else wp.gripper
+        g0 = arm.gripper_width()
+        fingers = wp.gripper is not None and abs(wp.gripper - arm.gripper_target) > 1e-9
+        g1 = wp.gripper if fingers else None
+        last = g0
         for k in range(0, n, CONTROL_EVERY):
-            s = min_jerk((k + CONTROL_EVERY) / max(n, 1))
-            target = start + s * (goal - start)
+            u = (k + CONTROL_EVERY) / max(n, 1)
+            target = start + min_jerk(u) * (goal - start)
             if tremor is not None:
                 target = target + tremor()
-            grip = None if g1 == g0 else g0 + s * (g1 - g0)
+            grip = None if g1 is None else g0 + min(u, 1.0) * (g1 - g0)
             arm.command(arm.ik(target, iterations=TRACK_ITERATIONS), grip)
             world.step(min(CONTROL_EVERY, n - k))
             if on_control is not None:
                 on_control(wp.phase)
+            if feel_fingers and g1 is not None and k >= 2 * CONTROL_EVERY:
+                width = arm.gripper_width()
+                if g1 < g0 and last - width < 2e-4:  # blocked by the object (or shut)
+                    arm.command(arm.q_target, CLOSED)
+                    break
+                if g1 > g0 and width > g1 - 1e-3:  # fully open
+                    break
+                last = width
+            elif g1 is not None:
+                last = arm.gripper_width()
         _gripper_events(world, wp, start=False)
         start = goal
 
