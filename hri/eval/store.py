@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from hri.errors import ScenarioError
-from hri.eval.expand import Study
+from hri.eval.expand import Cell, Study
 
 __all__ = ["DB_NAME", "Store"]
 
@@ -133,6 +133,31 @@ class Store:
             raise
         conn.execute("COMMIT")
 
+    @contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold ``DIR/study.lock`` so that two ``hri eval`` never run the same directory.
+
+        An advisory ``flock``: the kernel releases it when the holder dies, even
+        by SIGKILL, so a killed study never leaves a stale lock behind.
+        """
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not on POSIX: no lock
+            yield
+            return
+        with (self.out_dir / "study.lock").open("w") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise ScenarioError(
+                    f"{self.out_dir}: another 'hri eval' is running on this directory"
+                ) from None
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
     def exists(self) -> bool:
         return self.path.exists()
 
@@ -143,7 +168,7 @@ class Store:
         With ``force`` the plan is replaced; finished runs whose run id is still
         planned are kept, the others stay in ``runs`` but leave the study.
         """
-        row = conn.execute("SELECT name, spec_path, spec_hash FROM study").fetchone()
+        row = conn.execute("SELECT name, spec_path, spec_hash, created FROM study").fetchone()
         new_hash = study.plan_hash
         if row is not None and row[2] == new_hash:
             return
@@ -157,8 +182,8 @@ class Store:
                 "use --force to update the study in place (finished runs that are still "
                 "planned are kept) or choose another output directory"
             )
-        created = conn.execute("SELECT created FROM study").fetchone() if row is not None else None
-        stamp = created[0] if created else datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        # the creation time survives a forced update: it dates the study, not the spec
+        stamp = row[3] if row is not None else datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
         with self.transaction(conn):
             conn.execute("DELETE FROM study")
             conn.execute(
@@ -196,7 +221,7 @@ class Store:
         return head + named
 
     def record(
-        self, conn: sqlite3.Connection, outcome: dict[str, Any], cell: Any, seed: int
+        self, conn: sqlite3.Connection, outcome: dict[str, Any], cell: Cell, seed: int
     ) -> None:
         """Write one finished run (its ``runs`` row and every episode) in one transaction."""
         rows: list[dict[str, Any]] = outcome["rows"] if outcome["status"] == "done" else []

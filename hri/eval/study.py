@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from hri.eval.backends import run_tasks
 from hri.eval.data import load_results
-from hri.eval.expand import DEFAULT_SCENARIO_FN, expand_study
+from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study
 from hri.eval.metrics import CellSummary, format_table, summarise_cells
 from hri.eval.store import Store
 from hri.eval.worker import DEFAULT_RUN_FN
@@ -78,6 +78,49 @@ def run_study(
     t0 = time.perf_counter()
     study = expand_study(spec_path, scenario_fn=scenario_fn)
     store = Store(out_dir)
+    with store.lock():
+        reused, todo, csv_path = _run(
+            study, store, workers, backend, address, force, progress, run_fn, scenario_fn
+        )
+    results = load_results(out_dir)
+    cells = summarise_cells(results)
+    n_done = sum(r.status == "done" for r in results.runs)
+    n_failed = sum(r.status == "failed" for r in results.runs)
+    result = StudyResult(
+        out_dir=Path(out_dir),
+        planned=len(study.runs),
+        reused=reused,
+        ran=len(todo),
+        done=n_done,
+        failed=n_failed,
+        seconds=time.perf_counter() - t0,
+        cells=cells,
+        csv_path=csv_path,
+    )
+    if progress:
+        print(format_table(cells, results.report.final_window))
+        print(
+            f"{n_done}/{len(study.runs)} runs done ({reused} reused, {len(todo)} run now), "
+            f"{n_failed} failed, {result.seconds:.1f} s; episodes in {csv_path}"
+        )
+        if n_failed:
+            print(f"failed runs keep their traceback in {store.path} (table runs, column error)")
+    return result
+
+
+def _run(
+    study: Study,
+    store: Store,
+    workers: int,
+    backend: str,
+    address: str | None,
+    force: bool,
+    progress: bool,
+    run_fn: str,
+    scenario_fn: str | None,
+) -> tuple[int, list[RunSpec], Path]:
+    """Record the plan, run what is not done, export the CSV; return (reused, ran, csv path)."""
+    out_dir = store.out_dir
     conn = store.connect()
     try:
         store.init_study(conn, study, force=force)
@@ -125,27 +168,4 @@ def run_study(
         csv_path = store.export_csv(conn)
     finally:
         conn.close()
-    results = load_results(out_dir)
-    cells = summarise_cells(results)
-    n_done = sum(r.status == "done" for r in results.runs)
-    n_failed = sum(r.status == "failed" for r in results.runs)
-    result = StudyResult(
-        out_dir=Path(out_dir),
-        planned=len(study.runs),
-        reused=reused,
-        ran=len(todo),
-        done=n_done,
-        failed=n_failed,
-        seconds=time.perf_counter() - t0,
-        cells=cells,
-        csv_path=csv_path,
-    )
-    if progress:
-        print(format_table(cells, results.report.final_window))
-        print(
-            f"{n_done}/{len(study.runs)} runs done ({reused} reused, {len(todo)} run now), "
-            f"{n_failed} failed, {result.seconds:.1f} s; episodes in {csv_path}"
-        )
-        if n_failed:
-            print(f"failed runs keep their traceback in {store.path} (table runs, column error)")
-    return result
+    return reused, todo, csv_path

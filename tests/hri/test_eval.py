@@ -243,3 +243,14 @@ def test_progress_bar_and_summary_table(tmp_path, capsys):
     assert "4/4" in captured.err and "failed=0" in captured.err
     assert "layout=open" in captured.out and "success (last 20)" in captured.out
     assert "4/4 runs done (0 reused, 4 run now), 0 failed" in captured.out
+
+
+def test_two_studies_cannot_run_on_one_directory(tmp_path):
+    from hri.eval.store import Store
+
+    spec = make_study(tmp_path, n_seeds=1)
+    out = tmp_path / "out"
+    with Store(out).lock():
+        with pytest.raises(ScenarioError, match="another 'hri eval' is running"):
+            run_study(spec, out, progress=False)
+    assert run_study(spec, out, progress=False).done == 2  # released afterwards

@@ -298,7 +298,7 @@ def heatmap_keys(results: Results) -> tuple[str, str] | None:
     spec_grid = results.grid_keys
     numeric = []
     for key in spec_grid:
-        values = {json_key(c["params"].get(key)) for c in results.cells}
+        values = {repr(c["params"].get(key)) for c in results.cells}
         if len(values) >= 2 and all(
             isinstance(c["params"].get(key), (int, float))
             and not isinstance(c["params"].get(key), bool)
@@ -306,7 +306,3 @@ def heatmap_keys(results: Results) -> tuple[str, str] | None:
         ):
             numeric.append(key)
     return (numeric[0], numeric[1]) if len(numeric) == 2 else None
-
-
-def json_key(value: Any) -> str:
-    return repr(value)
