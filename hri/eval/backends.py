@@ -141,6 +141,7 @@ def _ray(
                         "rows": [],
                         "summary": {},
                         "error": traceback.format_exc(),
+                        "log": "",
                         "started": None,
                         "finished": None,
                         "pid": None,

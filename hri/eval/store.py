@@ -6,7 +6,8 @@ Tables::
     cells     the design cells in order: position, label, condition, scenario, params_json
     plan      every run the current spec asks for: run_id, position, cell, seed, scenario_json
     runs      every finished run: run_id, condition (the cell label), params_json, seed,
-              status ('done' | 'failed'), error (traceback), summary_json, n_episodes,
+              status ('done' | 'failed'), error (traceback), log (the run's log
+              warnings), summary_json, n_episodes,
               started, finished (Unix seconds), pid
     episodes  one row per episode of a done run: run_id, episode, then one column per
               key of the run function's rows, added as new keys appear
@@ -70,6 +71,7 @@ CREATE TABLE IF NOT EXISTS runs (
     seed INTEGER NOT NULL,
     status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
     error TEXT,
+    log TEXT,
     summary_json TEXT,
     n_episodes INTEGER NOT NULL,
     started REAL,
@@ -245,7 +247,7 @@ class Store:
                         named.add(key)
             conn.execute("DELETE FROM episodes WHERE run_id = ?", (run_id,))
             conn.execute(
-                "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (
                     run_id,
                     cell.label,
@@ -253,6 +255,7 @@ class Store:
                     seed,
                     outcome["status"],
                     outcome["error"],
+                    outcome.get("log") or None,
                     _json(outcome["summary"]),
                     len(rows),
                     outcome["started"],

@@ -146,7 +146,7 @@ def _run(
             }
             for r in todo
         ]
-        failed = 0
+        failed = logged = 0
         bar = tqdm(
             total=len(study.runs),
             initial=reused,
@@ -161,6 +161,7 @@ def _run(
                 spec = by_id[outcome["run_id"]]
                 store.record(conn, outcome, spec.cell, spec.seed)
                 failed += outcome["status"] != "done"
+                logged += bool(outcome.get("log"))
                 bar.update(1)
                 bar.set_postfix(failed=failed, refresh=False)
         finally:
@@ -168,4 +169,9 @@ def _run(
         csv_path = store.export_csv(conn)
     finally:
         conn.close()
+    if progress and logged:
+        print(
+            f"{logged} runs logged warnings; they are in {store.path} (table runs, column log)",
+            file=sys.stderr,
+        )
     return reused, todo, csv_path

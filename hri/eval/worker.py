@@ -8,10 +8,13 @@ one transaction (see :mod:`hri.eval.store`).
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from hri.eval.expand import resolve_target
@@ -41,6 +44,38 @@ def to_builtin(value: Any) -> Any:
     return str(value)
 
 
+class _Collect(logging.Handler):
+    """Keeps the formatted log records of one run."""
+
+    def __init__(self) -> None:
+        super().__init__(level=logging.WARNING)
+        self.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+        self.lines: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            self.lines.append(self.format(record))
+        except Exception:  # a record that cannot be formatted must not fail the run
+            self.lines.append(f"{record.levelname} {record.name}: <unformattable record>")
+
+
+@contextmanager
+def _capture_logs() -> Iterator[_Collect]:
+    """Collect the run's log warnings instead of letting them interleave with the progress bar.
+
+    A handler on the root logger also stops :data:`logging.lastResort` from
+    printing records of libraries (e.g. hmmlearn) that log without handlers;
+    handlers the caller configured still receive everything.
+    """
+    handler = _Collect()
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        yield handler
+    finally:
+        root.removeHandler(handler)
+
+
 def execute_run(task: dict[str, Any]) -> dict[str, Any]:
     """Run one task and return its outcome; never raises for an error of the run itself.
 
@@ -50,7 +85,8 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
 
     Returns a dict with ``run_id``, ``status`` (``"done"`` or ``"failed"``),
     ``rows`` (one dict per episode), ``summary``, ``error`` (a traceback or
-    ``None``), ``started`` and ``finished`` (Unix seconds) and ``pid``.
+    ``None``), ``log`` (the run's log warnings, one per line), ``started`` and
+    ``finished`` (Unix seconds) and ``pid``.
     """
     started = time.time()
     outcome: dict[str, Any] = {
@@ -59,24 +95,28 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
         "rows": [],
         "summary": {},
         "error": None,
+        "log": "",
         "started": started,
         "finished": started,
         "pid": os.getpid(),
     }
-    try:
-        run_fn = resolve_target(task["run_fn"])
-        data = task["scenario"]
-        if task.get("scenario_fn"):
-            scenario = resolve_target(task["scenario_fn"])(data, task.get("source", "<study>"))
-        else:
-            scenario = data
-        result = run_fn(scenario, task["seed"], run_id=task["run_id"])
-        rows = [to_builtin(dict(r)) for r in result.rows]
-        if not rows:
-            raise ValueError(f"{task['run_fn']} returned no episodes")
-        outcome.update(rows=rows, summary=to_builtin(dict(result.summary)), status="done")
-    except Exception:  # a failing run is data: record it and let the study go on
-        outcome["error"] = traceback.format_exc()
-        outcome["rows"] = []
+    with _capture_logs() as logs:
+        try:
+            run_fn = resolve_target(task["run_fn"])
+            data = task["scenario"]
+            if task.get("scenario_fn"):
+                source = task.get("source", "<study>")
+                scenario = resolve_target(task["scenario_fn"])(data, source)
+            else:
+                scenario = data
+            result = run_fn(scenario, task["seed"], run_id=task["run_id"])
+            rows = [to_builtin(dict(r)) for r in result.rows]
+            if not rows:
+                raise ValueError(f"{task['run_fn']} returned no episodes")
+            outcome.update(rows=rows, summary=to_builtin(dict(result.summary)), status="done")
+        except Exception:  # a failing run is data: record it and let the study go on
+            outcome["error"] = traceback.format_exc()
+            outcome["rows"] = []
+    outcome["log"] = "\n".join(logs.lines)
     outcome["finished"] = time.time()
     return outcome

@@ -6,6 +6,7 @@ learning curves with known properties (for the report tests) without a scene.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -20,6 +21,12 @@ def slow_run(scenario, seed: int, *, run_id: str):
     result = run_scenario(scenario, seed, run_id=run_id)
     time.sleep(0.15)
     return result
+
+
+def noisy_run(scenario, seed: int, *, run_id: str):
+    """The real run, logging a warning the way a library without handlers does."""
+    logging.getLogger("fake.library").warning("degenerate solution for seed %d", seed)
+    return run_scenario(scenario, seed, run_id=run_id)
 
 
 def run_or_fail(scenario, seed: int, *, run_id: str):

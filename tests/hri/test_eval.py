@@ -254,3 +254,15 @@ def test_two_studies_cannot_run_on_one_directory(tmp_path):
         with pytest.raises(ScenarioError, match="another 'hri eval' is running"):
             run_study(spec, out, progress=False)
     assert run_study(spec, out, progress=False).done == 2  # released afterwards
+
+
+def test_log_warnings_of_runs_are_stored_not_printed(tmp_path, capfd):
+    spec = make_study(tmp_path, n_seeds=1)
+    out = tmp_path / "out"
+    run_study(spec, out, workers=2, progress=False, run_fn="_fake_runs:noisy_run")
+    err = capfd.readouterr().err
+    assert "degenerate solution" not in err  # workers' stderr is the terminal's
+    conn = sqlite3.connect(out / DB_NAME)
+    logs = sorted(log for (log,) in conn.execute("SELECT log FROM runs"))
+    conn.close()
+    assert logs == ["WARNING fake.library: degenerate solution for seed 0"] * 2
