@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -179,5 +180,8 @@ def test_every_shipped_study_expands(path):
     assert len(study.runs) == len(study.cells) * len(spec.seeds.values())
     if path.name == "learning_efficiency.toml":
         assert len(spec.seeds.values()) >= 20
-        factors = study.factors
-        assert len(factors["learner.id"]) >= 2 and len(factors["tutors.0.id"]) >= 2
+        # learners x tutor models: learners swept in the grid, tutor models as conditions
+        assert len(study.factors["learner.id"]) >= 2
+        assert len(spec.conditions) >= 2
+        tutors = {json.dumps(r.scenario["tutors"], sort_keys=True) for r in study.runs}
+        assert len(tutors) == len(spec.conditions)
