@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from hri.eval.backends import run_tasks
 from hri.eval.data import load_results
-from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study
+from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study, resolve_target
 from hri.eval.metrics import CellSummary, format_table, summarise_cells
 from hri.eval.store import Store
 from hri.eval.worker import DEFAULT_RUN_FN
@@ -76,6 +76,7 @@ def run_study(
     without ``force``; a run that raises does not raise here.
     """
     t0 = time.perf_counter()
+    resolve_target(run_fn)  # a wrong run function is an error of the call, not of every run
     study = expand_study(spec_path, scenario_fn=scenario_fn)
     store = Store(out_dir)
     with store.lock():

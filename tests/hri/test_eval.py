@@ -266,3 +266,10 @@ def test_log_warnings_of_runs_are_stored_not_printed(tmp_path, capfd):
     logs = sorted(log for (log,) in conn.execute("SELECT log FROM runs"))
     conn.close()
     assert logs == ["WARNING fake.library: degenerate solution for seed 0"] * 2
+
+
+def test_a_wrong_run_function_fails_before_any_run(tmp_path):
+    spec = make_study(tmp_path, n_seeds=1)
+    with pytest.raises(ScenarioError, match="has no attribute 'nope'"):
+        run_study(spec, tmp_path / "out", progress=False, run_fn="_fake_runs:nope")
+    assert not (tmp_path / "out").exists()
