@@ -5,7 +5,10 @@ learning", Nature 518: experience replay, a target network synchronised every
 ``target_update`` steps, epsilon annealed linearly, Huber loss on the TD error
 ``r + gamma * (1 - terminated) * max_a' Q_target(s', a') - Q(s, a)``; optional
 double-DQN targets (van Hasselt et al. 2016). Truncation is not termination:
-a truncated transition still bootstraps.
+a truncated transition still bootstraps. With ``feedback_beta > 0`` the
+tutors' evaluative feedback shapes the stored reward of the transition it
+judges, ``r' = r + beta * h`` (the reward-shaping strategy of
+:mod:`agents.rl.feedback.shaping`, applied in the replay buffer).
 
 The robot's ``Dict`` observation is flattened with
 :func:`gymnasium.spaces.flatten` (``Discrete`` -> one-hot, ``Box`` -> raveled)
@@ -93,11 +96,13 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
-    def add(self, x: np.ndarray, a: int, r: float, x2: np.ndarray, terminated: bool) -> None:
+    def add(self, x: np.ndarray, a: int, r: float, x2: np.ndarray, terminated: bool) -> int:
+        """Store one transition; returns its slot (for a later reward correction)."""
         i = self._next
         self.x[i], self.a[i], self.r[i], self.x2[i], self.done[i] = x, a, r, x2, float(terminated)
         self._next = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
+        return i
 
     def sample(self, batch_size: int, rng: np.random.Generator) -> tuple[torch.Tensor, ...]:
         """A uniform minibatch (with replacement): tensors ``(B, F)``, ``(B,)``, ``(B,)``, ``(B, F)``, ``(B,)``."""
@@ -130,6 +135,16 @@ class DQNParams(LearnerParams):
     double: bool = Field(False, description="double-DQN targets (van Hasselt et al. 2016)")
     grad_clip: float = Field(10.0, gt=0.0, description="max gradient norm")
     exclude: list[str] = Field([], description="observation keys left out of the network input")
+    feedback_beta: float = Field(
+        0.0,
+        description="reward shaping r' = r + beta * h, added to the stored transition h judges (0: off)",
+    )
+    feedback_lag: int = Field(
+        1,
+        ge=0,
+        le=50,
+        description="steps back the feedback refers to (1 + the scene's feedback_delay)",
+    )
 
 
 class DQNLearner(Learner):
@@ -181,6 +196,7 @@ class DQNLearner(Learner):
     def start_episode(self, observation: dict[str, Any]) -> None:
         self._x = self.flatten(observation)
         self._proposed: int | None = None
+        self._slots: list[int] = []  # replay slots of this episode's transitions, oldest first
         self._ep = {"return": 0.0, "steps": 0.0, "loss": float("nan")}
         self._ep_losses: list[float] = []
 
@@ -205,7 +221,10 @@ class DQNLearner(Learner):
         p = self.params
         a = executed_action(observation, info, self._proposed)
         x2 = self.flatten(observation)
-        self.buffer.add(self._x, a, float(reward), x2, bool(terminated))
+        self._slots.append(self.buffer.add(self._x, a, float(reward), x2, bool(terminated)))
+        self._slots = self._slots[-(p.feedback_lag + 1) :]
+        if p.feedback_beta != 0.0:
+            self._shape_reward(observation)
         self._x = x2
         self.steps_ += 1
         self._ep["return"] += float(reward)
@@ -214,6 +233,17 @@ class DQNLearner(Learner):
             self._ep_losses.append(self.train_step())
         if self.steps_ % p.target_update == 0:
             self.target_net.load_state_dict(self.q_net.state_dict())
+
+    def _shape_reward(self, observation: dict[str, Any]) -> None:
+        """Add ``beta * h`` to the stored reward of the step each feedback signal judges.
+
+        Lag 0 is the transition just stored; a slot already overwritten by the
+        ring (capacity smaller than the lag) or from before this episode is skipped.
+        """
+        p = self.params
+        h = float(np.sum(np.sign(np.asarray(observation.get("feedback", ()), float))))
+        if h != 0.0 and len(self._slots) > p.feedback_lag and len(self.buffer) > p.feedback_lag:
+            self.buffer.r[self._slots[-1 - p.feedback_lag]] += p.feedback_beta * h
 
     def train_step(self) -> float:
         """One gradient step on a replay minibatch; returns the Huber loss."""

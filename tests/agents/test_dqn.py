@@ -166,3 +166,36 @@ def test_dqn_runs_on_the_grid_scene_with_demonstrations():
     # the replay holds the demonstrated actions, not the proposed ones
     assert learner.buffer.a[:n].tolist() == shown
     assert shown[-1] == 6  # the last demonstrated action is "place"
+
+
+class JudgedChain(Chain):
+    """The chain with a tutor whose feedback judges the action before the one just
+    executed (lag 1, as in the scenes with no feedback delay): +1 for a move right,
+    -1 for a move left."""
+
+    def reset(self):
+        self._actions = []
+        return super().reset()
+
+    def _obs(self):
+        judged = self._actions[-2] if len(getattr(self, "_actions", [])) >= 2 else None
+        fb = 0.0 if judged is None else (1.0 if judged == 1 else -1.0)
+        return {"state": self.s, "feedback": np.array([fb], np.float32)}
+
+    def step(self, a):
+        self._actions.append(a)
+        return super().step(a)
+
+
+def test_dqn_feedback_shapes_the_stored_reward_of_the_judged_transition():
+    env = JudgedChain(horizon=15)
+    learner = DQNLearner(**{**PARAMS, "learning_starts": 10_000, "feedback_beta": 0.25})
+    run(learner, env, 1, seed=5)
+    n = len(learner.buffer)
+    a, r = learner.buffer.a[:n], learner.buffer.r[:n]
+    base = np.zeros(n)
+    base[-1] = 1.0 if learner.buffer.done[n - 1] else 0.0
+    expected = base + 0.25 * np.where(a == 1, 1.0, -1.0)
+    expected[-1] = base[-1]  # the last step's judgement never arrives
+    print(f"seed 5: actions {a.tolist()}, stored rewards {np.round(r, 2).tolist()}")
+    np.testing.assert_allclose(r, expected)
