@@ -368,21 +368,18 @@ class SocialScene(ParallelEnv):
         cue_due, feedback_due = self._t + opts.cue_delay, self._t + opts.feedback_delay
         for i, act in tutor_actions:
             body = self._bodies[i]
-            point, gaze, fb = (
-                int(act["point"]),
-                int(act["gaze"]),
-                FEEDBACK_VALUES[int(act["feedback"])],
-            )
+            point, gaze = int(act["point"]), int(act["gaze"])
+            fb = FEEDBACK_VALUES[int(act["feedback"])]
             # gaze before point: the order of the noise draws is part of what a seed means
             if gaze > 0:
-                origin, seen = self._noisy_ray(body.head, referents[gaze - 1], self._gaze_sigma[i])
+                target = referents[gaze - 1]
+                origin, seen = self._noisy_ray(body.head, target, self._gaze_sigma[i])
                 body.heading = seen  # the head turns where it looks
                 self._send(cue_due, i, "gaze", (origin, seen))
                 self._count_effort(i, "gaze")
             if point > 0:
-                origin, seen = self._noisy_ray(
-                    body.hand, referents[point - 1], self._point_sigma[i]
-                )
+                target = referents[point - 1]
+                origin, seen = self._noisy_ray(body.hand, target, self._point_sigma[i])
                 self._send(cue_due, i, "point", (origin, seen))
                 self._count_effort(i, "pointing")
             if fb != 0:
@@ -402,6 +399,12 @@ class SocialScene(ParallelEnv):
         return origin.copy(), noisy_direction(ray_to(origin, target), sigma, self.np_random)
 
     def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
+        """Put a cue in flight, perceived at step ``due`` (optional hook).
+
+        ``kind`` is "point" or "gaze" with ``value`` = (origin, unit direction), or
+        "feedback" with its value in {-1, +1}. Every cue a tutor gives passes here once,
+        in the step it is given; a subclass may extend this to watch them (call super()).
+        """
         if due == self._t:  # no delay: perceived this very step
             self._perceive(tutor, kind, value)
         else:
@@ -417,11 +420,8 @@ class SocialScene(ParallelEnv):
             self._seen_feedback[tutor] = value
             return
         origin, direction = value
-        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = (
-            1.0,
-            *origin,
-            *direction,
-        )
+        row = (1.0, *origin, *direction)
+        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = row
         # the active flag and a unit direction stay within any extent >= 1, so only the origin
         # can leave the bounds (after the float32 cast a unit component is at most 1.0)
         ext = self.extent
@@ -429,6 +429,7 @@ class SocialScene(ParallelEnv):
             self._seen_out_of_bounds = True
 
     def _count_effort(self, tutor: int, channel: str) -> None:
+        """One more cue on ``channel`` by ``tutor``, in its body's counter and in the total."""
         self._bodies[tutor].effort[channel] += 1
         self._effort_sum[channel] += 1
 
