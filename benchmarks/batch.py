@@ -88,8 +88,8 @@ def episodes(out: Path) -> list[tuple]:
     return rows
 
 
-def timed(spec: Path, out: Path, **kwargs) -> tuple[float, float]:
-    """Wall seconds of the whole study, and its steady-state runs/s.
+def timed(spec: Path, out: Path, **kwargs) -> tuple[float, float, float]:
+    """Wall seconds of the whole study, its steady-state runs/s and the median CPU s per run.
 
     Steady state: runs finished after the first one, over the time between the
     first and the last finish (so worker start-up and imports are left out).
@@ -101,9 +101,10 @@ def timed(spec: Path, out: Path, **kwargs) -> tuple[float, float]:
         sys.exit(f"{out}: only {result.done}/{result.planned} runs done")
     conn = sqlite3.connect(out / DB_NAME)
     finished = sorted(f for (f,) in conn.execute("SELECT finished FROM runs"))
+    cpu = sorted(c for (c,) in conn.execute("SELECT cpu_seconds FROM runs"))
     conn.close()
     steady = (len(finished) - 1) / (finished[-1] - finished[0])
-    return seconds, steady
+    return seconds, steady, cpu[len(cpu) // 2]
 
 
 def line(name: str, measured: float, target: str, ok: bool, unit: str = "") -> None:
@@ -130,11 +131,15 @@ def main() -> None:
         + ("  (busy machine: figures are noisy)" if load > cores else "")
     )
 
-    t1, s1 = timed(spec, root / "w1", workers=1)
-    t2, s2 = timed(spec, root / "w2", workers=2)
+    t1, s1, c1 = timed(spec, root / "w1", workers=1)
+    t2, s2, c2 = timed(spec, root / "w2", workers=2)
     r1, r2 = n_runs / t1, n_runs / t2
-    print(f"local, 1 worker : {t1:7.2f} s  {r1:6.2f} runs/s end to end, {s1:6.2f} runs/s steady")
-    print(f"local, 2 workers: {t2:7.2f} s  {r2:6.2f} runs/s end to end, {s2:6.2f} runs/s steady")
+    print(
+        f"local, 1 worker : {t1:7.2f} s  {r1:6.2f} runs/s end to end, {s1:6.2f} runs/s steady, {c1:.3f} CPU s/run"
+    )
+    print(
+        f"local, 2 workers: {t2:7.2f} s  {r2:6.2f} runs/s end to end, {s2:6.2f} runs/s steady, {c2:.3f} CPU s/run"
+    )
     same = episodes(root / "w1") == episodes(root / "w2")
 
     ray_figures = None
@@ -147,19 +152,24 @@ def main() -> None:
         _init_local_ray(ray, 2)
         t_init = time.perf_counter() - t0
         try:
-            t_ray, s_ray = timed(spec, root / "ray", workers=2, backend="ray")
+            t_ray, s_ray, c_ray = timed(spec, root / "ray", workers=2, backend="ray")
         finally:
             ray.shutdown()
         same = same and episodes(root / "ray") == episodes(root / "w1")
         print(
             f"ray, 2 workers  : {t_ray:7.2f} s  {n_runs / t_ray:6.2f} runs/s end to end, "
-            f"{s_ray:6.2f} runs/s steady (ray.init {t_init:.1f} s not included)"
+            f"{s_ray:6.2f} runs/s steady, {c_ray:.3f} CPU s/run (ray.init {t_init:.1f} s not included)"
         )
         ray_figures = (t_ray / t2 - 1.0, s2 / s_ray - 1.0, t_init)
 
     print()
     line("speed-up 2 vs 1 worker, end to end", r2 / r1, ">= 1.70", r2 / r1 >= 1.7, "x")
     line("speed-up 2 vs 1 worker, steady state", s2 / s1, ">= 1.70", s2 / s1 >= 1.7, "x")
+    # CPU per run does not depend on the machine's other load: 2 x this ratio is the
+    # speed-up two idle cores would give in the steady state.
+    print(
+        f"{'CPU s/run in-process / in a pool worker':<40} {c1 / c2:>8.3f}   (x2 = {2 * c1 / c2:.2f}x on 2 idle cores)"
+    )
     if ray_figures is not None:
         over_e2e, over_steady, t_init = ray_figures
         line("ray overhead vs pool, end to end", 100 * over_e2e, "<= 15%", over_e2e <= 0.15, "%")

@@ -8,7 +8,7 @@ Tables::
     runs      every finished run: run_id, condition (the cell label), params_json, seed,
               status ('done' | 'failed'), error (traceback), log (the run's log
               warnings), summary_json, n_episodes,
-              started, finished (Unix seconds), pid
+              started, finished (Unix seconds), cpu_seconds, pid
     episodes  one row per episode of a done run: run_id, episode, then one column per
               key of the run function's rows, added as new keys appear
     episode_columns  the episode columns in the order the run function gives them
@@ -76,6 +76,7 @@ CREATE TABLE IF NOT EXISTS runs (
     n_episodes INTEGER NOT NULL,
     started REAL,
     finished REAL,
+    cpu_seconds REAL,
     pid INTEGER
 );
 CREATE TABLE IF NOT EXISTS episode_columns (
@@ -247,7 +248,7 @@ class Store:
                         named.add(key)
             conn.execute("DELETE FROM episodes WHERE run_id = ?", (run_id,))
             conn.execute(
-                "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (
                     run_id,
                     cell.label,
@@ -260,6 +261,7 @@ class Store:
                     len(rows),
                     outcome["started"],
                     outcome["finished"],
+                    outcome.get("cpu_seconds"),
                     outcome["pid"],
                 ),
             )

@@ -89,6 +89,7 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
     ``finished`` (Unix seconds) and ``pid``.
     """
     started = time.time()
+    cpu0 = time.process_time()
     outcome: dict[str, Any] = {
         "run_id": task["run_id"],
         "status": "failed",
@@ -119,4 +120,5 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
             outcome["rows"] = []
     outcome["log"] = "\n".join(logs.lines)
     outcome["finished"] = time.time()
+    outcome["cpu_seconds"] = time.process_time() - cpu0
     return outcome
