@@ -14,6 +14,7 @@ import os
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pybullet as pb
 
 from hri.scenes.tabletop.errors import ModelFileError
 
@@ -31,6 +32,8 @@ HOME = (0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.785)
 GRIPPER_OPEN = 0.08  # finger opening (m), both fingers together
 ARM_FORCE = 200.0  # N m per joint motor
 FINGER_FORCE = 40.0  # N per finger
+_ARM_FORCES = [ARM_FORCE] * 7
+_FINGER_FORCES = [FINGER_FORCE] * 2
 #: a grasp holds an object whose centre is this close to the grasp target (m)
 GRASP_RADIUS = 0.035
 
@@ -61,6 +64,7 @@ class PandaArm:
         self._constraint: int | None = None
         self.q_target = np.array(HOME)
         self.gripper_target = GRIPPER_OPEN
+        self._fingers_set = False
         self.down = np.array(client.getQuaternionFromEuler([np.pi, 0.0, 0.0]))
 
     # -- state ---------------------------------------------------------------
@@ -116,22 +120,28 @@ class PandaArm:
     def command(self, q: np.ndarray, gripper: float | None = None) -> None:
         """Position-control targets: arm joints ``q (7,)`` rad and finger opening (m)."""
         self.q_target = np.asarray(q, float)
-        self.p.setJointMotorControlArray(
+        cid = self.p._client  # direct calls: this runs at the control rate
+        pb.setJointMotorControlArray(
             self.id,
             ARM_JOINTS,
-            self.p.POSITION_CONTROL,
-            targetPositions=list(self.q_target),
-            forces=[ARM_FORCE] * 7,
+            pb.POSITION_CONTROL,
+            targetPositions=self.q_target.tolist(),
+            forces=_ARM_FORCES,
+            physicsClientId=cid,
         )
         if gripper is not None:
-            self.gripper_target = float(np.clip(gripper, 0.0, GRIPPER_OPEN))
-            self.p.setJointMotorControlArray(
-                self.id,
-                FINGER_JOINTS,
-                self.p.POSITION_CONTROL,
-                targetPositions=[self.gripper_target / 2] * 2,
-                forces=[FINGER_FORCE] * 2,
-            )
+            g = float(min(max(gripper, 0.0), GRIPPER_OPEN))
+            if g != self.gripper_target or not self._fingers_set:
+                self.gripper_target = g
+                self._fingers_set = True
+                pb.setJointMotorControlArray(
+                    self.id,
+                    FINGER_JOINTS,
+                    pb.POSITION_CONTROL,
+                    targetPositions=[g / 2, g / 2],
+                    forces=_FINGER_FORCES,
+                    physicsClientId=cid,
+                )
 
     # -- grasping ------------------------------------------------------------
     def try_grasp(self, candidates: list[int]) -> int | None:

@@ -93,6 +93,8 @@ class TutorAvatar:
         self.gaze_ray = [
             self._capsule(RAY_SEGMENT, RAY_RADIUS, GAZE_RGBA, p.GEOM_CYLINDER) for _ in range(n_seg)
         ]
+        self._shown: dict[str, tuple | None] = {}  # the ray rows drawn now, by kind
+        self._n_shown: dict[str, int] = {}
         self.elbow = self.shoulder + 0.5 * (self.rest_hand - self.shoulder)
         self.hand = self.rest_hand.copy()
         self.heading = self.facing.copy()
@@ -148,19 +150,28 @@ class TutorAvatar:
 
     def show_rays(self, point: np.ndarray | None, gaze: np.ndarray | None) -> None:
         """Draw the perceived rays: rows ``[active, origin (3), direction (3)]`` or ``None``."""
-        for segments, row in ((self.point_ray, point), (self.gaze_ray, gaze)):
+        for kind, segments, row in (
+            ("point", self.point_ray, point),
+            ("gaze", self.gaze_ray, gaze),
+        ):
+            key = None if row is None or row[0] < 0.5 else tuple(np.asarray(row, float).tolist())
+            if key == self._shown.get(kind, "unset"):
+                continue  # nothing changed: leave the bodies where they are
+            was = self._n_shown.get(kind, len(segments))
             n_shown = 0
-            if row is not None and row[0] >= 0.5:
+            if key is not None:
                 origin, d = np.asarray(row[1:4], float), np.asarray(row[4:7], float)
                 length = RAY_LENGTH
                 if d[2] < -1e-6 and origin[2] > 0:  # end where the ray meets the table top
                     length = min(RAY_LENGTH, -origin[2] / d[2])
                 n_shown = int(np.ceil(length / RAY_SEGMENT))
+                q = _quat_from_to(np.array([0.0, 0.0, 1.0]), d).tolist()
                 for i in range(n_shown):
-                    a = origin + i * RAY_SEGMENT * d
-                    self._place_segment(segments[i], a, a + RAY_SEGMENT * d)
-            for body in segments[n_shown:]:
+                    centre = origin + (i + 0.5) * RAY_SEGMENT * d
+                    self.p.resetBasePositionAndOrientation(segments[i], centre.tolist(), q)
+            for body in segments[n_shown:was]:
                 self.p.resetBasePositionAndOrientation(body, HIDDEN.tolist(), [0, 0, 0, 1])
+            self._shown[kind], self._n_shown[kind] = key, n_shown
 
     def joint_angles(self) -> dict[str, float]:
         """Shoulder yaw/pitch, elbow flexion and head yaw/pitch (rad) of the current pose."""

@@ -164,9 +164,15 @@ class TabletopWorld:
     # -- running ---------------------------------------------------------------
     def step(self, n: int = 1) -> None:
         """Advance physics ``n`` steps of 1/240 s, running the ``on_tick`` callbacks."""
+        cid = self.p._client  # a direct call: this is the innermost loop
         try:
+            if not self.on_tick:
+                for _ in range(n):
+                    pb.stepSimulation(physicsClientId=cid)
+                self.n_steps += n
+                return
             for _ in range(n):
-                self.p.stepSimulation()
+                pb.stepSimulation(physicsClientId=cid)
                 self.n_steps += 1
                 for cb in self.on_tick:
                     cb()
