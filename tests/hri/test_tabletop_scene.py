@@ -275,3 +275,25 @@ def test_unknown_target_and_bad_options_are_option_errors():
         hri.make("tabletop/pick-place-v0", n_objects=9)
     with pytest.raises(OptionError, match="n_tutors"):
         hri.make("tabletop/pick-place-v0", n_tutors=4)
+
+
+def test_a_demonstration_in_velocity_mode_is_a_continuous_path():
+    s = TabletopScene(n_tutors=1, action_mode="velocity")
+    obs, infos = s.reset(seed=2)
+    assert infos["robot"]["demo_path"].shape == (0, 4)
+    k = 0
+    demo = s.skills.reach(k) + 1
+    robot_cmd = np.array([0.0, 0.0, -1.0, 1.0], np.float32)  # overridden by the demonstration
+    obs, _, _, _, infos = s.step({"robot": robot_cmd, "tutor_0": _cue(demo=demo)})
+    path = infos["robot"]["demo_path"]
+    goal = s.world.object_positions()[k] + [0, 0, PREGRASP_DZ]
+    assert obs["robot"]["demonstrated"] == 1
+    assert path.shape[1] == 4 and 30 <= len(path) <= 60  # 240 physics steps, 75-95 % moving
+    assert np.linalg.norm(path[-1, :3] - goal) < 0.015
+    speeds = np.linalg.norm(np.diff(path[:, :3], axis=0), axis=1) * 60  # m/s
+    assert 0.1 < speeds.max() < 2.0
+    # the velocity controller goes on from where the demonstration left the hand
+    obs, _, _, _, infos = s.step({"robot": np.zeros(4, np.float32), "tutor_0": NO_CUE})
+    assert np.linalg.norm(obs["robot"]["ee"] - goal) < 0.015
+    assert infos["robot"]["demo_path"].shape == (0, 4)
+    s.close()

@@ -50,10 +50,27 @@ Phases
     the ground truth of the current state, and the labels of recorded
     demonstrations (:func:`record_demo`).
 
-Velocity mode and the tutors
-    The base class judges discrete robot actions. In velocity mode the scene
-    shows the tutors (``last_action``, ``last_action_optimal``) the skill the
-    velocity command is recognised as (:func:`~hri.scenes.tabletop.velocity.recognise_skill`).
+Infos
+    As in every social scene, plus ``infos["robot"]["demo_path"]``:
+    ``(n_ticks, 4)`` hand position and finger opening at 60 Hz during a
+    demonstration made this step (empty otherwise).
+
+Velocity mode, demonstrations and the tutors
+    The base class's demo channel is discrete (``demo = a + 1``). In both
+    modes a demonstration is continuous: the scene's demonstrator guides the
+    hand through skill a's via-points (minimum-jerk, varied timing, tremor)
+    for ``skill_steps`` physics steps, and the robot gets the path it was
+    moved along in ``demo_path`` (a velocity learner's targets: row
+    differences x 60 Hz). The base class judges discrete robot actions, so
+    in velocity mode the tutors see (``last_action``,
+    ``last_action_optimal``) the skill the velocity command is recognised as
+    (:func:`~hri.scenes.tabletop.velocity.recognise_skill`).
+
+Whole demonstrations
+    :func:`record_demo` guides a whole pick-and-place outside the step loop
+    and returns a :class:`Demonstration` (hand pose, fingers, joints,
+    ground-truth phases at 60 Hz); :func:`demo_arrays` gives
+    ``(n_steps, 16)`` + ``(n_steps,)``.
 
 Version history
     v0: initial release.

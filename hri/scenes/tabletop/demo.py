@@ -145,11 +145,20 @@ class Demonstrator:
 
     def perform(
         self, world: TabletopWorld, plan: list[Waypoint], n_steps: int, rng: np.random.Generator
-    ) -> None:
-        """Guide one skill's ``plan`` in exactly ``n_steps`` physics steps (the scene's demo channel)."""
+    ) -> np.ndarray:
+        """Guide one skill's ``plan`` in exactly ``n_steps`` physics steps (the scene's demo channel).
+
+        Returns the path the hand took: ``(n_ticks, 4)`` hand position (m) and
+        finger opening (m) after every control tick of the guided motion.
+        """
+        path: list[np.ndarray] = []
+
+        def note(_phase: int) -> None:
+            path.append(np.append(world.arm.ee_pose()[0], world.arm.gripper_width()))
+
         if not plan:
             world.step(n_steps)
-            return
+            return np.zeros((0, 4))
         moving = int(n_steps * rng.uniform(0.75, 0.95))
         shares = [wp.share * float(np.exp(rng.normal(0.0, self.timing_spread))) for wp in plan]
         varied = [
@@ -157,8 +166,9 @@ class Demonstrator:
             for wp, s in zip(plan, shares, strict=True)
         ]
         steps = split_steps(varied, moving)
-        execute_cartesian(world, varied, steps, Tremor(rng, self.tremor))
+        execute_cartesian(world, varied, steps, Tremor(rng, self.tremor), on_control=note)
         world.step(n_steps - sum(steps))
+        return np.array(path).reshape(-1, 4)
 
     def pick_and_place_plan(
         self, world: TabletopWorld, obj: int, bin_: int, rng: np.random.Generator

@@ -123,6 +123,7 @@ class TabletopScene(SocialScene):
         self.world.step(60)  # let the objects settle on the table
         self.demonstrator = Demonstrator()
         self._pending_velocity = None
+        self._demo_path = np.zeros((0, 4))
         self._velocity.reset(self.world)
 
     def _tutor_body(self, i: int):
@@ -131,8 +132,9 @@ class TabletopScene(SocialScene):
 
     def _robot_act(self, action: int) -> float:
         world, o = self.world, self.options
+        self._demo_path = np.zeros((0, 4))
         if self._demo_now:  # the tutor guides the arm through the skill's via-points
-            self.demonstrator.perform(
+            self._demo_path = self.demonstrator.perform(
                 world, self.skills.plan(world, action), o.skill_steps, self.np_random
             )
             self._velocity.reset(world)
@@ -146,6 +148,19 @@ class TabletopScene(SocialScene):
         if self.options.reward == "sparse":
             return 1.0 if done else 0.0
         return (1.0 if done else 0.0) - STEP_COST
+
+    def _info(self, agent: str) -> dict[str, Any]:
+        """The base infos; the robot's also carries ``demo_path``.
+
+        ``demo_path``: ``(n_ticks, 4)`` hand position (m) and finger opening
+        (m) at every control tick (1/60 s) of a demonstration made this step
+        (empty otherwise) -- the continuous demonstration a velocity-mode
+        learner can imitate (velocity = difference of rows x 60 Hz).
+        """
+        info = super()._info(agent)
+        if agent == robot_id():
+            info["demo_path"] = getattr(self, "_demo_path", np.zeros((0, 4))).copy()
+        return info
 
     def _task_done(self) -> bool:
         return self.world.in_bin(self.target_index, self.destination_index)
