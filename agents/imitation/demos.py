@@ -41,6 +41,7 @@ __all__ = [
     "GRID_FEATURES",
     "DemoFileError",
     "GridDemos",
+    "grid_observation_features",
     "load_demos",
     "record_grid_demos",
     "save_demos",
@@ -93,6 +94,16 @@ class GridDemos:
 
     def __len__(self) -> int:
         return len(self.features)
+
+
+def grid_observation_features(obs: Mapping[str, Any]) -> np.ndarray:
+    """``(3 + 2 * n_objects,)`` state vector of a grid robot observation, for behavioural cloning.
+
+    ``x, y, holding`` (1.0 while holding anything), then ``x, y`` of each
+    object as the robot sees it (``-1`` where not visible). Uses only what the
+    robot perceives.
+    """
+    return _robot_state(obs)[1]
 
 
 def _robot_state(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:

@@ -39,187 +39,16 @@ from typing import Literal
 import numpy as np
 from hmmlearn.hmm import GaussianHMM
 
+from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
+from agents.imitation.features import (
+    FeatureKind,
+    change_point_order,
+    derive_features,
+    feature_kinds,
+    initial_cuts,
+)
+
 __all__ = ["HMMSegmenter", "derive_features", "feature_kinds"]
-
-FeatureKind = Literal["position", "velocity", "state"]
-_KINDS = ("position", "velocity", "state")
-
-
-def _position_dims(n_features: int, position_dims: Sequence[int] | None) -> np.ndarray:
-    if position_dims is None:  # convention: positions first, one state column last
-        return np.arange(max(n_features - 1, 1))
-    dims = np.asarray(list(position_dims), dtype=int)
-    if dims.size and (dims.min() < 0 or dims.max() >= n_features):
-        raise ValueError(f"position_dims {dims.tolist()} outside 0..{n_features - 1}")
-    return dims
-
-
-def derive_features(
-    demo: np.ndarray,
-    position_dims: Sequence[int] | None = None,
-    features: Sequence[FeatureKind] = ("velocity", "state"),
-    velocity_window: int = 1,
-) -> np.ndarray:
-    """The features the HMM models for one demonstration (not standardised).
-
-    Parameters
-    ----------
-    demo
-        ``(n_steps, n_features)``: positions in ``position_dims`` (default: all
-        columns but the last), state in the others.
-    position_dims
-        Columns that are positions.
-    features
-        Which parts to use, concatenated in this order: ``"position"`` (the
-        position columns), ``"velocity"`` (their forward differences, per step,
-        the last row 0), ``"state"`` (the other columns).
-
-    Returns
-    -------
-    ``(n_steps, n_derived)`` float array.
-    """
-    demo = np.asarray(demo, dtype=float)
-    if demo.ndim != 2 or len(demo) == 0:
-        raise ValueError(
-            f"a demonstration must be a non-empty 2-D array (n_steps, n_features), got shape {demo.shape}"
-        )
-    unknown = set(features) - set(_KINDS)
-    if unknown or not features:
-        raise ValueError(f"features must be a non-empty subset of {_KINDS}, got {tuple(features)}")
-    pos = _position_dims(demo.shape[1], position_dims)
-    state = np.setdiff1d(np.arange(demo.shape[1]), pos)
-    parts = []
-    for kind in _KINDS:
-        if kind not in features:
-            continue
-        if kind == "position":
-            parts.append(demo[:, pos])
-        elif kind == "velocity":
-            vel = np.zeros((len(demo), len(pos)))
-            vel[:-1] = np.diff(demo[:, pos], axis=0)
-            if velocity_window > 1:
-                vel = _moving_average(vel, velocity_window)
-            parts.append(vel)
-        else:
-            parts.append(demo[:, state])
-    out = np.concatenate(parts, axis=1)
-    if out.shape[1] == 0:
-        raise ValueError(
-            f"features {tuple(features)} select no column of a demonstration with {demo.shape[1]} features"
-        )
-    return out
-
-
-def feature_kinds(
-    n_features: int,
-    position_dims: Sequence[int] | None = None,
-    features: Sequence[FeatureKind] = ("velocity", "state"),
-) -> list[str]:
-    """The kind (``"position"``, ``"velocity"``, ``"state"``) of every column :func:`derive_features` returns."""
-    pos = _position_dims(n_features, position_dims)
-    n_state = n_features - len(pos)
-    sizes = {"position": len(pos), "velocity": len(pos), "state": n_state}
-    return [kind for kind in _KINDS if kind in features for _ in range(sizes[kind])]
-
-
-def _moving_average(x: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average over ``window`` steps along axis 0, shrinking at the ends."""
-    kernel = np.ones(window)
-    pad = window // 2
-    out = np.empty_like(x)
-    counts = np.convolve(np.ones(len(x)), kernel, mode="full")[pad : pad + len(x)]
-    for j in range(x.shape[1]):
-        out[:, j] = np.convolve(x[:, j], kernel, mode="full")[pad : pad + len(x)] / counts
-    return out
-
-
-class _MaskedGaussianHMM(GaussianHMM):
-    """GaussianHMM whose transitions stay in a fixed mask and variances above a floor.
-
-    hmmlearn keeps zeros of ``transmat_`` only as long as nothing renormalises
-    them away, and a state that receives no posterior mass leaves a zero row.
-    Here every M-step projects onto the mask and gives an empty row a self-loop,
-    so the topology holds by construction. hmmlearn 0.3 applies ``min_covar``
-    only when it initialises covariances itself, never in the M-step, so a
-    state over a constant (e.g. binary) feature collapses to a spike; the floor
-    is applied here after every M-step.
-    """
-
-    def __init__(
-        self, mask: np.ndarray | None = None, floor: np.ndarray | None = None, **kwargs
-    ) -> None:
-        super().__init__(**kwargs)
-        self.mask = mask
-        self.floor = floor
-
-    def _do_mstep(self, stats):
-        super()._do_mstep(stats)
-        if self.mask is not None:
-            self.transmat_ = _project(self.transmat_, self.mask)
-        if "c" in self.params and self.floor is not None:
-            self._covars_ = _floor_covars(self._covars_, self.floor, self.covariance_type)
-
-
-def _floor_covars(covars: np.ndarray, floor: np.ndarray, covariance_type: str) -> np.ndarray:
-    """Variances at least ``floor`` ``(d,)``: diag ``(n, d)`` clipped; full ``(n, d, d)`` by
-    flooring the eigenvalues at 1 in the space whitened by ``floor``."""
-    if covariance_type == "diag":
-        return np.maximum(covars, floor)
-    root = np.sqrt(floor)
-    white = covars / root[None, :, None] / root[None, None, :]
-    vals, vecs = np.linalg.eigh(white)
-    white = np.einsum("kij,kj,klj->kil", vecs, np.maximum(vals, 1.0), vecs)
-    return white * root[None, :, None] * root[None, None, :]
-
-
-def _project(transmat: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    t = np.where(mask, transmat, 0.0)
-    sums = t.sum(axis=1)
-    empty = sums <= 0
-    t[empty] = 0.0
-    t[empty, np.flatnonzero(empty)] = 1.0
-    sums[empty] = 1.0
-    return t / sums[:, None]
-
-
-def _change_point_order(z: np.ndarray, floor: np.ndarray, half: int = 2) -> np.ndarray:
-    """Candidate change points of ``z`` ``(n_steps, d)``, strongest first.
-
-    The score of index ``t`` is ``sum_j (mean(z[t-half:t, j]) - mean(z[t:t+half, j]))**2 / floor[j]``:
-    a jump counts in units of the noise floor of its feature, as the model
-    will count it. Points are taken greedily, best first, at least ``half``
-    steps apart; indices with no change are left out.
-    """
-    length = len(z)
-    csum = np.concatenate([np.zeros((1, z.shape[1])), np.cumsum(z, axis=0)])
-    t = np.arange(1, length)
-    lo, hi = np.maximum(0, t - half), np.minimum(length, t + half)
-    before = (csum[t] - csum[lo]) / (t - lo)[:, None]
-    after = (csum[hi] - csum[t]) / (hi - t)[:, None]
-    score = np.concatenate([[0.0], np.sum((after - before) ** 2 / floor, axis=1)])
-    chosen: list[int] = []
-    for i in np.argsort(-score, kind="stable"):
-        if score[i] <= 1e-9:
-            break
-        if all(abs(int(i) - c) >= half for c in chosen):
-            chosen.append(int(i))
-    return np.array(chosen, dtype=int)
-
-
-def _cuts(order: np.ndarray, length: int, k: int) -> np.ndarray:
-    """``k`` sorted cut indices: the ``k`` strongest change points, or equal slices if too few."""
-    if k <= 0:
-        return np.zeros(0, dtype=int)
-    if len(order) < k:
-        return np.round(np.linspace(0, length, k + 2)[1:-1]).astype(int)
-    return np.sort(order[:k])
-
-
-def _expected_durations(transmat: np.ndarray) -> np.ndarray:
-    """``(n,)`` expected number of steps spent in each state, ``1 / (1 - a_kk)`` (inf if absorbing)."""
-    stay = np.clip(np.diag(transmat), 0.0, 1.0)
-    with np.errstate(divide="ignore"):
-        return np.where(stay < 1.0, 1.0 / (1.0 - stay), np.inf)
 
 
 def _as_sequences(X, lengths) -> list[np.ndarray]:
@@ -420,7 +249,7 @@ class HMMSegmenter:
             model = self._fit_n(Z, n)
             score = self._criterion(model, Z)
             self.scores_[n] = score
-            self.durations_[n] = _expected_durations(model.transmat_)
+            self.durations_[n] = expected_durations(model.transmat_)
             if fallback is None or score < fallback[0]:
                 fallback = (score, n, model)
             if self.durations_[n].min() < self.min_duration and len(candidates) > 1:
@@ -457,7 +286,7 @@ class HMMSegmenter:
         """``(len(z),)`` initial state of each step of one standardised demonstration.
 
         Run 0 cuts the demonstration at its ``n - 1`` strongest change points
-        (see :func:`_change_point_order`), falling back to equal time slices
+        (see :func:`~agents.imitation.features.change_point_order`), falling back to equal time slices
         where there are too few; later runs cut at random times.
         """
         length = len(z)
@@ -465,17 +294,17 @@ class HMMSegmenter:
             inner = np.sort(self.random_state_.uniform(0, length, n - 1))
             cuts = np.round(inner).astype(int)
         else:
-            cuts = _cuts(order, length, n - 1)
+            cuts = initial_cuts(order, length, n - 1)
         edges = np.concatenate([[0], np.clip(cuts, 0, length), [length]])
         return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
 
-    def _fit_n(self, Z: list[np.ndarray], n: int) -> _MaskedGaussianHMM:
+    def _fit_n(self, Z: list[np.ndarray], n: int) -> MaskedGaussianHMM:
         best = None
         X = np.concatenate(Z)
         lengths = [len(z) for z in Z]
         d = X.shape[1]
         mask = self._mask(n)
-        orders = [_change_point_order(z, self.floor_) for z in Z]
+        orders = [change_point_order(z, self.floor_) for z in Z]
         for run in range(self.n_init):
             labels = np.concatenate(
                 [self._initial_labels(z, o, n, run) for z, o in zip(Z, orders, strict=True)]
@@ -502,8 +331,8 @@ class HMMSegmenter:
                 )
                 start = np.full(n, 1.0 / n)
                 params = "stmc"
-            trans = _project(trans, mask)
-            model = _MaskedGaussianHMM(
+            trans = project_transitions(trans, mask)
+            model = MaskedGaussianHMM(
                 mask=mask,
                 n_components=n,
                 covariance_type=self.covariance_type,

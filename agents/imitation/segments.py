@@ -1,0 +1,93 @@
+"""Segmentation results as JSON (what ``hri segment DEMOS --out FILE`` writes).
+
+:func:`segments_json` fits a segmenter if needed, segments every
+demonstration and returns a JSON-serialisable dict::
+
+    {
+      "format": "hri-segments", "version": 1,
+      "n_states": 6, "topology": "left-right", "criterion": "icl",
+      "scores": {"2": 7216.0, ...},                 # criterion per candidate n_states
+      "transmat": [[...], ...],                      # (n_states, n_states)
+      "demos": [
+        {"index": 0, "n_steps": 41,
+         "labels": [0, 0, 1, ...],                   # segment of every step
+         "boundaries": [3, 7, ...],                  # where each new segment starts
+         "segments": [{"state": 0, "start": 0, "end": 3}, ...]},   # end exclusive
+        ...
+      ],
+      "scores_vs_phases": {"f1": ..., "ari": ..., "tol": 2, ...}   # only with phases
+    }
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from agents.imitation.metrics import segmentation_report
+from agents.imitation.segmentation import HMMSegmenter
+
+__all__ = ["segments_json"]
+
+
+def _segments(labels: np.ndarray) -> list[dict[str, int]]:
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(labels)) + 1])
+    ends = np.concatenate([starts[1:], [len(labels)]])
+    return [
+        {"state": int(labels[s]), "start": int(s), "end": int(e)}
+        for s, e in zip(starts, ends, strict=True)
+    ]
+
+
+def segments_json(
+    segmenter: HMMSegmenter,
+    demos: Sequence[np.ndarray],
+    phases: Sequence[np.ndarray] | None = None,
+    tol: int = 2,
+) -> dict[str, Any]:
+    """Segment ``demos`` and describe the result as a JSON-serialisable dict.
+
+    Parameters
+    ----------
+    segmenter
+        An :class:`HMMSegmenter`; fitted on ``demos`` here if it is not fitted yet.
+    demos
+        Demonstrations, each ``(n_steps_i, n_features)``.
+    phases
+        Optional ground-truth phases ``(n_steps_i,)`` per demonstration: adds
+        ``scores_vs_phases`` (boundary F1 within ``tol`` steps, ARI).
+    tol
+        Tolerance of the boundary F1, in steps.
+    """
+    demos = [np.asarray(d, dtype=float) for d in demos]
+    if not hasattr(segmenter, "model_"):
+        segmenter.fit(demos)
+    labels = [segmenter.predict(d) for d in demos]
+    out: dict[str, Any] = {
+        "format": "hri-segments",
+        "version": 1,
+        "n_states": int(segmenter.n_states_),
+        "topology": segmenter.topology,
+        "criterion": segmenter.criterion if segmenter.n_states is None else None,
+        "scores": {str(k): float(v) for k, v in segmenter.scores_.items()},
+        "transmat": np.round(segmenter.transmat_, 6).tolist(),
+        "demos": [
+            {
+                "index": i,
+                "n_steps": int(len(lab)),
+                "labels": lab.tolist(),
+                "boundaries": (np.flatnonzero(np.diff(lab)) + 1).tolist(),
+                "segments": _segments(lab),
+            }
+            for i, lab in enumerate(labels)
+        ],
+    }
+    if phases is not None:
+        if len(phases) != len(demos):
+            raise ValueError(f"got {len(demos)} demonstrations but {len(phases)} phase arrays")
+        out["scores_vs_phases"] = {
+            k: float(v) for k, v in segmentation_report(labels, list(phases), tol).items()
+        }
+    return out
