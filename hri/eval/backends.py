@@ -12,11 +12,12 @@ import os
 import sys
 import traceback
 from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from hri.errors import OptionError
-from hri.eval.worker import execute_run
+from hri.eval.worker import execute_run, failed_outcome
 
 __all__ = ["BACKENDS", "MP_CONTEXT", "limit_threads", "run_tasks"]
 
@@ -70,26 +71,56 @@ def limit_threads() -> None:
         torch.set_num_threads(1)
 
 
-def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
-    ctx = multiprocessing.get_context(MP_CONTEXT)
-    pool = ProcessPoolExecutor(
-        max_workers=min(workers, max(1, len(tasks))),
-        mp_context=ctx,
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context(MP_CONTEXT),
         initializer=limit_threads,
     )
+
+
+def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
+    """Run on a process pool, one task per worker in flight.
+
+    A worker that dies (a crash in native code, the OOM killer) breaks the
+    whole pool: the runs in flight then are recorded as failed, with a message
+    saying so, and a new pool takes the rest. One task per worker keeps that
+    to the crashing run and at most ``workers - 1`` bystanders (retried on the
+    next start), and lets an interrupt cancel everything not yet started.
+    """
+    workers = min(workers, max(1, len(tasks)))
+    pool = _new_pool(workers)
+    queue = list(reversed(tasks))
+    pending: dict[Future[dict[str, Any]], dict[str, Any]] = {}
     try:
-        # Keep at most 2 tasks per worker in flight: an interrupt then cancels
-        # the rest at once instead of after every queued task was pickled.
-        queue = list(reversed(tasks))
-        pending: set[Any] = set()
         while queue or pending:
-            while queue and len(pending) < 2 * workers:
-                pending.add(pool.submit(execute_run, queue.pop()))
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            while queue and len(pending) < workers:
+                task = queue.pop()
+                pending[pool.submit(execute_run, task)] = task
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            broken = False
             for fut in done:
-                yield fut.result()
+                task = pending.pop(fut)
+                try:
+                    outcome = fut.result()
+                except BrokenProcessPool:
+                    broken = True
+                    outcome = failed_outcome(task, _DIED)
+                yield outcome
+            if broken:
+                for task in pending.values():
+                    yield failed_outcome(task, _DIED)
+                pending.clear()
+                pool.shutdown(wait=False, cancel_futures=True)
+                pool = _new_pool(workers)
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
+
+
+_DIED = (
+    "a worker process died while this run was in flight (this run, or one running beside "
+    "it, crashed the process: a fault in native code, the OOM killer, os._exit)"
+)
 
 
 def _init_local_ray(ray: Any, workers: int) -> None:
@@ -133,19 +164,8 @@ def _ray(
             for ref in done:
                 try:
                     yield ray.get(ref)
-                except ray.exceptions.RayError:
-                    task = refs[ref]
-                    yield {
-                        "run_id": task["run_id"],
-                        "status": "failed",
-                        "rows": [],
-                        "summary": {},
-                        "error": traceback.format_exc(),
-                        "log": "",
-                        "started": None,
-                        "finished": None,
-                        "pid": None,
-                    }
+                except ray.exceptions.RayError:  # the worker died, or Ray failed it
+                    yield failed_outcome(refs[ref], traceback.format_exc())
     finally:
         if started:
             ray.shutdown()

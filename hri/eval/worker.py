@@ -19,7 +19,7 @@ from typing import Any
 
 from hri.eval.expand import resolve_target
 
-__all__ = ["DEFAULT_RUN_FN", "execute_run", "to_builtin"]
+__all__ = ["DEFAULT_RUN_FN", "execute_run", "failed_outcome", "to_builtin"]
 
 #: the run function: ``(scenario, seed, *, run_id) -> RunResult`` with ``.rows`` and ``.summary``
 DEFAULT_RUN_FN = "hri.runner:run_scenario"
@@ -122,3 +122,20 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
     outcome["finished"] = time.time()
     outcome["cpu_seconds"] = time.process_time() - cpu0
     return outcome
+
+
+def failed_outcome(task: dict[str, Any], error: str) -> dict[str, Any]:
+    """The outcome of a task whose worker could not report one (it died, or Ray failed it)."""
+    now = time.time()
+    return {
+        "run_id": task["run_id"],
+        "status": "failed",
+        "rows": [],
+        "summary": {},
+        "error": error,
+        "log": "",
+        "started": None,
+        "finished": now,
+        "cpu_seconds": None,
+        "pid": None,
+    }

@@ -7,6 +7,7 @@ learning curves with known properties (for the report tests) without a scene.
 from __future__ import annotations
 
 import logging
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,13 @@ def slow_run(scenario, seed: int, *, run_id: str):
 def noisy_run(scenario, seed: int, *, run_id: str):
     """The real run, logging a warning the way a library without handlers does."""
     logging.getLogger("fake.library").warning("degenerate solution for seed %d", seed)
+    return run_scenario(scenario, seed, run_id=run_id)
+
+
+def run_or_crash(scenario, seed: int, *, run_id: str):
+    """The real run, except that seed 1 kills its worker process outright."""
+    if seed == 1:
+        os._exit(3)
     return run_scenario(scenario, seed, run_id=run_id)
 
 

@@ -273,3 +273,17 @@ def test_a_wrong_run_function_fails_before_any_run(tmp_path):
     with pytest.raises(ScenarioError, match="has no attribute 'nope'"):
         run_study(spec, tmp_path / "out", progress=False, run_fn="_fake_runs:nope")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_crashing_worker_fails_its_runs_and_the_pool_is_replaced(tmp_path):
+    spec = make_study(tmp_path, n_seeds=4)  # 8 runs, seed 1 (2 runs) kills its worker
+    out = tmp_path / "out"
+    result = run_study(spec, out, workers=2, progress=False, run_fn="_fake_runs:run_or_crash")
+    assert result.done + result.failed == 8
+    conn = sqlite3.connect(out / DB_NAME)
+    failed = conn.execute("SELECT seed, error FROM runs WHERE status = 'failed'").fetchall()
+    conn.close()
+    assert {1} <= {s for s, _ in failed} and 2 <= len(failed) <= 4  # + at most 1 bystander each
+    assert all("a worker process died" in err for _, err in failed)
+    retry = run_study(spec, out, workers=2, progress=False)
+    assert (retry.done, retry.failed) == (8, 0)
