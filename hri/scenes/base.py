@@ -142,7 +142,13 @@ class _TutorBody:
 
 
 class SocialScene(ParallelEnv):
-    """Base class of every scene. Subclasses set the class attributes and hooks."""
+    """Base class of every scene. Subclasses set the class attributes and hooks.
+
+    Cue noise: one standard normal per ray from :attr:`np_random`, whatever the
+    noise setting. In 2-D they are fetched 256 at a time (:class:`~hri.cues.NormalStream`,
+    restarted at every reset): a seed still fixes every draw, but a subclass's own
+    draws (stochastic dynamics) interleave with the noise a block at a time.
+    """
 
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array", "ansi", "human"],
