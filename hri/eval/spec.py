@@ -214,8 +214,13 @@ class StudySpec(_Strict):
         return self
 
     def canonical_hash(self) -> str:
-        """A hex digest of the parsed spec (comments and key order do not change it)."""
-        return hashlib.sha256(_canonical(self.model_dump(mode="json")).encode()).hexdigest()
+        """A hex digest of what the spec runs.
+
+        Comments, key order and the keys that change no run (``description``,
+        ``report``, ``output``) leave it unchanged.
+        """
+        runs = self.model_dump(mode="json", exclude={"description", "report", "output"})
+        return hashlib.sha256(_canonical(runs).encode()).hexdigest()
 
 
 def _canonical(value: Any) -> str:

@@ -97,6 +97,10 @@ def _json(value: Any) -> str:
     return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=True, default=str)
 
 
+def _spec_json(study: Study) -> str:
+    return _json(study.spec.model_dump(mode="json", by_alias=True))
+
+
 def _quote(column: str) -> str:
     return '"' + column.replace('"', '""') + '"'
 
@@ -174,6 +178,12 @@ class Store:
         row = conn.execute("SELECT name, spec_path, spec_hash, created FROM study").fetchone()
         new_hash = study.plan_hash
         if row is not None and row[2] == new_hash:
+            # the same runs; the description or report settings may have changed
+            with self.transaction(conn):
+                conn.execute(
+                    "UPDATE study SET spec_path = ?, spec_text = ?, spec_json = ?",
+                    (str(study.path), study.text, _spec_json(study)),
+                )
             return
         if row is not None and not force:
             planned = {r[0] for r in conn.execute("SELECT run_id FROM plan")}
@@ -195,7 +205,7 @@ class Store:
                     study.spec.name,
                     str(study.path),
                     study.text,
-                    _json(study.spec.model_dump(mode="json", by_alias=True)),
+                    _spec_json(study),
                     new_hash,
                     stamp,
                 ),

@@ -99,6 +99,12 @@ def test_resume_keeps_finished_runs_and_refuses_a_changed_spec(tmp_path, capsys)
     again = run_study(spec, out, progress=False)
     assert (again.reused, again.ran) == (6, 0)
     assert episodes(out) == before
+    # report settings change no run: accepted, and the report uses the new ones
+    spec.write_text(spec.read_text() + "[report]\nfinal_window = 3\n")
+    assert run_study(spec, out, progress=False).reused == 6
+    from hri.eval.data import load_results
+
+    assert load_results(out).report.final_window == 3
     changed = make_study(tmp_path, n_seeds=4)
     with pytest.raises(ScenarioError, match=r"different spec.*2 runs new.*--force"):
         run_study(changed, out, progress=False)
