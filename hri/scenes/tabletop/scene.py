@@ -317,4 +317,7 @@ class TabletopScene(SocialScene):
     def __del__(self) -> None:  # a forgotten close() must not leak a physics server
         world = getattr(self, "world", None)
         if world is not None:
-            world.close()
+            try:
+                world.close()
+            except Exception:  # noqa: BLE001 - interpreter shutdown may have torn pybullet down
+                pass
