@@ -176,6 +176,11 @@ class SocialScene(ParallelEnv):
     def _task_done(self) -> bool:
         raise NotImplementedError
 
+    def _task_success(self) -> bool:
+        """Whether an ended task ended well (default: every end is a success;
+        a scene with failing ends, like the 4x3 gridworld's -1 exit, overrides it)."""
+        return True
+
     def _referent_positions(self) -> np.ndarray:
         """``(n_referents, dim)`` current positions of everything a cue can refer to."""
         raise NotImplementedError
@@ -326,7 +331,7 @@ class SocialScene(ParallelEnv):
                 self._count_effort(i, "demos")
                 break
         if robot_action is None:
-            robot_action = 0  # a robot that gives no action waits (action 0 must be "wait"/no-op)
+            robot_action = 0  # a robot that gives no action takes action 0 (a no-op where the scene has one)
         robot_action = int(robot_action)
         if not 0 <= robot_action < self.n_robot_actions:
             raise ValueError(
@@ -350,7 +355,7 @@ class SocialScene(ParallelEnv):
 
         # 5. bookkeeping
         done = bool(self._task_done())
-        self._success = done
+        self._success = done and bool(self._task_success())
         truncated = (not done) and self._t >= opts.max_cycles
         self._oracle_now = self._oracle()
         agents = self.agents

@@ -187,9 +187,11 @@ class TabularScene(SocialScene):
     def _task_done(self) -> bool:
         return self._ended
 
+    def _task_success(self) -> bool:
+        return bool(self._succeeded)  # a -1 exit ends the episode but is not a success
+
     def _info(self, agent: str) -> dict[str, Any]:
         info = super()._info(agent)
-        info["success"] = self._succeeded  # the base counts any end as success; a -1 exit is not
         info["state"] = int(self.state)
         return info
 
