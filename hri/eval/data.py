@@ -37,6 +37,9 @@ class RunData:
     status: str | None
     error: str | None
     summary: dict[str, Any]
+    #: episodes the scenario allows (demonstrations + practice); a run may stop
+    #: earlier (``budget.stop_at_criterion``)
+    budget: int | None = None
     columns: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
@@ -85,6 +88,17 @@ def _as_array(values: list[Any]) -> np.ndarray:
     return np.asarray(values, dtype=object)
 
 
+def _budget(scenario: dict[str, Any]) -> int | None:
+    """Demonstration + practice episodes of a resolved scenario dict (None if unreadable)."""
+    from hri.scenario import Budget  # its defaults apply to keys the file leaves out
+
+    try:
+        budget = Budget.model_validate(scenario.get("budget", {}))
+    except ValueError:  # not a scenario of hri.scenario's schema (a custom run function)
+        return None
+    return budget.demo_episodes + budget.practice_episodes
+
+
 def load_results(out_dir: str | Path) -> Results:
     """Read a study directory's store (raises :class:`ScenarioError` if there is none)."""
     store = Store(out_dir)
@@ -112,6 +126,7 @@ def load_results(out_dir: str | Path) -> Results:
             status=run["status"],
             error=run["error"],
             summary=run["summary"],
+            budget=_budget(run["scenario"]),
         )
         mine = by_run.get(run["run_id"], [])
         if mine:

@@ -312,11 +312,12 @@ class Store:
         ]
 
     def runs(self, conn: sqlite3.Connection) -> list[dict[str, Any]]:
-        """Every planned run in plan order, finished or not (``status`` None if not)."""
+        """Every planned run in plan order, finished or not (``status`` None if not),
+        with its resolved scenario dict."""
         cur = conn.execute(
             "SELECT plan.run_id, plan.cell, plan.seed, runs.status, runs.error, runs.summary_json, "
-            "runs.n_episodes, runs.started, runs.finished FROM plan LEFT JOIN runs USING (run_id) "
-            "ORDER BY plan.position"
+            "runs.n_episodes, runs.started, runs.finished, plan.scenario_json "
+            "FROM plan LEFT JOIN runs USING (run_id) ORDER BY plan.position"
         )
         keys = [
             "run_id",
@@ -328,11 +329,13 @@ class Store:
             "n_episodes",
             "started",
             "finished",
+            "scenario",
         ]
         out = []
         for row in cur:
             d = dict(zip(keys, row, strict=True))
             d["summary"] = json.loads(d["summary"]) if d["summary"] else {}
+            d["scenario"] = json.loads(d["scenario"])
             out.append(d)
         return out
 

@@ -57,7 +57,8 @@ def synthetic_run(scenario: dict, seed: int, *, run_id: str):
     is Bernoulli(min(1, max(0, (e - onset) / ramp))); demonstration episodes
     (``budget.demo_episodes``) always succeed; ``seg_f1`` is reported from the
     end of the demonstrations on, ``seg_ari`` never (all NaN). The seed
-    ``learner.params.fail_seed`` raises.
+    ``learner.params.fail_seed`` raises. With ``budget.stop_at_criterion`` the
+    run stops once 20 episodes in a row reach a 0.95 success rate.
     """
     rng = np.random.default_rng(seed)
     params = scenario["learner"]["params"]
@@ -68,8 +69,11 @@ def synthetic_run(scenario: dict, seed: int, *, run_id: str):
     n_demo = int(scenario["budget"].get("demo_episodes", 0))
     n = n_demo + int(scenario["budget"]["practice_episodes"])
     pointing = int(scenario.get("tutors", [{}])[0].get("params", {}).get("pointing", 1))
+    stop = bool(scenario["budget"].get("stop_at_criterion", False))
     rows = []
     for e in range(n):
+        if stop and len(rows) >= 20 and np.mean([r["success"] for r in rows[-20:]]) >= 0.95:
+            break
         demo = e < n_demo
         p = 1.0 if demo else min(1.0, max(0.0, (e - onset) / ramp))
         success = int(rng.random() < p)

@@ -180,8 +180,8 @@ def test_every_shipped_study_expands(path):
     assert len(study.runs) == len(study.cells) * len(spec.seeds.values())
     if path.name == "learning_efficiency.toml":
         assert len(spec.seeds.values()) >= 20
-        # learners x tutor models: learners swept in the grid, tutor models as conditions
-        assert len(study.factors["learner.id"]) >= 2
-        assert len(spec.conditions) >= 2
-        tutors = {json.dumps(r.scenario["tutors"], sort_keys=True) for r in study.runs}
-        assert len(tutors) == len(spec.conditions)
+        # learners x tutor models, each a named condition
+        learners = {r.scenario["learner"]["id"] for r in study.runs}
+        tutor_models = {json.dumps(r.scenario["tutors"], sort_keys=True) for r in study.runs}
+        assert len(learners) >= 2 and len(tutor_models) >= 3
+        assert all(r.scenario["budget"]["stop_at_criterion"] for r in study.runs)

@@ -142,3 +142,29 @@ def test_report_numbers(study_dir):
     assert [a.label for a in agg] == ["fast", "slow", "never"]
     assert agg[0].planned == 24 and agg[1].failed == 4
     assert an.heatmap_keys(results) == ("learner.params.ramp", "tutors.0.params.pointing")
+
+
+def test_runs_that_stop_at_the_criterion(tmp_path):
+    (tmp_path / "synthetic.toml").write_text(SCENARIO)
+    (tmp_path / "study.toml").write_text(
+        'name = "stop"\nscenarios = ["synthetic.toml"]\nseeds = { n = 3 }\n'
+        '[overrides]\n"budget.stop_at_criterion" = true\n'
+        '[[conditions]]\nname = "fast"\nset = { "learner.params.onset" = 3 }\n'
+        '[[conditions]]\nname = "never"\nset = { "learner.params.onset" = 1000 }\n'
+    )
+    out = tmp_path / "out"
+    run_study(
+        tmp_path / "study.toml",
+        out,
+        progress=False,
+        run_fn="_fake_runs:synthetic_run",
+        scenario_fn=None,
+    )
+    results = load_results(out)
+    scores = {(s.cell, s.seed): s for s in an.run_scores(results)}
+    for seed in range(3):
+        fast, never = scores["fast", seed], scores["never", seed]
+        assert fast.n_episodes < 43 and fast.etc == fast.n_episodes and fast.reached
+        assert never.n_episodes == 43 and never.etc == 44 and not never.reached
+    html = build_report(out)[0].read_text()
+    assert "carried forward" in html

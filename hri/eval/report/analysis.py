@@ -56,6 +56,7 @@ class RunScores:
     cell: str
     seed: int
     n_episodes: int
+    budget: int
     final_success: float
     final_return: float
     etc: int
@@ -73,21 +74,25 @@ def run_scores(results: Results) -> list[RunScores]:
             continue
         success = run.numeric("success")
         n = run.n_episodes
+        budget = max(n, run.budget or 0)
         etc = (
             episodes_to_criterion(success, rep.criterion_window, rep.criterion_success)
             if success is not None
             else n + 1
         )
+        if etc > n:  # never reached: budget + 1, also for a run that stopped early
+            etc = budget + 1
         out.append(
             RunScores(
                 run_id=run.run_id,
                 cell=run.cell,
                 seed=run.seed,
                 n_episodes=n,
+                budget=budget,
                 final_success=final_mean(run, "success", rep.final_window),
                 final_return=final_mean(run, "return", rep.final_window),
                 etc=etc,
-                reached=etc <= n,
+                reached=etc <= budget,
                 effort=run_effort(run),
                 seg={c: last_finite(run, c) for c in SEG_COLUMNS},
             )
@@ -163,7 +168,7 @@ def _stats(
         final_return=ci("final_return", mean_rows),
         etc_iqm=ci("etc", iqm_rows),
         reached=sum(s.reached for s in flat),
-        budget=max((s.n_episodes for s in flat), default=0),
+        budget=max((s.budget for s in flat), default=0),
         effort=ci("effort", mean_rows),
         seg=seg,
     )

@@ -58,15 +58,28 @@ def _trailing_mean(x: np.ndarray, window: int) -> np.ndarray:
     return (c[:, idx] - c[:, lo]) / (idx - lo)
 
 
-def _curves(results: Results, label: str, column: str) -> tuple[np.ndarray, int] | None:
+def _curves(results: Results, label: str, column: str) -> tuple[np.ndarray, int, bool] | None:
+    """``(curves (n_runs, n_episodes), n_demo, padded)`` of a cell's done runs.
+
+    Runs that stopped early (at the criterion, ``budget.stop_at_criterion``)
+    are carried forward to the longest run at the mean of their last
+    ``criterion_window`` episodes; ``padded`` says whether any was.
+    """
     runs = [r for r in results.runs_of(label) if r.numeric(column) is not None]
     if not runs:
         return None
-    n = min(r.n_episodes for r in runs)
-    mat = np.stack([r.numeric(column)[:n] for r in runs])
-    kind = runs[0].columns.get("kind")
-    n_demo = int(np.sum(kind[:n] == "demo")) if kind is not None else 0
-    return np.nan_to_num(mat, nan=0.0), n_demo
+    n = max(r.n_episodes for r in runs)
+    window = results.report.criterion_window
+    rows = []
+    for r in runs:
+        values = np.nan_to_num(r.numeric(column), nan=0.0)
+        if values.size < n:
+            values = np.concatenate([values, np.full(n - values.size, values[-window:].mean())])
+        rows.append(values)
+    longest = max(runs, key=lambda r: r.n_episodes)
+    kind = longest.columns.get("kind")
+    n_demo = int(np.sum(kind == "demo")) if kind is not None else 0
+    return np.stack(rows), n_demo, any(r.n_episodes < n for r in runs)
 
 
 def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
@@ -78,14 +91,16 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
         chunk = labels[start : start + CELLS_PER_FIGURE]
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
         n_demo_any = 0
+        padded_any = False
         for i, label in enumerate(chunk):
             colour = f"C{i % 10}"
             for ax, column in zip(axes, ("success", "return"), strict=True):
                 got = _curves(results, label, column)
                 if got is None:
                     continue
-                mat, n_demo = got
+                mat, n_demo, padded = got
                 n_demo_any = max(n_demo_any, n_demo)
+                padded_any = padded_any or padded
                 smooth = _trailing_mean(mat, CURVE_SMOOTHING)
                 mean, low, high = bootstrap_band(
                     smooth, rng_for(seed, label, "curve", column), n_boot=n_boot
@@ -111,7 +126,13 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
                     f"Learning curves ({part}/{math.ceil(len(labels) / CELLS_PER_FIGURE)}): "
                     f"mean over seeds of each run's {CURVE_SMOOTHING}-episode trailing average, "
                     "with a 95% percentile bootstrap band across seeds"
-                    + ("; grey: demonstration episodes." if n_demo_any else ".")
+                    + ("; grey: demonstration episodes" if n_demo_any else "")
+                    + (
+                        "; runs that stopped at the criterion are carried forward at the mean "
+                        f"of their last {results.report.criterion_window} episodes."
+                        if padded_any
+                        else "."
+                    )
                 ),
             )
         )
