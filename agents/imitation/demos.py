@@ -316,10 +316,13 @@ def load_demos(
     if not path.is_file():
         raise bad("no such file")
     try:
-        with np.load(path, allow_pickle=False) as data:
+        # open the file ourselves: np.load leaks its handle when the zip is corrupt
+        with open(path, "rb") as fh:
+            data = np.load(fh, allow_pickle=False)
             if not isinstance(data, np.lib.npyio.NpzFile):
                 raise bad("a single .npy array, not an .npz archive")
-            contents = {k: data[k] for k in data.files}
+            with data:
+                contents = {k: data[k] for k in data.files}
     except DemoFileError:
         raise
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:

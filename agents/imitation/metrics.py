@@ -95,7 +95,8 @@ class BoundaryScore:
 
 
 def _as_list_of_lists(x) -> list[list[int]]:
-    if len(x) and np.ndim(x[0]) == 0:
+    """One demonstration's boundaries (ints; an empty list is one demo with none) or a list of them."""
+    if len(x) == 0 or np.ndim(x[0]) == 0:
         return [list(map(int, x))]
     return [list(map(int, b)) for b in x]
 

@@ -386,7 +386,8 @@ class HMMSegmenter:
 
     def predict(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps,)`` int: the segment (state) of every step, by Viterbi decoding."""
-        return self.model_.decode(self.transform(demo))[1].astype(np.int64)
+        z = self.transform(demo)
+        return self.model_.decode(z)[1].astype(np.int64)
 
     def boundaries(self, demo: np.ndarray) -> list[int]:
         """Indices at which a new segment starts (0 excluded)."""
