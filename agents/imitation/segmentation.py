@@ -15,6 +15,23 @@ states, so by default the segmenter models *velocities* of the positions
 of the state columns, each standardised over the training set. Switch the
 position levels on with ``features=("position", "velocity", "state")``.
 
+Noise floors. Each feature's variance within a state is kept above a floor
+(standardised units): ``min_covar`` (default 0.1) for state and position
+levels, ``velocity_min_covar`` (default 1.0, the velocities' whole spread)
+for velocities. Discrete features (a holding flag, grid moves) otherwise let a
+state's Gaussian collapse onto a single value and buy likelihood without
+bound; the large velocity floor says that one step's velocity is a noisy
+sample of a skill's heading (grid moves, hesitations, tremor), so the model
+does not pay a new state for every turn of a path. hmmlearn 0.3 applies its
+own ``min_covar`` only when it initialises, never in the M-step, so the floor
+is enforced in our M-step (:mod:`agents.imitation._hmm`).
+
+Initialisation. For ``n`` states each demonstration is cut at its ``n - 1``
+strongest change points, a jump counted in units of its feature's floor
+(equal time slices where a demonstration has too few), and the slices give
+the initial means and variances. Equal time slices alone often start EM in a
+local optimum that merges two short phases and splits a long one.
+
 Model selection. With ``n_states=None`` the number of states is chosen among
 ``min_states .. max_states`` by ``criterion``:
 
@@ -28,7 +45,18 @@ Model selection. With ``n_states=None`` the number of states is chosen among
 
 ``k`` counts free parameters (left-right: ``n - 1`` transition parameters, the
 start state is fixed; ergodic: ``n(n - 1) + n - 1``; plus the Gaussians'
-means and variances) and ``N`` is the number of time steps.
+means and variances) and ``N`` is the number of time steps. Two guards: a
+model with a state whose expected duration ``1 / (1 - a_kk)`` is below
+``min_duration`` steps (default 2) is not eligible -- a one-step state is an
+event such as the step of a grasp, not a skill -- and the search stops once
+the criterion has not improved for ``patience`` consecutive ``n``.
+
+On the grid scene's own imperfect demonstrations (10% random moves, 10%
+hesitations) this finds the true number of phases and boundary F1 = 1.0
+within 2 steps on fetch, put, sort (3 objects) and sequence (3 and 4
+subgoals); see ``tests/agents/test_segmentation_grid.py`` and
+``docs/demonstrations.md``. In the grid a phase boundary is always a change
+of the holding flag, so the hard part is choosing the number of states.
 """
 
 from __future__ import annotations
@@ -101,19 +129,30 @@ class HMMSegmenter:
     covariance_type
         ``"diag"`` or ``"full"`` Gaussians.
     min_covar
-        Variance floor, in standardised feature units.
+        Variance floor of state and position features, standardised units;
+        or one value per derived feature (overrides ``velocity_min_covar``).
+    velocity_min_covar
+        Variance floor of velocity features, standardised units.
     n_init
-        EM runs per number of states; run 0 starts from equal time slices of
-        every demonstration, the others from randomly jittered slices.
+        EM runs per number of states; run 0 starts from change points, the
+        others from random cuts; the best log-likelihood is kept.
+    min_duration
+        Smallest expected state duration (steps) of an eligible model.
+    velocity_window
+        Centred moving average of velocities over this many steps (1: none).
+    patience
+        Stop the search after this many ``n`` without improvement (None: search all).
     random_state
-        Seed or ``numpy.random.Generator`` for the jittered restarts and
+        Seed or ``numpy.random.Generator`` for the random restarts and
         hmmlearn's own draws.
 
     Attributes
     ----------
     model_ : hmmlearn GaussianHMM, the fitted model
     n_states_ : int
-    scores_ : dict ``{n_states: criterion value}`` (lower is better)
+    scores_ : dict ``{n_states: criterion value}`` (lower is better), for every ``n`` tried
+    durations_ : dict ``{n_states: (n,) expected state durations}``
+    floor_ : ``(n_derived,)`` variance floor used
     feature_mean_, feature_scale_ : ``(n_derived,)`` standardisation
     n_features_in_ : int
     random_state_ : numpy Generator

@@ -21,15 +21,18 @@ demonstration and returns a JSON-serialisable dict::
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from agents.imitation.demos import load_demos
 from agents.imitation.metrics import segmentation_report
 from agents.imitation.segmentation import HMMSegmenter
 
-__all__ = ["segments_json"]
+__all__ = ["segment_file", "segments_json"]
 
 
 def _segments(labels: np.ndarray) -> list[dict[str, int]]:
@@ -90,4 +93,28 @@ def segments_json(
         out["scores_vs_phases"] = {
             k: float(v) for k, v in segmentation_report(labels, list(phases), tol).items()
         }
+    return out
+
+
+def segment_file(
+    demos: str | Path, out: str | Path, *, n_states: int | None = None, seed: int = 0
+) -> Path:
+    """The ``hri.segmenters`` plugin ``hmm``: segment a demonstrations file, write JSON.
+
+    Reads ``demos`` (:func:`~agents.imitation.demos.load_demos`; a bad file
+    raises :class:`~agents.imitation.demos.DemoFileError`, an ``HRIError``),
+    fits ``HMMSegmenter(n_states=n_states, random_state=seed)`` -- with
+    ``position_dims`` from the file's metadata when it gives them -- and writes
+    :func:`segments_json` (with ``scores_vs_phases`` when the file has phases)
+    to ``out``. Returns ``out``.
+    """
+    features, phases, meta = load_demos(demos)
+    params: dict[str, Any] = {"n_states": n_states, "random_state": seed}
+    if "position_dims" in meta:
+        params["position_dims"] = list(meta["position_dims"])
+    result = segments_json(HMMSegmenter(**params), features, phases)
+    result["source"] = {"file": str(demos), "meta": meta}
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1) + "\n")
     return out

@@ -197,3 +197,19 @@ def test_segments_json_is_json_and_consistent():
         assert demo["boundaries"] == seg.boundaries(f)
         assert demo["segments"][0]["start"] == 0 and demo["segments"][-1]["end"] == len(f)
     assert back["scores_vs_phases"]["f1"] == 1.0
+
+
+def test_segment_file_writes_json(tmp_path):
+    from agents.imitation.segments import segment_file
+
+    d = record_grid_demos("grid/sort-v0", 8, seed=4, scene_options={"max_cycles": 300}, noise=0.1)
+    src = save_demos(tmp_path / "sort.npz", d.features, d.phases, d.meta)
+    out = segment_file(src, tmp_path / "out" / "segments.json", seed=0)
+    data = json.loads(out.read_text())
+    print("segment_file:", data["n_states"], "states, F1", data["scores_vs_phases"]["f1"])
+    assert data["n_states"] == 6 and data["scores_vs_phases"]["f1"] >= 0.9
+    assert data["source"]["meta"]["scene_id"] == "grid/sort-v0"
+    fixed = json.loads(segment_file(src, tmp_path / "three.json", n_states=3).read_text())
+    assert fixed["n_states"] == 3
+    with pytest.raises(DemoFileError):
+        segment_file(tmp_path / "missing.npz", tmp_path / "x.json")
