@@ -16,10 +16,10 @@
    trajectory, and executing it in pybullet), with the reproduction success
    rate at new object and bin positions.
 
-The machine is shared, so the scene-vs-raw comparison is timed in this
-process's CPU time (``time.process_time``: pybullet DIRECT runs in this
-thread), on interleaved repetitions, and the median is reported; the
-imitation figures are wall-clock and move with the machine's load.
+The machine is shared, so every figure is this process's CPU time
+(``time.process_time``: pybullet DIRECT runs in this thread); the
+scene-vs-raw comparison is repeated, interleaved, and the medians are
+compared. Other load still moves the figures (cache and memory contention).
 
     python benchmarks/tabletop.py                 # 6 episodes x 3 repetitions
     python benchmarks/tabletop.py --episodes 10 --repeats 5 --demos 8 --trials 20
@@ -156,23 +156,45 @@ def bench_scene(episodes: int, repeats: int) -> dict[str, float]:
 
 
 def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
+    from threadpoolctl import threadpool_limits
+
     from agents.imitation.metrics import boundary_f1
-    from agents.tabletop import PickPlaceImitation, segmentation_features
+    from agents.tabletop import (
+        FRAMES,
+        PickPlaceImitation,
+        _default_gmr,
+        _default_segmenter,
+        segmentation_features,
+    )
 
     scene = TabletopScene(n_tutors=0)
     demos, t_demo = [], []
     for seed in range(n_demos):
         scene.reset(seed=seed)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         demos.append(record_demo(scene))
-        t_demo.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    learner = PickPlaceImitation(random_state=0).fit(demos)
-    t_fit = time.perf_counter() - t0
+        t_demo.append(time.process_time() - t0)
     feats = [segmentation_features(d) for d in demos]
-    t0 = time.perf_counter()
+    t0 = time.process_time()
+    learner = PickPlaceImitation(random_state=0).fit(demos)
+    t_fit = time.process_time() - t0
+    with threadpool_limits(1):  # as PickPlaceImitation.fit does
+        t0 = time.process_time()
+        _default_segmenter(5, 0).fit(feats)
+        t_hmm = time.process_time() - t0
+        t0 = time.process_time()
+        for k, frame in enumerate(FRAMES):  # the same per-phase GMR fits, timed alone
+            rows = []
+            for d, labels in zip(demos, learner.labels_, strict=True):
+                idx = np.flatnonzero(labels == k)
+                origin = d.object_pos if frame == "object" else d.bin_pos
+                s = np.linspace(0.0, 1.0, len(idx))
+                rows.append(np.column_stack([s, d.ee_pos[idx] - origin, d.gripper[idx]]))
+            _default_gmr(3, k).fit(rows)
+        t_gmr = time.process_time() - t0
+    t0 = time.process_time()
     pred = [learner.segmenter_.boundaries(f) for f in feats]
-    t_label = (time.perf_counter() - t0) / len(feats)
+    t_label = (time.process_time() - t0) / len(feats)
     f1 = boundary_f1(pred, [d.boundaries() for d in demos], tol=6).f1
     t_plan, t_exec, ok = [], [], 0
     for seed in range(1000, 1000 + trials):
@@ -180,13 +202,13 @@ def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
         world = scene.world
         obj = world.object_positions()[scene.target_index]
         bin_pos = world.bin_positions()[scene.destination_index]
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         learner.reproduce(obj, bin_pos, world.arm.ee_pose()[0])
-        t_plan.append(time.perf_counter() - t0)
+        t_plan.append(time.process_time() - t0)
         scene.reset(seed=seed)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         success, _ = learner.perform(scene)
-        t_exec.append(time.perf_counter() - t0)
+        t_exec.append(time.process_time() - t0)
         ok += success
     scene.close()
     demo_sim = float(np.mean([d.t[-1] for d in demos]))
@@ -194,6 +216,8 @@ def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
         "demo_s": float(np.mean(t_demo)),
         "demo_sim_s": demo_sim,
         "fit_s": t_fit,
+        "hmm_s": t_hmm,
+        "gmr_s": t_gmr,
         "label_s": t_label,
         "f1": f1,
         "plan_s": float(np.mean(t_plan)),
@@ -214,7 +238,8 @@ def main(argv: list[str] | None = None) -> int:
 
     s = bench_scene(args.episodes, args.repeats)
     print(
-        f"scene vs raw pybullet ({args.episodes} episodes, {s['steps']} physics steps, median of {args.repeats})"
+        f"scene vs raw pybullet ({args.episodes} episodes, {s['steps']} physics steps,"
+        f" CPU time, median of {args.repeats})"
     )
     print(
         f"  raw stepping      {s['raw_steps_per_s']:8.0f} steps/s   real-time factor {s['raw_steps_per_s'] / SIM_HZ:6.1f}"
@@ -231,7 +256,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"imitation ({args.demos} demonstrations, {args.trials} reproductions at new positions)")
     print(f"  demonstration     {m['demo_s']:7.3f} s each ({m['demo_sim_s']:.1f} s simulated)")
     print(
-        f"  segmentation      {m['fit_s']:7.3f} s to fit HMM + 5 GMRs on {args.demos} demos, {1000 * m['label_s']:.1f} ms to label one; boundary F1 {m['f1']:.3f} (tol 0.1 s)"
+        f"  segmentation      {m['hmm_s']:7.3f} s to fit the HMM on {args.demos} demos, {1000 * m['label_s']:.1f} ms to label one;"
+        f" boundary F1 {m['f1']:.3f} (tol 0.1 s)\n"
+        f"  GMR learning      {m['gmr_s']:7.3f} s for the 5 phase GMRs (whole fit {m['fit_s']:.3f} s)"
     )
     print(
         f"  reproduction      {1000 * m['plan_s']:7.1f} ms to plan, {m['exec_s']:.3f} s to execute in pybullet; success {100 * m['success']:.0f} %  (target >= 90 %)"
