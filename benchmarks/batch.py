@@ -9,11 +9,17 @@ interactive tabular Q-learning) four times in fresh directories:
    joining a running cluster), so the figure is Ray's per-run overhead;
 4. the time ``ray.init`` itself took, reported separately.
 
+Each configuration runs ``--repeat`` times, interleaved, and the best is
+reported (the machine is shared: the minimum is the least disturbed figure).
+"Steady" rates leave out worker start-up; CPU seconds per run do not depend
+on other load, so 2 x (CPU/run in-process / CPU/run in a worker) is the
+speed-up two idle cores would give.
+
 Targets: 2 workers >= 1.7x the runs/s of 1 worker; Ray at most 15% slower
 than the local pool. The machine's other load moves these figures; the
 runs are identical in every configuration (checked at the end).
 
-    python benchmarks/batch.py                # 60 runs of 20 episodes
+    python benchmarks/batch.py                # 40 runs of 20 episodes, best of 2
     python benchmarks/batch.py --runs 60 --skip-ray
 """
 
@@ -60,25 +66,33 @@ seeds = {{ n = {n_seeds} }}
 class Args:
     """Command-line arguments."""
 
-    runs: int = 60
+    runs: int = 40
     """runs in the study (rounded to an even number: 2 grid points x runs/2 seeds)"""
     episodes: int = 20
     """practice episodes per run"""
     skip_ray: bool = False
     """measure the local backend only"""
+    repeat: int = 2
+    """measure every configuration this many times, interleaved; report the best"""
 
 
 def parse() -> Args:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    p.add_argument("--runs", type=int, default=Args.runs, help="runs in the study (default 60)")
+    p.add_argument("--runs", type=int, default=Args.runs, help="runs in the study (default 40)")
     p.add_argument(
         "--episodes", type=int, default=Args.episodes, help="practice episodes per run (default 20)"
     )
     p.add_argument("--skip-ray", action="store_true", help="measure the local backend only")
+    p.add_argument(
+        "--repeat",
+        type=int,
+        default=Args.repeat,
+        help="interleaved repeats; best is reported (default 2)",
+    )
     a = p.parse_args()
-    return Args(runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray)
+    return Args(runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray, repeat=a.repeat)
 
 
 def episodes(out: Path) -> list[tuple]:
@@ -131,35 +145,50 @@ def main() -> None:
         + ("  (busy machine: figures are noisy)" if load > cores else "")
     )
 
-    t1, s1, c1 = timed(spec, root / "w1", workers=1)
-    t2, s2, c2 = timed(spec, root / "w2", workers=2)
-    r1, r2 = n_runs / t1, n_runs / t2
-    print(
-        f"local, 1 worker : {t1:7.2f} s  {r1:6.2f} runs/s end to end, {s1:6.2f} runs/s steady, {c1:.3f} CPU s/run"
-    )
-    print(
-        f"local, 2 workers: {t2:7.2f} s  {r2:6.2f} runs/s end to end, {s2:6.2f} runs/s steady, {c2:.3f} CPU s/run"
-    )
-    same = episodes(root / "w1") == episodes(root / "w2")
-
-    ray_figures = None
+    configs = {"local, 1 worker ": {"workers": 1}, "local, 2 workers": {"workers": 2}}
+    t_init = None
     if not args.skip_ray:
         import ray
 
         from hri.eval.backends import _init_local_ray
 
         t0 = time.perf_counter()
-        _init_local_ray(ray, 2)
+        _init_local_ray(ray, 2)  # once: its idle daemons then run during every measurement
         t_init = time.perf_counter() - t0
-        try:
-            t_ray, s_ray, c_ray = timed(spec, root / "ray", workers=2, backend="ray")
-        finally:
+        configs["ray, 2 workers  "] = {"workers": 2, "backend": "ray"}
+    best: dict[str, tuple[float, float, float]] = {}
+    try:
+        for rep in range(args.repeat):  # interleaved, so that a burst of load hits all alike
+            for name, kwargs in configs.items():
+                t, steady, cpu = timed(
+                    spec, root / f"{name.split(',')[0]}{kwargs['workers']}-{rep}", **kwargs
+                )
+                print(
+                    f"  repeat {rep + 1}: {name}: {t:6.2f} s, {steady:5.2f} runs/s steady, {cpu:.3f} CPU s/run"
+                )
+                old = best.get(name)
+                best[name] = (
+                    (t, steady, cpu)
+                    if old is None
+                    else (min(old[0], t), max(old[1], steady), min(old[2], cpu))
+                )
+    finally:
+        if t_init is not None:
             ray.shutdown()
-        same = same and episodes(root / "ray") == episodes(root / "w1")
+    dirs = sorted(p for p in root.iterdir() if p.is_dir())
+    reference = episodes(dirs[0])
+    same = all(episodes(d) == reference for d in dirs[1:])
+    print(f"best of {args.repeat}:")
+    for name, (t, steady, cpu) in best.items():
         print(
-            f"ray, 2 workers  : {t_ray:7.2f} s  {n_runs / t_ray:6.2f} runs/s end to end, "
-            f"{s_ray:6.2f} runs/s steady, {c_ray:.3f} CPU s/run (ray.init {t_init:.1f} s not included)"
+            f"{name}: {t:7.2f} s  {n_runs / t:6.2f} runs/s end to end, {steady:6.2f} runs/s steady, {cpu:.3f} CPU s/run"
         )
+    t1, s1, c1 = best["local, 1 worker "]
+    t2, s2, c2 = best["local, 2 workers"]
+    r1, r2 = n_runs / t1, n_runs / t2
+    ray_figures = None
+    if t_init is not None:
+        t_ray, s_ray, _ = best["ray, 2 workers  "]
         ray_figures = (t_ray / t2 - 1.0, s2 / s_ray - 1.0, t_init)
 
     print()
