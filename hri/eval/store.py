@@ -172,7 +172,9 @@ class Store:
     def init_study(self, conn: sqlite3.Connection, study: Study, *, force: bool = False) -> None:
         """Record ``study``'s spec and plan; refuse a changed spec unless ``force``.
 
-        With ``force`` the plan is replaced; finished runs whose run id is still
+        A spec is changed when it plans other runs than the stored one (another
+        set of run ids); a change of labels, comments or report settings only
+        updates the stored spec. With ``force`` the plan is replaced; finished runs whose run id is still
         planned are kept, the others stay in ``runs`` but leave the study.
         """
         row = conn.execute("SELECT name, spec_path, spec_hash, created FROM study").fetchone()
@@ -185,9 +187,11 @@ class Store:
                     (str(study.path), study.text, _spec_json(study)),
                 )
             return
-        if row is not None and not force:
-            planned = {r[0] for r in conn.execute("SELECT run_id FROM plan")}
-            new = {r.run_id for r in study.runs}
+        planned = {r[0] for r in conn.execute("SELECT run_id FROM plan")}
+        new = {r.run_id for r in study.runs}
+        # Run ids digest each run's resolved scenario and seed: the same set of ids is the
+        # same set of runs (only labels or cell order changed), so it needs no --force.
+        if row is not None and not force and planned != new:
             raise ScenarioError(
                 f"{self.out_dir}: holds study '{row[0]}' from {row[1]} with a different spec "
                 f"or scenarios than {study.path} ({len(new - planned)} runs new, "

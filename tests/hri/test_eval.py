@@ -293,3 +293,17 @@ def test_a_crashing_worker_fails_its_runs_and_the_pool_is_replaced(tmp_path):
     assert all("a worker process died" in err for _, err in failed)
     retry = run_study(spec, out, workers=2, progress=False)
     assert (retry.done, retry.failed) == (8, 0)
+
+
+def test_relabelling_a_condition_needs_no_force(tmp_path):
+    conditions = '[[conditions]]\nname = "a"\nlabel = "first"\n[[conditions]]\nname = "b"\n'
+    spec = make_study(tmp_path, n_seeds=1, extra=conditions)
+    out = tmp_path / "out"
+    run_study(spec, out, progress=False)
+    spec.write_text(spec.read_text().replace('"first"', '"renamed"'))
+    again = run_study(spec, out, progress=False)
+    assert (again.reused, again.ran) == (4, 0)
+    assert [c.label for c in again.cells][:2] == [
+        "renamed | layout=open",
+        "renamed | layout=two_rooms",
+    ]
