@@ -297,3 +297,23 @@ def test_a_demonstration_in_velocity_mode_is_a_continuous_path():
     assert np.linalg.norm(obs["robot"]["ee"] - goal) < 0.015
     assert infos["robot"]["demo_path"].shape == (0, 4)
     s.close()
+
+
+def test_the_symbolic_state_follows_the_skills():
+    s = TabletopScene(n_tutors=0, n_objects=3, n_bins=2)
+    obs, _ = s.reset(seed=6)
+    space = s.observation_space("robot")["state"]
+    seen = [obs["robot"]["state"].tolist()]
+    for a in (s.skills.reach(0), s.skills.GRASP, s.skills.over(0), s.skills.RELEASE):
+        obs, *_ = s.step({"robot": a})
+        assert space.contains(obs["robot"]["state"])
+        seen.append(obs["robot"]["state"].tolist())
+    s.close()
+    # [hand, holding, where_0, where_1, where_2]
+    assert seen == [
+        [0, 0, 0, 0, 0],
+        [1, 0, 0, 0, 0],  # ready to grasp object 0
+        [0, 1, 0, 0, 0],  # holding it, lifted
+        [4, 1, 0, 0, 0],  # over bin 0 (1 + n + 0)
+        [4, 0, 1, 0, 0],  # released: object 0 in bin 0
+    ]

@@ -33,6 +33,10 @@ Spaces
                   ``joints`` (7,) rad; ``holding`` (0 nothing, i+1 object
                   i); ``objects`` (n, 3) centres; ``object_features`` (n, 4)
                   ``[r, g, b, shape id]``; ``bins`` (m, 3) centres;
+                  ``state`` (2+n,) int, a discrete summary for tabular
+                  learners: ``[hand (0 elsewhere, 1+k ready to grasp
+                  object k, 1+n+j over bin j), holding, in which bin each
+                  object is (0 none, 1+j)]``;
                   ``point``/``gaze`` (n_tutors, 7) ``[active, origin (3),
                   direction (3)]``; ``feedback`` (n_tutors,);
                   ``demonstrated``; ``last_action`` (0 none, a+1)

@@ -111,6 +111,7 @@ class TabletopScene(SocialScene):
             "objects": spaces.Box(-ext, ext, (n, 3), np.float32),
             "object_features": spaces.Box(0.0, 3.0, (n, 4), np.float32),
             "bins": spaces.Box(-ext, ext, (m, 3), np.float32),
+            "state": spaces.MultiDiscrete([1 + n + m, n + 1] + [m + 1] * n),
         }
 
     # -- world ----------------------------------------------------------------
@@ -296,7 +297,38 @@ class TabletopScene(SocialScene):
             "objects": np.clip(world.object_positions(), -ext, ext).astype(np.float32),
             "object_features": feats,
             "bins": world.bin_positions().astype(np.float32),
+            "state": self.symbolic_state(),
         }
+
+    def symbolic_state(self) -> np.ndarray:
+        """A discrete summary of the robot's world for tabular learners, ``(2 + n_objects,)`` int.
+
+        ``[hand, holding, where_0 .. where_{n-1}]``: ``hand`` is 0 (elsewhere),
+        ``1 + k`` (ready to grasp object k: within 2 cm above its grasp point)
+        or ``1 + n + j`` (over bin j at carrying height); ``holding`` 0 or
+        ``1 + i``; ``where_i`` 0 (not in a bin) or ``1 + j`` (in bin j). It is
+        computed from what the robot observes (hand, objects, bins), with the
+        same tolerances the oracle uses.
+        """
+        world = self.world
+        n = self.options.n_objects
+        ee = world.arm.ee_pose()[0]
+        objs = world.object_positions()
+        hand = 0
+        for k, obj in enumerate(objs):
+            if (
+                np.linalg.norm(ee[:2] - obj[:2]) < 0.02
+                and abs(ee[2] - obj[2] - PREGRASP_DZ) < AT_TOL
+            ):
+                hand = 1 + k
+        for j, xy in enumerate(world.bin_xy):
+            if np.linalg.norm(ee[:2] - xy) < AT_TOL and abs(ee[2] - CARRY_Z) < AT_TOL:
+                hand = 1 + n + j
+        where = [
+            next((1 + j for j in range(len(world.bin_xy)) if world.in_bin(i, j)), 0)
+            for i in range(n)
+        ]
+        return np.array([hand, self.held_object() + 1, *where], dtype=np.int64)
 
     # -- rendering and lifetime -----------------------------------------------
     def _render_rgb(self) -> np.ndarray:
