@@ -142,6 +142,9 @@ class HMMSegmenter:
         Centred moving average of velocities over this many steps (1: none).
     patience
         Stop the search after this many ``n`` without improvement (None: search all).
+    init
+        First EM run's start: ``"change_points"`` (default) or ``"slices"``
+        (``n`` equal time slices of every demonstration).
     random_state
         Seed or ``numpy.random.Generator`` for the random restarts and
         hmmlearn's own draws.
@@ -178,6 +181,7 @@ class HMMSegmenter:
         min_duration: float = 2.0,
         velocity_window: int = 1,
         patience: int | None = 3,
+        init: Literal["change_points", "slices"] = "change_points",
     ) -> None:
         self.n_states = n_states
         self.topology = topology
@@ -196,12 +200,13 @@ class HMMSegmenter:
         self.min_duration = min_duration
         self.velocity_window = velocity_window
         self.patience = patience
+        self.init = init
 
     # -- sklearn plumbing ------------------------------------------------------------
     def get_params(self, deep: bool = True) -> dict:
         names = (
             "n_states topology n_iter max_states random_state min_states criterion position_dims "
-            "features covariance_type min_covar velocity_min_covar tol n_init min_duration velocity_window patience"
+            "features covariance_type min_covar velocity_min_covar tol n_init min_duration velocity_window patience init"
         ).split()
         return {k: getattr(self, k) for k in names}
 
@@ -230,6 +235,8 @@ class HMMSegmenter:
             raise ValueError(
                 f"need 1 <= min_states <= max_states, got {self.min_states}, {self.max_states}"
             )
+        if self.init not in ("change_points", "slices"):
+            raise ValueError(f"init must be 'change_points' or 'slices', got {self.init!r}")
         if self.n_init < 1:
             raise ValueError(f"n_init must be >= 1, got {self.n_init}")
 
@@ -326,10 +333,13 @@ class HMMSegmenter:
 
         Run 0 cuts the demonstration at its ``n - 1`` strongest change points
         (see :func:`~agents.imitation.features.change_point_order`), falling back to equal time slices
-        where there are too few; later runs cut at random times.
+        where there are too few (``init="slices"``: always equal slices); later
+        runs cut at random times.
         """
         length = len(z)
-        if run > 0:
+        if run == 0 and self.init == "slices":
+            cuts = np.round(np.linspace(0, length, n + 1)[1:-1]).astype(int)
+        elif run > 0:
             inner = np.sort(self.random_state_.uniform(0, length, n - 1))
             cuts = np.round(inner).astype(int)
         else:
