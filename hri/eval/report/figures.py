@@ -92,6 +92,7 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
         n_demo_any = 0
         padded_any = False
+        lengths = []
         for i, label in enumerate(chunk):
             colour = f"C{i % 10}"
             for ax, column in zip(axes, ("success", "return"), strict=True):
@@ -106,12 +107,17 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
                     smooth, rng_for(seed, label, "curve", column), n_boot=n_boot
                 )
                 x = np.arange(1, mean.size + 1)
+                lengths.append(mean.size)
                 ax.plot(x, mean, color=colour, lw=1.6, label=f"{label} (n={mat.shape[0]})")
                 ax.fill_between(x, low, high, color=colour, alpha=0.18, lw=0)
+        # runs that stop at the criterion can differ in length by orders of magnitude
+        log_x = bool(lengths) and max(lengths) > 10 * min(lengths)
         for ax, ylabel in zip(axes, ("success rate", "return"), strict=True):
             if n_demo_any:
                 ax.axvspan(0.5, n_demo_any + 0.5, color="0.85", zorder=0)
-            ax.set_xlabel("episode (demonstrations included)")
+            if log_x:
+                ax.set_xscale("log")
+            ax.set_xlabel("episode (demonstrations included)" + (", log scale" if log_x else ""))
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
         axes[0].set_ylim(-0.03, 1.03)
@@ -155,7 +161,11 @@ def criterion_figure(stats: list[CellStats], window: int, threshold: float) -> F
         )
         ax.axvline(s.budget + 1, color="0.7", ls=":", lw=1)
     ax.set_yticks(y, [s.label for s in rows], fontsize=8)
-    ax.set_xlabel("episodes to criterion (IQM, lower is better)")
+    points = [s.etc_iqm.point for s in rows]
+    log_x = bool(points) and max(points) > 10 * min(points)
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel("episodes to criterion (IQM, lower is better)" + (", log scale" if log_x else ""))
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
     return Figure(
