@@ -25,6 +25,7 @@ from contextlib import contextmanager
 
 import numpy as np
 import torch
+from sklearn.base import BaseEstimator
 from torch import nn
 
 __all__ = ["BCPolicy"]
@@ -59,7 +60,7 @@ def _make_mlp(
     return nn.Sequential(*layers[:-1])
 
 
-class BCPolicy:
+class BCPolicy(BaseEstimator):
     """Behavioural cloning with a multilayer perceptron (cross-entropy, Adam).
 
     Parameters
@@ -111,18 +112,6 @@ class BCPolicy:
         self.weight_decay = weight_decay
         self.n_actions = n_actions
         self.n_threads = n_threads
-
-    def get_params(self, deep: bool = True) -> dict:
-        names = "hidden epochs lr random_state batch_size weight_decay n_actions n_threads".split()
-        return {k: getattr(self, k) for k in names}
-
-    def set_params(self, **params) -> BCPolicy:
-        valid = self.get_params()
-        for k, v in params.items():
-            if k not in valid:
-                raise ValueError(f"invalid parameter {k!r} for BCPolicy; valid: {sorted(valid)}")
-            setattr(self, k, v)
-        return self
 
     def fit(self, obs_features, actions) -> BCPolicy:
         """Fit to demonstrated pairs.

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
+from sklearn.base import BaseEstimator
 from sklearn.mixture import GaussianMixture
 
 __all__ = ["GMR", "time_normalise"]
@@ -79,7 +80,7 @@ def _full_covariances(gmm: GaussianMixture) -> np.ndarray:
     return np.stack([np.eye(dim) * c for c in cov])  # spherical
 
 
-class GMR:
+class GMR(BaseEstimator):
     """Gaussian mixture regression of outputs on inputs.
 
     Parameters
@@ -127,18 +128,6 @@ class GMR:
         self.max_iter = max_iter
         self.n_init = n_init
         self.init_params = init_params
-
-    def get_params(self, deep: bool = True) -> dict:
-        names = "n_components covariance_type random_state reg_covar input_dims max_iter n_init init_params".split()
-        return {k: getattr(self, k) for k in names}
-
-    def set_params(self, **params) -> GMR:
-        valid = self.get_params()
-        for k, v in params.items():
-            if k not in valid:
-                raise ValueError(f"invalid parameter {k!r} for GMR; valid: {sorted(valid)}")
-            setattr(self, k, v)
-        return self
 
     def fit(self, trajectories, y=None) -> GMR:
         """Fit the joint mixture.

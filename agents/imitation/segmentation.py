@@ -66,6 +66,7 @@ from typing import Literal
 
 import numpy as np
 from hmmlearn.hmm import GaussianHMM
+from sklearn.base import BaseEstimator
 
 from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
 from agents.imitation.features import (
@@ -104,7 +105,7 @@ def _as_sequences(X, lengths) -> list[np.ndarray]:
     return [np.asarray(s, dtype=float) for s in seqs]
 
 
-class HMMSegmenter:
+class HMMSegmenter(BaseEstimator):
     """Segment demonstrations into aligned skills with a left-right Gaussian HMM.
 
     Parameters
@@ -203,23 +204,6 @@ class HMMSegmenter:
         self.init = init
 
     # -- sklearn plumbing ------------------------------------------------------------
-    def get_params(self, deep: bool = True) -> dict:
-        names = (
-            "n_states topology n_iter max_states random_state min_states criterion position_dims "
-            "features covariance_type min_covar velocity_min_covar tol n_init min_duration velocity_window patience init"
-        ).split()
-        return {k: getattr(self, k) for k in names}
-
-    def set_params(self, **params) -> HMMSegmenter:
-        valid = self.get_params()
-        for k, v in params.items():
-            if k not in valid:
-                raise ValueError(
-                    f"invalid parameter {k!r} for HMMSegmenter; valid: {sorted(valid)}"
-                )
-            setattr(self, k, v)
-        return self
-
     def _check_params(self) -> None:
         if self.topology not in ("left-right", "ergodic"):
             raise ValueError(f"topology must be 'left-right' or 'ergodic', got {self.topology!r}")

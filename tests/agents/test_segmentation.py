@@ -50,7 +50,7 @@ def test_init_stores_params_unchanged_and_fit_returns_self():
     assert seg.random_state is rng  # not overwritten
     assert seg.n_states is None and seg.n_states_ >= 2
     assert not hasattr(HMMSegmenter(), "model_")
-    with pytest.raises(ValueError, match="invalid parameter"):
+    with pytest.raises(ValueError, match="(?i)invalid parameter"):
         seg.set_params(n_components=3)
 
 
@@ -186,3 +186,19 @@ def test_wrong_demo_width_at_predict():
     seg = HMMSegmenter(n_states=3).fit(demos)
     with pytest.raises(ValueError, match=r"\(n_steps, 3\)"):
         seg.predict(np.zeros((5, 4)))
+
+
+def test_sklearn_clone_and_repr():
+    from sklearn.base import clone
+
+    seg = HMMSegmenter(n_states=3, min_covar=0.2, random_state=4)
+    twin = clone(seg)
+    assert twin.get_params() == seg.get_params() and twin is not seg
+    assert "n_states=3" in repr(seg)
+
+
+def test_chosen_model_has_no_one_step_states():
+    demos, _ = synthetic_demos(8, seed=11)
+    seg = HMMSegmenter(random_state=0).fit(demos)
+    assert seg.durations_[seg.n_states_].min() >= seg.min_duration
+    assert set(seg.durations_) == set(seg.scores_)
