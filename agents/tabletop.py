@@ -213,15 +213,18 @@ class PickPlaceImitation:
         return Reproduction(np.concatenate(pieces), gripper, commands, np.concatenate(phases))
 
     def perform(self, scene: TabletopScene) -> tuple[bool, Reproduction]:
-        """Reproduce the scene's task from its current state in its pybullet world.
+        """Reproduce the scene's current subgoal from its state, in its pybullet world.
 
-        Returns ``(success, reproduction)``: success means the target object
-        rests in the destination bin afterwards.
+        Returns ``(success, reproduction)``: success means the subgoal's
+        object rests in its bin afterwards.
         """
         world = scene.world
-        obj = world.object_positions()[scene.target_index]
-        bin_pos = world.bin_positions()[scene.destination_index]
+        what, where = scene.current_subgoal()
+        if what < 0:
+            raise ValueError("the scene's task is already done; nothing to reproduce")
+        obj = world.object_positions()[what]
+        bin_pos = world.bin_positions()[where]
         rep = self.reproduce(obj, bin_pos, world.arm.ee_pose()[0])
         execute_trajectory(world, rep.positions, rep.commands)
         world.step(SETTLE_STEPS)
-        return world.in_bin(scene.target_index, scene.destination_index), rep
+        return world.in_bin(what, where), rep

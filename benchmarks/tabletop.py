@@ -200,8 +200,9 @@ def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
     for seed in range(1000, 1000 + trials):
         scene.reset(seed=seed)
         world = scene.world
-        obj = world.object_positions()[scene.target_index]
-        bin_pos = world.bin_positions()[scene.destination_index]
+        what, where = scene.current_subgoal()
+        obj = world.object_positions()[what]
+        bin_pos = world.bin_positions()[where]
         t0 = time.process_time()
         learner.reproduce(obj, bin_pos, world.arm.ee_pose()[0])
         t_plan.append(time.process_time() - t0)

@@ -31,6 +31,7 @@ OPTION_SETS = {
         "destination": "white bin",
     },
     "velocity": {**FAST, "action_mode": "velocity", "n_tutors": 2, "cue_delay": 1},
+    "sort-3bins": {**FAST, "task": "sort", "n_objects": 5, "n_bins": 3},
 }
 
 

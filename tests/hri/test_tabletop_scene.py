@@ -317,3 +317,31 @@ def test_the_symbolic_state_follows_the_skills():
         [4, 1, 0, 0, 0],  # over bin 0 (1 + n + 0)
         [4, 0, 1, 0, 0],  # released: object 0 in bin 0
     ]
+
+
+def test_sorting_puts_every_object_into_its_shapes_bin():
+    s = hri.make("tabletop/sort-v0", n_tutors=1, n_objects=4, n_bins=2, skill_steps=160)
+    obs, infos = s.reset(seed=3)
+    # cube, block -> grey bin (0); cylinder, sphere -> brown bin (1)
+    assert s.subgoals == [(0, 0), (1, 1), (2, 1), (3, 0)]
+    assert "red cube, yellow block -> grey bin" in s.task_text()
+    np.testing.assert_array_equal(obs["tutor_0"]["goal"], [[0, 4], [1, 5], [2, 5], [3, 4]])
+    total, phases = 0.0, [infos["robot"]["phase"]]
+    for _ in range(20):
+        action = int(np.flatnonzero(obs["tutor_0"]["optimal_actions"])[0])
+        obs, rewards, terms, _, infos = s.step({"robot": action, "tutor_0": NO_CUE})
+        total += rewards["robot"]
+        phases.append(infos["robot"]["phase"])
+        if terms["robot"]:
+            break
+    s.close()
+    assert terms["robot"] and infos["robot"]["success"]
+    assert len(phases) == 17 and phases[-1] == 16  # 4 skills per object, then done
+    assert sorted(set(phases)) == list(range(17))
+    assert total == pytest.approx(4 - 0.01 * 16)
+    assert obs["robot"]["state"][2:].tolist() == [1, 2, 2, 1]
+
+
+def test_sort_rejects_a_target():
+    with pytest.raises(OptionError, match="apply to task='pick_place'"):
+        hri.make("tabletop/sort-v0", target="red cube")

@@ -1,4 +1,4 @@
-"""Tabletop scenes: ``tabletop/pick-place-v0``.
+"""Tabletop scenes: ``tabletop/pick-place-v0``, ``tabletop/sort-v0``.
 
 pybullet in DIRECT mode (one client per scene): a Franka Panda from
 ``pybullet_data`` on a table with 3-6 objects of distinct colours and shapes
@@ -45,14 +45,23 @@ Spaces
                   optimal skills, phase, goal, positions
     ============  =========================================================
 
+Tasks
+    ``pick-place-v0`` (``task="pick_place"``): put ``target`` (default the
+    first object) into ``destination`` (default the first bin).
+    ``sort-v0`` (``task="sort"``): every object into the bin of its shape:
+    boxes -> bin 0, cylinders and discs -> bin 1, spheres and capsules ->
+    bin 2 (with two bins, all round objects -> bin 1); in any order.
+
 Rewards
-    Shared by all agents. ``reward="dense"`` (default): +1 when the target is
-    in the destination bin, -0.01 per step; ``"sparse"``: 1 on success.
+    Shared by all agents. ``reward="dense"`` (default): +1 per object put
+    where it belongs, -0.01 per step; ``"sparse"``: 1 when the task is done.
 
 Phases
-    ``reach``, ``grasp``, ``transport``, ``release``, ``retreat`` (= done):
-    the ground truth of the current state, and the labels of recorded
-    demonstrations (:func:`record_demo`).
+    ``infos[agent]["phase"]`` = ``4 j + p``: step p (reach, grasp,
+    transport, release) of subgoal j, ``4 n`` when done (pick-and-place: 0-3,
+    then 4 = ``retreat``/done). Recorded demonstrations (:func:`record_demo`)
+    are labelled ``reach``, ``grasp``, ``transport``, ``release``,
+    ``retreat``.
 
 Infos
     As in every social scene, plus ``infos["robot"]["demo_path"]``:
@@ -116,6 +125,7 @@ __all__ = [
     "raw_env",
     "record_demo",
     "save_demos",
+    "sort_v0",
 ]
 
 
@@ -131,6 +141,11 @@ def raw_env(**options: Any):
 
 env = raw_env  # parallel_to_aec already applies the order-enforcing wrapper
 
+sort_v0 = SceneFactory(
+    TabletopScene,
+    {"task": "sort", "max_cycles": 60},
+    "Sort every object into the bin of its shape (boxes, cylinders, round ones), with a Panda in pybullet.",
+)
 pick_place_v0 = SceneFactory(
     TabletopScene, {}, "Pick an object up and put it into a bin, with a Panda in pybullet."
 )

@@ -232,7 +232,7 @@ def record_demo(
     rng: np.random.Generator | None = None,
     demonstrator: Demonstrator | None = None,
 ) -> Demonstration:
-    """Demonstrate the scene's task (its target into its destination) from the current state.
+    """Demonstrate the scene's current subgoal (its object into its bin) from the current state.
 
     Drives the scene's arm (call after ``reset``); ``rng`` defaults to the
     scene's Generator. The scene's episode state is not advanced: use a fresh
@@ -240,7 +240,10 @@ def record_demo(
     """
     rng = scene.np_random if rng is None else rng
     demonstrator = scene.demonstrator if demonstrator is None else demonstrator
-    return demonstrator.record(scene.world, scene.target_index, scene.destination_index, rng)
+    what, where = scene.current_subgoal()
+    if what < 0:
+        raise ValueError("nothing left to demonstrate: every object is already where it belongs")
+    return demonstrator.record(scene.world, what, where, rng)
 
 
 def save_demos(path: str, demos: list[Demonstration]) -> None:

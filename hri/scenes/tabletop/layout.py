@@ -22,6 +22,7 @@ __all__ = [
     "FLOOR_Z",
     "TUTOR_SPOTS",
     "sample_layout",
+    "shape_category",
 ]
 
 #: table top: centre (x, y) and half extents (x, y); its surface is z = 0
@@ -83,6 +84,17 @@ BINS = (
     BinSpec("brown bin", (0.55, 0.35, 0.2, 1.0)),
     BinSpec("white bin", (0.92, 0.92, 0.9, 1.0)),
 )
+
+
+def shape_category(spec: ObjectSpec, n_bins: int) -> int:
+    """The bin an object belongs in when sorting by shape.
+
+    Boxes -> bin 0; cylinders and discs -> bin 1; spheres and capsules -> bin 2
+    (with two bins, everything round goes to bin 1).
+    """
+    category = {"box": 0, "cylinder": 1, "sphere": 2, "capsule": 2}[spec.shape]
+    return min(category, n_bins - 1)
+
 
 OBJECT_CLEARANCE = 0.09  # between object centres
 BIN_CLEARANCE = 0.22  # between bin centres

@@ -7,7 +7,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hri.scenes.tabletop.errors import PhysicsError
-from hri.scenes.tabletop.motion import PHASES
 
 if TYPE_CHECKING:
     from hri.scenes.tabletop.scene import TabletopScene
@@ -57,9 +56,8 @@ def render_ansi(scene: TabletopScene) -> str:
     held = scene.held_object()
     o = scene._oracle_now
     lines = [
-        f"tabletop  step {scene._t}/{scene.options.max_cycles}  task: put {scene.object_names[scene.target_index]}"
-        f" into {scene.bin_names[scene.destination_index]}  phase: {o.phase_name}"
-        f" ({PHASES[o.phase]})  success: {scene._success}",
+        f"tabletop  step {scene._t}/{scene.options.max_cycles}  task: {scene.task_text()}"
+        f"  phase: {o.phase_name} ({o.phase})  success: {scene._success}",
         f"  hand {_fmt(ee)} m  gripper {w.arm.gripper_width() * 100:.1f} cm"
         f"  holding: {scene.object_names[held] if held >= 0 else '-'}"
         f"  last action: {scene.skills.names[scene._last_action] if scene._last_action >= 0 else '-'}",

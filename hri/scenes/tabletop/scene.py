@@ -14,7 +14,7 @@ from hri.scenes.base import Oracle, SceneOptions, SocialScene, robot_id, tutor_i
 from hri.scenes.tabletop.arm import GRIPPER_OPEN
 from hri.scenes.tabletop.avatar import TutorAvatar
 from hri.scenes.tabletop.demo import Demonstrator
-from hri.scenes.tabletop.layout import BINS, OBJECTS, TUTOR_SPOTS, sample_layout
+from hri.scenes.tabletop.layout import BINS, OBJECTS, TUTOR_SPOTS, sample_layout, shape_category
 from hri.scenes.tabletop.motion import PHASES, execute_joint
 from hri.scenes.tabletop.skills import CARRY_Z, PREGRASP_DZ, SkillSet
 from hri.scenes.tabletop.velocity import VelocityController, recognise_skill
@@ -32,6 +32,10 @@ class TabletopOptions(SceneOptions):
     n_tutors: int = Field(1, ge=0, le=len(TUTOR_SPOTS), description="tutors across the table (0-3)")
     n_objects: int = Field(4, ge=3, le=MAX_OBJECTS, description="objects on the table (3-6)")
     n_bins: int = Field(2, ge=2, le=len(BINS), description="bins on the table (2-3)")
+    task: Literal["pick_place", "sort"] = Field(
+        "pick_place",
+        description="'pick_place': one object into one bin; 'sort': every object into its shape's bin",
+    )
     target: str | None = Field(
         None, description="the object to put away, e.g. 'red cube' (default: the first)"
     )
@@ -48,7 +52,8 @@ class TabletopOptions(SceneOptions):
         0.3, gt=0, le=1.0, description="velocity mode: hand speed per unit action (m/s)"
     )
     reward: Literal["sparse", "dense"] = Field(
-        "dense", description="'sparse': 1 on success; 'dense': +1 on success, -0.01 per step"
+        "dense",
+        description="'sparse': 1 when the task is done; 'dense': +1 per object put away, -0.01 per step",
     )
     model_root: str = Field(
         DEFAULT_MODEL_ROOT, description="folder holding franka_panda/panda.urdf"
@@ -72,13 +77,24 @@ class TabletopScene(SocialScene):
         o = self.options
         self.object_names = [s.name for s in OBJECTS[: o.n_objects]]
         self.bin_names = [s.name for s in BINS[: o.n_bins]]
+        if o.task == "sort" and (o.target is not None or o.destination is not None):
+            raise OptionError(
+                "target and destination apply to task='pick_place'; 'sort' puts every object away"
+            )
         self.target_index = self._index(o.target, self.object_names, "target")
         self.destination_index = self._index(o.destination, self.bin_names, "destination")
+        if o.task == "pick_place":
+            self.subgoals = [(self.target_index, self.destination_index)]
+        else:
+            self.subgoals = [
+                (i, shape_category(spec, o.n_bins)) for i, spec in enumerate(OBJECTS[: o.n_objects])
+            ]
         self.skills = SkillSet(self.object_names, self.bin_names)
         self.n_robot_actions = len(self.skills)
         self.n_referents = o.n_objects + o.n_bins
-        self.max_subgoals = 1
-        self.max_phases = len(PHASES)
+        self.max_subgoals = len(self.subgoals)
+        #: phase 4 j + p: step p (reach, grasp, transport, release) of subgoal j; 4 n: done
+        self.max_phases = 4 * len(self.subgoals) + 1
         self.world = TabletopWorld(o.model_root)  # owns a DIRECT client from here to close()
         self.avatars: list[TutorAvatar] = []
         self.demonstrator = Demonstrator()
@@ -125,6 +141,7 @@ class TabletopScene(SocialScene):
         self.demonstrator = Demonstrator()
         self._pending_velocity = None
         self._demo_path = np.zeros((0, 4))
+        self._n_done = int(self._done_mask().sum())
         self._velocity.reset(self.world)
 
     def _tutor_body(self, i: int):
@@ -145,10 +162,11 @@ class TabletopScene(SocialScene):
             world.step(o.velocity_steps)
         else:
             execute_joint(world, self.skills.plan(world, action), o.skill_steps)
-        done = self._task_done()
+        n_done = int(self._done_mask().sum())
+        newly, self._n_done = n_done - self._n_done, n_done
         if self.options.reward == "sparse":
-            return 1.0 if done else 0.0
-        return (1.0 if done else 0.0) - STEP_COST
+            return 1.0 if newly > 0 and n_done == len(self.subgoals) else 0.0
+        return float(newly) - STEP_COST
 
     def _info(self, agent: str) -> dict[str, Any]:
         """The base infos; the robot's also carries ``demo_path``.
@@ -163,8 +181,42 @@ class TabletopScene(SocialScene):
             info["demo_path"] = getattr(self, "_demo_path", np.zeros((0, 4))).copy()
         return info
 
+    def _done_mask(self) -> np.ndarray:
+        """``(n_subgoals,)`` bool: which (object, bin) subgoals hold now."""
+        return np.array([self.world.in_bin(what, where) for what, where in self.subgoals])
+
     def _task_done(self) -> bool:
-        return self.world.in_bin(self.target_index, self.destination_index)
+        return bool(self._done_mask().all())
+
+    def current_subgoal(self) -> tuple[int, int]:
+        """``(object, bin)`` to work on now (``(-1, -1)`` when every one is done).
+
+        The held object's subgoal if it is still to do, else the pending
+        object nearest the hand.
+        """
+        mask = self._done_mask()
+        todo = [j for j in range(len(self.subgoals)) if not mask[j]]
+        if not todo:
+            return -1, -1
+        held = self.held_object()
+        for j in todo:
+            if self.subgoals[j][0] == held:
+                return self.subgoals[j]
+        ee = self.world.arm.ee_pose()[0]
+        objs = self.world.object_positions()
+        j = min(todo, key=lambda j: float(np.linalg.norm(objs[self.subgoals[j][0]][:2] - ee[:2])))
+        return self.subgoals[j]
+
+    def task_text(self) -> str:
+        """The task in words."""
+        if self.options.task == "pick_place":
+            what, where = self.subgoals[0]
+            return f"put {self.object_names[what]} into {self.bin_names[where]}"
+        groups = {
+            self.bin_names[j]: [self.object_names[i] for i, w in self.subgoals if w == j]
+            for j in range(len(self.bin_names))
+        }
+        return "sort: " + "; ".join(f"{', '.join(v)} -> {k}" for k, v in groups.items() if v)
 
     # -- the tutors' bodies ---------------------------------------------------
     def step(self, actions: dict[str, Any]):
@@ -250,15 +302,17 @@ class TabletopScene(SocialScene):
 
     def _oracle(self) -> Oracle:
         world, sk = self.world, self.skills
-        what, where = self.target_index, self.destination_index
-        goal = np.array([[what, self.options.n_objects + where]], dtype=np.int64)
+        n = self.options.n_objects
+        goal = np.array([[w, n + b] for w, b in self.subgoals], dtype=np.int64)
         optimal = np.zeros(self.n_robot_actions, dtype=bool)
+        what, where = self.current_subgoal()
+        if what < 0:
+            optimal[sk.WAIT] = True
+            return Oracle(optimal, -1, 4 * len(self.subgoals), "done", goal)
+        base = 4 * self.subgoals.index((what, where))
         ee = world.arm.ee_pose()[0]
         held = self.held_object()
         obj = world.object_positions()[what]
-        if self._task_done():
-            optimal[sk.WAIT] = True
-            return Oracle(optimal, -1, PHASES.index("retreat"), "done", goal)
         if held == what:
             bin_xy = world.bin_xy[where]
             if np.linalg.norm(ee[:2] - bin_xy) < AT_TOL and abs(ee[2] - CARRY_Z) < AT_TOL:
@@ -267,21 +321,23 @@ class TabletopScene(SocialScene):
             else:
                 optimal[sk.over(where)] = True
                 phase = "transport"
-            return Oracle(optimal, self.options.n_objects + where, PHASES.index(phase), phase, goal)
+            return Oracle(
+                optimal, self.options.n_objects + where, base + PHASES.index(phase), phase, goal
+            )
         if held >= 0:  # holding the wrong object: let it go
             optimal[sk.RELEASE] = True
-            return Oracle(optimal, what, PHASES.index("reach"), "reach", goal)
+            return Oracle(optimal, what, base + PHASES.index("reach"), "reach", goal)
         if obj[2] < -0.1:  # fell off the table: nothing left to do
             optimal[sk.WAIT] = True
-            return Oracle(optimal, -1, PHASES.index("reach"), "lost", goal)
+            return Oracle(optimal, -1, base + PHASES.index("reach"), "lost", goal)
         above = (
             np.linalg.norm(ee[:2] - obj[:2]) < 0.02 and abs(ee[2] - obj[2] - PREGRASP_DZ) < AT_TOL
         )
         if above:
             optimal[sk.GRASP] = True
-            return Oracle(optimal, what, PHASES.index("grasp"), "grasp", goal)
+            return Oracle(optimal, what, base + PHASES.index("grasp"), "grasp", goal)
         optimal[sk.reach(what)] = True
-        return Oracle(optimal, what, PHASES.index("reach"), "reach", goal)
+        return Oracle(optimal, what, base + PHASES.index("reach"), "reach", goal)
 
     # -- the robot's perception -----------------------------------------------
     def _robot_world_obs(self) -> dict[str, Any]:
