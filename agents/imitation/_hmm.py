@@ -20,12 +20,11 @@ class MaskedGaussianHMM(GaussianHMM):
     is applied here after every M-step.
     """
 
-    def __init__(
-        self, mask: np.ndarray | None = None, floor: np.ndarray | None = None, **kwargs
-    ) -> None:
-        super().__init__(**kwargs)
-        self.mask = mask
-        self.floor = floor
+    #: ``(n, n)`` bool: allowed transitions (None: any); set after construction so that
+    #: hmmlearn's scikit-learn style ``get_params`` keeps seeing GaussianHMM's own parameters
+    mask: np.ndarray | None = None
+    #: ``(d,)`` variance floor (None: hmmlearn's behaviour)
+    floor: np.ndarray | None = None
 
     def _do_mstep(self, stats):
         super()._do_mstep(stats)

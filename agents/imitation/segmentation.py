@@ -366,10 +366,8 @@ class HMMSegmenter(BaseEstimator):
                 params = "stmc"
             trans = project_transitions(trans, mask)
             model = MaskedGaussianHMM(
-                mask=mask,
                 n_components=n,
                 covariance_type=self.covariance_type,
-                floor=self.floor_,
                 n_iter=self.n_iter,
                 tol=self.tol,
                 init_params="",
@@ -377,6 +375,8 @@ class HMMSegmenter(BaseEstimator):
                 params=params,
                 random_state=int(self.random_state_.integers(2**31 - 1)),
             )
+            model.mask = mask
+            model.floor = self.floor_
             model.n_features = d
             model.startprob_ = start
             model.transmat_ = trans

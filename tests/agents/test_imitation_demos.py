@@ -213,3 +213,20 @@ def test_segment_file_writes_json(tmp_path):
     assert fixed["n_states"] == 3
     with pytest.raises(DemoFileError):
         segment_file(tmp_path / "missing.npz", tmp_path / "x.json")
+
+
+def test_imitation_never_imports_tutors():
+    """Agents know only what they perceive: the recorder's oracle lives here, not in tutors/."""
+    import subprocess
+    import sys
+
+    mods = "bc compounding demos features gmr grid_study metrics segmentation segments".split()
+    code = (
+        "import sys\n"
+        + "".join(f"import agents.imitation.{m}\n" for m in mods)
+        + "from agents.imitation.demos import record_grid_demos\n"
+        + "record_grid_demos('grid/fetch-v0', 1, 0)\n"
+        + "bad = sorted(m for m in sys.modules if m == 'tutors' or m.startswith('tutors.'))\n"
+        + "assert not bad, bad\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
