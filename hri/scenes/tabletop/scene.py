@@ -101,6 +101,7 @@ class TabletopScene(SocialScene):
         self._velocity = VelocityController(o.max_speed, o.velocity_steps)
         self._pending_velocity: np.ndarray | None = None
         self._demo_now = False
+        self._drawn: dict[tuple[int, str], Any] = {}  # rays the base class drew this step
 
     @staticmethod
     def _index(name: str | None, names: list[str], key: str) -> int:
@@ -251,7 +252,7 @@ class TabletopScene(SocialScene):
                 pointing[i] = k
                 self._bodies[i].hand = self.avatars[i].aim_hand(referents[k])
         t_before = self._t
-        self._drawn: dict[tuple[int, str], Any] = {}
+        self._drawn = {}
         out = super().step(actions)
         for i, avatar in enumerate(self.avatars):
             if i in pointing:
