@@ -16,7 +16,8 @@ __all__ = ["EVAL_HELP", "REPORT_HELP", "cli_eval", "cli_report"]
 #: help texts for the lead's argparse parser: dest -> help
 EVAL_HELP = {
     "spec": "a study spec TOML file (see docs/studies.md)",
-    "out": "study directory: created, or resumed if it holds the same study",
+    "out": "study directory: created, or resumed if it holds the same study "
+    "(default: the spec's output key, else runs/studies/NAME)",
     "workers": "runs in parallel (default 1: in this process)",
     "backend": "local: a process pool on this machine; ray: a local Ray instance "
     "(num_cpus=WORKERS) or the cluster at --address",
@@ -29,17 +30,23 @@ REPORT_HELP = {"dir": "a study directory written by 'hri eval'"}
 
 def cli_eval(
     spec_path: str | Path,
-    out_dir: str | Path,
+    out_dir: str | Path | None,
     workers: int = 1,
     backend: str = "local",
     address: str | None = None,
     force: bool = False,
 ) -> int:
-    """``hri eval``: run (or resume) the study, then write its report; return the exit code."""
+    """``hri eval``: run (or resume) the study, then write its report; return the exit code.
+
+    ``out_dir`` None: the spec's ``output`` key, or ``runs/studies/<name>``.
+    """
     from hri.eval.report import build_report
+    from hri.eval.spec import load_study
     from hri.eval.study import run_study
 
     try:
+        if out_dir is None:
+            out_dir = load_study(spec_path)[0].default_out_dir()
         result = run_study(spec_path, out_dir, workers, backend, address, force, progress=True)
         paths = build_report(out_dir)
     except HRIError as err:

@@ -156,8 +156,13 @@ class StudySpec(_Strict):
     grid: dict[str, list[Any]] = Field(default_factory=dict)
     conditions: list[ConditionSpec] = Field(default_factory=list)
     report: ReportSpec = Field(default_factory=ReportSpec)
-    #: default output directory (relative to the current directory) when none is given
+    #: the study directory when none is given (relative to the current directory;
+    #: default ``runs/studies/<name>``)
     output: str | None = None
+
+    def default_out_dir(self) -> Path:
+        """Where ``hri eval`` writes when no ``--out`` is given."""
+        return Path(self.output if self.output is not None else f"runs/studies/{self.name}")
 
     @field_validator("name")
     @classmethod

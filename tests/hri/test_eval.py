@@ -307,3 +307,12 @@ def test_relabelling_a_condition_needs_no_force(tmp_path):
         "renamed | layout=open",
         "renamed | layout=two_rooms",
     ]
+
+
+def test_cli_eval_runs_reports_and_has_a_default_directory(tmp_path, monkeypatch, capsys):
+    spec = make_study(tmp_path, n_seeds=1)
+    spec.write_text(spec.read_text().replace('name = "t"', 'name = "t"\noutput = "studies/t"'))
+    monkeypatch.chdir(tmp_path)
+    assert cli_eval(spec, None) == 0
+    assert (tmp_path / "studies" / "t" / "report.html").exists()
+    assert "report: studies/t/report.html" in capsys.readouterr().out
