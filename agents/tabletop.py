@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from sklearn.base import BaseEstimator
 from threadpoolctl import threadpool_limits
 
 from hri.scenes.tabletop import Demonstration, TabletopScene
@@ -93,7 +94,7 @@ def _default_gmr(n_components: int, random_state: Any):
     return GMR(n_components=n_components, random_state=random_state)
 
 
-class PickPlaceImitation:
+class PickPlaceImitation(BaseEstimator):
     """Segment, learn per-phase GMRs in object/bin frames, reproduce at new positions.
 
     Parameters

@@ -85,11 +85,9 @@ def test_save_and_load_round_trip(demos, tmp_path):
 
 @pytest.fixture(scope="module")
 def learner(demos):
-    tabletop = pytest.importorskip("agents.tabletop")
-    pytest.importorskip(
-        "agents.imitation.gmr", reason="GMR is built in parallel in agents/imitation"
-    )
-    return tabletop.PickPlaceImitation(random_state=0).fit([demos[s] for s in TRAIN_SEEDS])
+    from agents.tabletop import PickPlaceImitation
+
+    return PickPlaceImitation(random_state=0).fit([demos[s] for s in TRAIN_SEEDS])
 
 
 def test_segmentation_finds_the_phases_of_the_scenes_demos(demos, learner):
@@ -130,3 +128,16 @@ def test_reproduction_follows_the_new_object_not_the_demonstrated_one(learner, d
     assert np.linalg.norm(at_grasp[:2] - obj[:2]) < 0.01
     assert np.linalg.norm(at_release[:2] - bin_[:2]) < 0.02
     assert np.all(np.linalg.norm(np.diff(rep.positions, axis=0), axis=1) < 0.02)  # continuous path
+
+
+def test_the_learner_follows_estimator_conventions(learner):
+    from sklearn.base import clone
+
+    params = learner.get_params()
+    assert params["n_phases"] == 5 and params["random_state"] == 0
+    fresh = clone(learner)
+    assert not hasattr(fresh, "models_") and fresh.get_params() == params
+    with pytest.raises(RuntimeError, match="not fitted"):
+        fresh.reproduce(np.zeros(3), np.ones(3), np.zeros(3))
+    assert learner.random_state == 0  # the seed is kept as given
+    assert len(learner.models_) == 5 and learner.durations_.shape == (5,)
