@@ -282,12 +282,12 @@ class HMMSegmenter(BaseEstimator):
             self.durations_[n] = expected_durations(model.transmat_)
             if fallback is None or score < fallback[0]:
                 fallback = (score, n, model)
-            if self.durations_[n].min() < self.min_duration and len(candidates) > 1:
-                continue  # a state that lasts less than a skill does is an event, not a skill
-            if best is None or score < best[0]:
+            # a state that lasts less than a skill does is an event, not a skill: not eligible
+            eligible = self.durations_[n].min() >= self.min_duration or len(candidates) == 1
+            if eligible and (best is None or score < best[0]):
                 best = (score, n, model)
                 since_best = 0
-            else:
+            elif best is not None:
                 since_best += 1
         _, self.n_states_, self.model_ = best if best is not None else fallback
         return self
