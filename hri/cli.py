@@ -193,13 +193,22 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_segment)
 
     s = sub.add_parser("eval", help="run a study: scenarios x tutors x learners x seeds",
-                       description="Expand a study spec (TOML) into runs, run them (resumably) and write a report.")
+                       description="Expand a study spec (TOML) into runs, run them (resumably: rerun the same "
+                       "command after an interruption) and write DIR/report.html, DIR/report.md and DIR/episodes.csv.",
+                       epilog="examples:\n  hri eval scenarios/studies/small.toml --out runs/small --workers 2\n"
+                       "  hri eval scenarios/studies/small.toml --out runs/small --backend ray --workers 2\n"
+                       "  hri report runs/small",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     s.add_argument("spec", help="a study spec TOML file (see docs/studies.md)")
-    s.add_argument("--out", required=True, help="study directory (created, or resumed if it exists)")
-    s.add_argument("--workers", type=int, default=1, help="parallel workers (default 1)")
-    s.add_argument("--backend", choices=["local", "ray"], default="local")
-    s.add_argument("--address", default=None, help="Ray cluster address to join (with --backend ray)")
-    s.add_argument("--force", action="store_true", help="accept a changed spec in an existing directory")
+    s.add_argument("--out", default=None, help="study directory: created, or resumed if it holds the same study "
+                   "(default: the spec's output key, else runs/studies/NAME)")
+    s.add_argument("--workers", type=int, default=1, help="runs in parallel (default 1: in this process)")
+    s.add_argument("--backend", choices=["local", "ray"], default="local",
+                   help="local: a process pool on this machine; ray: a local Ray instance (num_cpus=WORKERS) "
+                   "or the cluster at --address")
+    s.add_argument("--address", default=None, help="Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)")
+    s.add_argument("--force", action="store_true",
+                   help="accept a spec that plans different runs than the one stored in DIR")
     s.set_defaults(func=cmd_eval)
 
     s = sub.add_parser("report", help="write the HTML/Markdown report of a study directory",
