@@ -39,6 +39,7 @@ __all__ = [
     "grid_referents",
     "kappa_from_sigma",
     "referents",
+    "skill_distribution",
     "tabletop_referents",
 ]
 
@@ -259,4 +260,25 @@ def approach_distribution(
         probs[a] = float(posterior[there < here - 1e-9].sum())
     if probs.sum() <= 0.0:
         probs[list(moves)] = 1.0
+    return probs / probs.sum()
+
+
+def skill_distribution(obs: Mapping[str, Any], posterior: np.ndarray, n_actions: int) -> np.ndarray:
+    """``(n_actions,)`` distribution over tabletop skills favouring the likely referent.
+
+    Tabletop skill layout (``hri.scenes.tabletop.skills``): 0 wait, ``1..n``
+    reach object k, ``n+1`` grasp, then carry over bin j, last release. Empty
+    hand: the reach skills get the posterior mass of their objects; holding:
+    the carry skills get the mass of their bins. Uniform over those skills if
+    the posterior puts nothing on them.
+    """
+    n_obj = int(np.asarray(obs["objects"]).shape[0])
+    n_bins = int(np.asarray(obs["bins"]).shape[0])
+    posterior = np.asarray(posterior, float)
+    probs = np.zeros(n_actions)
+    if int(np.asarray(obs.get("holding", 0)).ravel()[0]) > 0:
+        idx, mass = np.arange(n_obj + 2, n_obj + 2 + n_bins), posterior[n_obj : n_obj + n_bins]
+    else:
+        idx, mass = np.arange(1, n_obj + 1), posterior[:n_obj]
+    probs[idx] = mass if mass.sum() > 0 else 1.0
     return probs / probs.sum()

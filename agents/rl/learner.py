@@ -23,7 +23,13 @@ from gymnasium import spaces
 from pydantic import Field
 
 from agents.rl.credit import StepHistory, credit_weights
-from agents.rl.cues import ReferentPosterior, approach_distribution, grid_referents
+from agents.rl.cues import (
+    ReferentPosterior,
+    approach_distribution,
+    grid_referents,
+    referents,
+    skill_distribution,
+)
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
 from agents.rl.feedback import FeedbackStrategy, make_strategy
 from agents.rl.state_keys import state_key
@@ -182,12 +188,19 @@ class TabularLearner(Learner):
         self.cues_: ReferentPosterior | None = None
         if p.use_cues:
             keys = set(getattr(observation_space, "spaces", {}))
-            if not {"objects", "places", "position"} <= keys:
+            if {"objects", "places", "position"} <= keys:
+                self._cue_mode = "grid"  # moves that approach the likely referent
+                n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
+            elif {"objects", "bins"} <= keys:
+                self._cue_mode = "skills"  # the skill aimed at the likely referent
+                n_ref = observation_space["objects"].shape[0] + observation_space["bins"].shape[0]
+            else:
                 raise ValueError(
-                    f"use_cues needs a grid observation (objects, places, position); got keys {sorted(keys)}"
+                    "use_cues needs a grid observation (objects, places, position) or a tabletop one "
+                    f"(objects, bins); got keys {sorted(keys)}"
                 )
-            n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
-            self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay)
+            dim = (observation_space["point"].shape[1] - 1) // 2  # rows are [active, origin, direction]
+            self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self.episode_ = -1
 
     # -- the protocol ------------------------------------------------------------------
@@ -223,11 +236,14 @@ class TabularLearner(Learner):
         if self.cues_ is not None:
             w = self.params.cue_weight * self.cues_.confidence()
             if w > 0.0:
-                positions, known = grid_referents(observation)
-                here = np.asarray(observation["position"], float) + 0.5
-                bias = approach_distribution(
-                    here, positions, self.cues_.posterior(), self.n_actions, known=known
-                )
+                if self._cue_mode == "grid":
+                    positions, known = grid_referents(observation)
+                    here = np.asarray(observation["position"], float) + 0.5
+                    bias = approach_distribution(
+                        here, positions, self.cues_.posterior(), self.n_actions, known=known
+                    )
+                else:
+                    bias = skill_distribution(observation, self.cues_.posterior(), self.n_actions)
                 probs = (1.0 - w) * probs + w * bias
         return probs
 
@@ -287,7 +303,7 @@ class TabularLearner(Learner):
             self._pending = None
 
     def _update_cues(self, observation: dict[str, Any]) -> None:
-        positions, known = grid_referents(observation)
+        positions, known = referents(observation)
         self.cues_.update(positions, observation.get("point"), observation.get("gaze"), known)
 
     def end_episode(self) -> None:
