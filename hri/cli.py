@@ -188,7 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("demos", help="demonstrations file (.npz)")
     s.add_argument("--out", required=True, help="output JSON file")
     s.add_argument("--method", default="hmm", help="segmenter (entry-point group hri.segmenters; default hmm)")
-    s.add_argument("--n-states", type=int, default=None, help="number of segments (default: chosen by BIC)")
+    s.add_argument("--n-states", type=int, default=None, help="number of segments (default: chosen by ICL, a BIC with an assignment-entropy penalty)")
     s.add_argument("--seed", type=int, default=0)
     s.set_defaults(func=cmd_segment)
 

@@ -42,16 +42,16 @@ def phase_boundaries(labels: Sequence[int] | np.ndarray) -> list[int]:
     return (np.flatnonzero(labels[1:] != labels[:-1]) + 1).tolist()
 
 
-def match_boundaries(predicted: Sequence[int], true: Sequence[int], tol: int) -> list[tuple[int, int]]:
+def match_boundaries(
+    predicted: Sequence[int], true: Sequence[int], tol: int
+) -> list[tuple[int, int]]:
     """Greedy one-to-one matching of boundaries at most ``tol`` steps apart.
 
     Returns the matched ``(predicted, true)`` pairs, closest pairs first.
     """
     if tol < 0:
         raise ValueError(f"tol must be >= 0, got {tol}")
-    pairs = sorted(
-        (abs(p - t), p, t) for p in predicted for t in true if abs(p - t) <= tol
-    )
+    pairs = sorted((abs(p - t), p, t) for p in predicted for t in true if abs(p - t) <= tol)
     used_p: set[int] = set()
     used_t: set[int] = set()
     matched = []
@@ -77,7 +77,9 @@ class BoundaryScore:
 
     @property
     def precision(self) -> float:
-        return self.true_positives / self.n_predicted if self.n_predicted else float(self.n_true == 0)
+        return (
+            self.true_positives / self.n_predicted if self.n_predicted else float(self.n_true == 0)
+        )
 
     @property
     def recall(self) -> float:
@@ -93,7 +95,8 @@ class BoundaryScore:
 
 
 def _as_list_of_lists(x) -> list[list[int]]:
-    if len(x) and np.ndim(x[0]) == 0:
+    """One demonstration's boundaries (ints; an empty list is one demo with none) or a list of them."""
+    if len(x) == 0 or np.ndim(x[0]) == 0:
         return [list(map(int, x))]
     return [list(map(int, b)) for b in x]
 
@@ -153,5 +156,7 @@ def segmentation_report(predicted_labels, true_labels, tol: int = 2) -> dict[str
     for i, (p, t) in enumerate(zip(preds, trues, strict=True)):
         if len(p) != len(t):
             raise ValueError(f"sequence {i}: {len(p)} predicted labels but {len(t)} true labels")
-    score = boundary_f1([phase_boundaries(p) for p in preds], [phase_boundaries(t) for t in trues], tol)
+    score = boundary_f1(
+        [phase_boundaries(p) for p in preds], [phase_boundaries(t) for t in trues], tol
+    )
     return {**score.as_dict(), "ari": adjusted_rand(preds, trues), "tol": tol}

@@ -146,3 +146,21 @@ def test_render_writes_a_gif(tmp_path):
         assert im.n_frames >= 2 and abs(total - 21 * 1000 / 6) <= 10 * im.n_frames
     r = hri("render", str(sc), "--out", str(tmp_path / "ep.mp4"))
     assert r.returncode == 2 and "only .gif" in r.stderr
+
+
+def test_segment_writes_json_and_rejects_bad_files(tmp_path):
+    import json as _json
+
+    from agents.imitation.demos import record_grid_demos, save_demos
+
+    demos = record_grid_demos("grid/sort-v0", 5, seed=0, noise=0.1)
+    path = save_demos(tmp_path / "d.npz", demos.features, demos.phases, demos.meta)
+    out = tmp_path / "seg.json"
+    r = hri("segment", str(path), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    seg = _json.loads(out.read_text())
+    assert seg["n_states"] == 6  # 3 objects: reach and carry each
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not an archive")
+    r = hri("segment", str(bad), "--out", str(tmp_path / "x.json"))
+    assert r.returncode == 2 and "bad.npz" in r.stderr and "Traceback" not in r.stderr
