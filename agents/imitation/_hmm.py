@@ -2,8 +2,27 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from hmmlearn.hmm import GaussianHMM
+
+
+class _NumericalNoiseFilter(logging.Filter):
+    """Drop hmmlearn's "Model is not converging" when the log-likelihood fell by
+    less than 1e-4: floating-point noise at convergence, not a diverging fit."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        msg = record.getMessage()
+        if msg.startswith("Model is not converging") and "Delta is" in msg:
+            try:
+                return abs(float(msg.rsplit("Delta is", 1)[1].strip().rstrip("."))) >= 1e-4
+            except ValueError:
+                return True
+        return True
+
+
+logging.getLogger("hmmlearn.base").addFilter(_NumericalNoiseFilter())
 
 __all__ = ["MaskedGaussianHMM", "expected_durations", "project_transitions"]
 

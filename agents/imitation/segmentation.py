@@ -268,6 +268,10 @@ class HMMSegmenter(BaseEstimator):
             candidates = [self.n_states]
         else:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
+            # a model with more free parameters than data points is degenerate: not a candidate
+            n_points, d = stacked.shape
+            while top > self.min_states and self._n_parameters(top, d) >= n_points:
+                top -= 1
             candidates = list(range(self.min_states, max(top, self.min_states) + 1))
         self.scores_ = {}
         self.durations_ = {}
