@@ -50,19 +50,34 @@ class CombinedParams(TabularParams):
     feedback: Literal[
         "none", "reward_shaping", "policy_shaping", "action_biasing", "control_sharing", "tamer"
     ] = Field("policy_shaping", description="how evaluative feedback is used (agents.rl.feedback)")
-    use_cues: bool = Field(True, description="bias exploration toward referents inferred from pointing/gaze rays")
+    use_cues: bool = Field(
+        True, description="bias exploration toward referents inferred from pointing/gaze rays"
+    )
     imitation: bool = Field(True, description="learn a prior from demonstrations (replay + margin)")
-    demo_replays: int = Field(20, ge=0, le=1000, description="backward TD sweeps over the demonstrations after each demo episode")
-    demo_margin: float = Field(0.05, ge=0.0, description="Q margin of a demonstrated action over the others (DQfD-style)")
-    segmentation: bool = Field(True, description="segment demonstrations into skills (HMM) and shape by subgoal progress")
-    subgoal_bonus: float = Field(0.2, ge=0.0, description="potential per subgoal reached (potential-based shaping)")
+    demo_replays: int = Field(
+        20,
+        ge=0,
+        le=1000,
+        description="backward TD sweeps over the demonstrations after each demo episode",
+    )
+    demo_margin: float = Field(
+        0.05, ge=0.0, description="Q margin of a demonstrated action over the others (DQfD-style)"
+    )
+    segmentation: bool = Field(
+        True, description="segment demonstrations into skills (HMM) and shape by subgoal progress"
+    )
+    subgoal_bonus: float = Field(
+        0.2, ge=0.0, description="potential per subgoal reached (potential-based shaping)"
+    )
     n_skills: int | None = Field(None, ge=1, le=20, description="HMM states (None: chosen by BIC)")
 
 
 def _features(obs: dict[str, Any]) -> np.ndarray:
     """What a demonstration records each step: position and holding state."""
     pos = np.asarray(obs["position"], float).ravel()
-    holding = float(int(np.asarray(obs.get("holding", 0)).ravel()[0]) > 0) if "holding" in obs else 0.0
+    holding = (
+        float(int(np.asarray(obs.get("holding", 0)).ravel()[0]) > 0) if "holding" in obs else 0.0
+    )
     return np.concatenate([pos, [holding]])
 
 
@@ -119,7 +134,11 @@ class CombinedLearner(TabularLearner):
         for _ in range(p.demo_replays):
             for demo in self.demos_:
                 for s, a, r, s2, done in reversed(demo["trace"]):
-                    td.update(s, a, r + self._shaping_between(s, s2), s2, done) if td.method == "q_learning" else td.update(s, a, r, s2, done, next_probs=self._explore(td.q.row(s2)))
+                    td.update(
+                        s, a, r + self._shaping_between(s, s2), s2, done
+                    ) if td.method == "q_learning" else td.update(
+                        s, a, r, s2, done, next_probs=self._explore(td.q.row(s2))
+                    )
                     demo_pairs.add((s, a))
         if p.demo_margin > 0:
             for s, a in demo_pairs:
@@ -141,7 +160,11 @@ class CombinedLearner(TabularLearner):
         n = int(max(lab.max() for lab in labels)) + 1
         for k in range(n):
             # the subgoal of skill k: where the demonstrations were when it ended (the most common end)
-            last = [f[np.flatnonzero(lab == k)[-1]] for f, lab in zip(feats, labels, strict=True) if (lab == k).any()]
+            last = [
+                f[np.flatnonzero(lab == k)[-1]]
+                for f, lab in zip(feats, labels, strict=True)
+                if (lab == k).any()
+            ]
             values, counts = np.unique(np.round(np.array(last), 6), axis=0, return_counts=True)
             ends.append(values[int(np.argmax(counts))])
         self.subgoals_ = np.array(ends[:-1]) if len(ends) > 1 else np.zeros((0, feats[0].shape[1]))
@@ -151,7 +174,9 @@ class CombinedLearner(TabularLearner):
         if self.subgoals_ is None or not len(self.subgoals_) or "position" not in observation:
             return 0.0
         before = self._progress
-        if before < len(self.subgoals_) and np.allclose(_features(observation), self.subgoals_[before]):
+        if before < len(self.subgoals_) and np.allclose(
+            _features(observation), self.subgoals_[before]
+        ):
             self._progress += 1
         bonus = self.params.subgoal_bonus
         return self.td.gamma * bonus * self._progress - bonus * before

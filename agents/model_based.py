@@ -21,15 +21,21 @@ __all__ = ["ValueIterationLearner"]
 
 
 class ValueIterationParams(LearnerParams):
-    gamma: float | None = Field(None, ge=0.0, le=1.0, description="discount (None: the scene's own)")
+    gamma: float | None = Field(
+        None, ge=0.0, le=1.0, description="discount (None: the scene's own)"
+    )
     theta: float = Field(1e-10, gt=0.0, description="stop when no value changes by more than this")
-    report_states: list[int] | None = Field(None, description="states whose V* stats() reports (None: all)")
+    report_states: list[int] | None = Field(
+        None, description="states whose V* stats() reports (None: all)"
+    )
 
 
 class ValueIterationLearner(Learner):
     """Value iteration (S&B 4.4) on the scene's exact model; acts greedily on Q*."""
 
-    description: ClassVar[str] = "value iteration on the scene's exact model (textbook checks; needs a model)"
+    description: ClassVar[str] = (
+        "value iteration on the scene's exact model (textbook checks; needs a model)"
+    )
     Params: ClassVar[type] = ValueIterationParams
     params: ValueIterationParams
     requires_model: ClassVar[bool] = True
@@ -38,7 +44,9 @@ class ValueIterationLearner(Learner):
         """``transitions``: ``(S, A, S)``; ``rewards``: ``(S, A)`` expected reward."""
         p = self.params
         self.gamma_ = discount if p.gamma is None else p.gamma
-        self.values_, self.policy_ = value_iteration(transitions, rewards, self.gamma_, theta=p.theta)
+        self.values_, self.policy_ = value_iteration(
+            transitions, rewards, self.gamma_, theta=p.theta
+        )
 
     def act(self, observation: dict[str, Any]) -> int:
         return int(self.policy_[int(observation["state"])])

@@ -32,8 +32,14 @@ SPEC = Path(__file__).resolve().parents[1] / "scenarios" / "studies" / "learning
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default="runs/benchmarks/learning_efficiency", help="study directory (resumed if it exists)")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--out",
+        default="runs/benchmarks/learning_efficiency",
+        help="study directory (resumed if it exists)",
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--spec", default=str(SPEC), help="the study spec (default: the shipped one)")
     args = ap.parse_args()
@@ -48,23 +54,35 @@ def main() -> None:
             etc = episodes_to_criterion(run.numeric("success"))
             scores.append(run.budget + 1 if etc is None else etc)
             efforts.append([float(np.nansum(run.numeric(c))) for c in EFFORT_COLUMNS])
-        rows.append((cell["condition"], cell["label"], scores, np.mean(efforts, axis=0), run.budget))
+        rows.append(
+            (cell["condition"], cell["label"], scores, np.mean(efforts, axis=0), run.budget)
+        )
     med = {cond: float(np.median(s)) for cond, _, s, _, _ in rows}
     base = med["plain_q"]
     n_seeds = len(rows[0][2])
-    print(f"\nepisodes to criterion, median over {n_seeds} seeds (never reached = budget + 1 = {rows[0][4] + 1})")
-    print(f"{'condition':28s} {'median':>7s} {'ratio':>6s} {'reached':>8s}   mean effort per run: demos/points/gazes/fb+/fb-")
+    print(
+        f"\nepisodes to criterion, median over {n_seeds} seeds (never reached = budget + 1 = {rows[0][4] + 1})"
+    )
+    print(
+        f"{'condition':28s} {'median':>7s} {'ratio':>6s} {'reached':>8s}   mean effort per run: demos/points/gazes/fb+/fb-"
+    )
     for cond, label, scores, eff, budget in rows:
         reached = sum(s <= budget for s in scores)
-        print(f"{label:28s} {med[cond]:7.1f} {med[cond] / base:6.3f} {reached:4d}/{len(scores):<3d}   "
-              + "/".join(f"{e:.0f}" for e in eff))
+        print(
+            f"{label:28s} {med[cond]:7.1f} {med[cond] / base:6.3f} {reached:4d}/{len(scores):<3d}   "
+            + "/".join(f"{e:.0f}" for e in eff)
+        )
     print("\ntargets:")
     for tutor, target in (("oracle", 1 / 10), ("human", 1 / 3)):
         r = med[f"combined-{tutor}"] / base
-        print(f"  combined / {tutor}: {r:.3f} of plain Q-learning (target <= {target:.3f}) -> {'MET' if r <= target else 'NOT MET'}")
+        print(
+            f"  combined / {tutor}: {r:.3f} of plain Q-learning (target <= {target:.3f}) -> {'MET' if r <= target else 'NOT MET'}"
+        )
     ps, rs = med["policy_shaping-human"], med["reward_shaping-human"]
-    print(f"  policy shaping vs reward shaping at C=0.8: {ps:.1f} vs {rs:.1f} episodes -> "
-          f"{'MET' if ps < rs else 'NOT MET'} (policy shaping should need fewer)")
+    print(
+        f"  policy shaping vs reward shaping at C=0.8: {ps:.1f} vs {rs:.1f} episodes -> "
+        f"{'MET' if ps < rs else 'NOT MET'} (policy shaping should need fewer)"
+    )
     print(f"report: {args.out}/report.html; total {time.perf_counter() - t0:.0f} s")
 
 

@@ -24,7 +24,11 @@ def _equal(a: Any, b: Any) -> bool:
     if isinstance(a, dict):
         return isinstance(b, dict) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
     if isinstance(a, (list, tuple)):
-        return isinstance(b, (list, tuple)) and len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b, strict=True))
+        return (
+            isinstance(b, (list, tuple))
+            and len(a) == len(b)
+            and all(_equal(x, y) for x, y in zip(a, b, strict=True))
+        )
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.array_equal(np.asarray(a), np.asarray(b))
     return a == b
@@ -40,7 +44,9 @@ def _actions_for(env: ParallelEnv, rng: np.random.Generator, step: int) -> dict[
     return actions
 
 
-def rollout(env_fn: Callable[[], ParallelEnv], seed: int, n_steps: int, action_seed: int = 12345) -> list[tuple]:
+def rollout(
+    env_fn: Callable[[], ParallelEnv], seed: int, n_steps: int, action_seed: int = 12345
+) -> list[tuple]:
     """``n_steps`` transitions with seeded resets and seeded random actions.
 
     The scene is reset with ``seed`` and then, after each episode, with the next
@@ -63,7 +69,12 @@ def rollout(env_fn: Callable[[], ParallelEnv], seed: int, n_steps: int, action_s
     return trace
 
 
-def check_determinism(env_fn: Callable[[], ParallelEnv], seed: int = 0, n_steps: int = 250, other_seed: int | None = None) -> None:
+def check_determinism(
+    env_fn: Callable[[], ParallelEnv],
+    seed: int = 0,
+    n_steps: int = 250,
+    other_seed: int | None = None,
+) -> None:
     """Raise :class:`DeterminismError` unless the same seed gives identical
     observations, rewards, terminations, truncations and infos over ``n_steps``
     steps (resets included), and a different seed gives a different trajectory."""
@@ -73,9 +84,13 @@ def check_determinism(env_fn: Callable[[], ParallelEnv], seed: int = 0, n_steps:
         if not _equal(x, y):
             fields = ["kind", "observations", "rewards", "terminations", "truncations", "infos"]
             which = [fields[k] for k in range(1, len(x)) if not _equal(x[k], y[k])]
-            raise DeterminismError(f"seed {seed}: entry {i} ({x[0]}) differs between two runs in {', '.join(which)}")
+            raise DeterminismError(
+                f"seed {seed}: entry {i} ({x[0]}) differs between two runs in {', '.join(which)}"
+            )
     if other_seed is None:
         other_seed = seed + 1000
     c = rollout(env_fn, other_seed, n_steps)
     if all(_equal(x, y) for x, y in zip(a, c, strict=True)):
-        raise DeterminismError(f"seeds {seed} and {other_seed} gave identical trajectories over {n_steps} steps")
+        raise DeterminismError(
+            f"seeds {seed} and {other_seed} gave identical trajectories over {n_steps} steps"
+        )

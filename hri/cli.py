@@ -75,11 +75,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     rows: list[dict[str, Any]] = []
     per_run: dict[str, dict] = {}
     t0 = time.perf_counter()
-    print(f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
-          f"{len(seeds)} seed(s) x {n_eps} episodes -> {out}/", file=sys.stderr)
+    print(
+        f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
+        f"{len(seeds)} seed(s) x {n_eps} episodes -> {out}/",
+        file=sys.stderr,
+    )
     bar = tqdm(total=len(seeds) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr)
     try:
         for seed in seeds:
+
             def tick(row: dict[str, Any]) -> None:
                 bar.update(1)
                 bar.set_postfix(seed=row["seed"], success=row["success"])
@@ -98,30 +102,42 @@ def cmd_run(args: argparse.Namespace) -> int:
     summary["scenario"] = sc.name
     summary["seconds"] = round(time.perf_counter() - t0, 2)
     write_summary(out / "summary.json", summary)
-    plot_learning_curve(rows, out / "learning_curve.png", f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}")
+    plot_learning_curve(
+        rows, out / "learning_curve.png", f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}"
+    )
     _print_summary(sc, summary, out)
     return 0
 
 
 def _print_summary(sc, summary: dict[str, Any], out: Path) -> None:
-    print(f"\n{sc.name}: {summary['runs']} run(s), {summary['episodes']} episodes in {summary['seconds']} s")
-    print(f"{'run':28s} {'final success':>13s} {'episodes to criterion':>22s} {'demos':>6s} {'points':>6s} "
-          f"{'gazes':>6s} {'fb+':>5s} {'fb-':>5s}")
+    print(
+        f"\n{sc.name}: {summary['runs']} run(s), {summary['episodes']} episodes in {summary['seconds']} s"
+    )
+    print(
+        f"{'run':28s} {'final success':>13s} {'episodes to criterion':>22s} {'demos':>6s} {'points':>6s} "
+        f"{'gazes':>6s} {'fb+':>5s} {'fb-':>5s}"
+    )
     for run_id, s in summary["per_run"].items():
         e = s["effort"]
         etc = s["episodes_to_criterion"]
-        print(f"{run_id:28s} {s['final_success_rate']:13.2f} {('not reached' if etc is None else etc):>22} "
-              f"{e['demos']:6d} {e['pointing']:6d} {e['gaze']:6d} {e['feedback_pos']:5d} {e['feedback_neg']:5d}")
+        print(
+            f"{run_id:28s} {s['final_success_rate']:13.2f} {('not reached' if etc is None else etc):>22} "
+            f"{e['demos']:6d} {e['pointing']:6d} {e['gaze']:6d} {e['feedback_pos']:5d} {e['feedback_neg']:5d}"
+        )
     med = summary["episodes_to_criterion_median"]
-    print(f"mean final success rate {summary['final_success_rate_mean']:.2f}; median episodes to criterion "
-          f"{'not reached' if med is None else med} ({summary['runs_reaching_criterion']}/{summary['runs']} runs reached it)")
+    print(
+        f"mean final success rate {summary['final_success_rate_mean']:.2f}; median episodes to criterion "
+        f"{'not reached' if med is None else med} ({summary['runs_reaching_criterion']}/{summary['runs']} runs reached it)"
+    )
     print(f"results: {out}/episodes.csv, {out}/summary.json, {out}/learning_curve.png")
 
 
 def cmd_render(args: argparse.Namespace) -> int:
     from hri.render_episode import render_episode
 
-    path = render_episode(args.scenario, Path(args.out), seed=args.seed, episode=args.episode, fps=args.fps)
+    path = render_episode(
+        args.scenario, Path(args.out), seed=args.seed, episode=args.episode, fps=args.fps
+    )
     print(f"wrote {path}")
     return 0
 
@@ -129,7 +145,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_segment(args: argparse.Namespace) -> int:
     from hri.segment import segment_file
 
-    path = segment_file(Path(args.demos), Path(args.out), method=args.method, n_states=args.n_states, seed=args.seed)
+    path = segment_file(
+        Path(args.demos), Path(args.out), method=args.method, n_states=args.n_states, seed=args.seed
+    )
     print(f"wrote {path}")
     return 0
 
@@ -137,7 +155,9 @@ def cmd_segment(args: argparse.Namespace) -> int:
 def cmd_eval(args: argparse.Namespace) -> int:
     from hri import eval as hri_eval
 
-    return hri_eval.cli_eval(args.spec, args.out, args.workers, args.backend, args.address, args.force)
+    return hri_eval.cli_eval(
+        args.spec, args.out, args.workers, args.backend, args.address, args.force
+    )
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -158,61 +178,113 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"hri {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    s = sub.add_parser("list", help="list registered scenes, tutors and learners",
-                       description="List the registered plugins, each with one line of description.")
-    s.add_argument("what", nargs="?", default="all", choices=["all", "scenes", "tutors", "learners"])
-    s.add_argument("-v", "--verbose", action="store_true", help="also list every option with its default")
+    s = sub.add_parser(
+        "list",
+        help="list registered scenes, tutors and learners",
+        description="List the registered plugins, each with one line of description.",
+    )
+    s.add_argument(
+        "what", nargs="?", default="all", choices=["all", "scenes", "tutors", "learners"]
+    )
+    s.add_argument(
+        "-v", "--verbose", action="store_true", help="also list every option with its default"
+    )
     s.set_defaults(func=cmd_list)
 
-    s = sub.add_parser("run", help="run a scenario file", description="Run a scenario (TOML) for each seed and "
-                       "write episodes.csv, summary.json and learning_curve.png.", epilog=EPILOG_RUN,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = sub.add_parser(
+        "run",
+        help="run a scenario file",
+        description="Run a scenario (TOML) for each seed and "
+        "write episodes.csv, summary.json and learning_curve.png.",
+        epilog=EPILOG_RUN,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     s.add_argument("scenario", help="a scenario TOML file (see docs/scenarios.md)")
-    s.add_argument("--seeds", type=int, help="run N seeds (start, start+1, ...) instead of the file's [seeds]")
+    s.add_argument(
+        "--seeds", type=int, help="run N seeds (start, start+1, ...) instead of the file's [seeds]"
+    )
     s.add_argument("--out", help="output directory (default: the file's [output] dir)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=cmd_run)
 
-    s = sub.add_parser("render", help="export one episode of a scenario as a GIF",
-                       description="Run one episode of a scenario and write its frames as an animated GIF.")
+    s = sub.add_parser(
+        "render",
+        help="export one episode of a scenario as a GIF",
+        description="Run one episode of a scenario and write its frames as an animated GIF.",
+    )
     s.add_argument("scenario")
     s.add_argument("--out", required=True, help="output file (.gif)")
     s.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's first)")
-    s.add_argument("--episode", type=int, default=0, help="which episode of the run to film (0 = the first)")
+    s.add_argument(
+        "--episode", type=int, default=0, help="which episode of the run to film (0 = the first)"
+    )
     s.add_argument("--fps", type=int, default=6)
     s.set_defaults(func=cmd_render)
 
-    s = sub.add_parser("segment", help="segment recorded demonstrations into skills",
-                       description="Fit a segmenter to demonstrations (.npz, see docs/demonstrations.md) and "
-                       "write each demonstration's segments as JSON.")
+    s = sub.add_parser(
+        "segment",
+        help="segment recorded demonstrations into skills",
+        description="Fit a segmenter to demonstrations (.npz, see docs/demonstrations.md) and "
+        "write each demonstration's segments as JSON.",
+    )
     s.add_argument("demos", help="demonstrations file (.npz)")
     s.add_argument("--out", required=True, help="output JSON file")
-    s.add_argument("--method", default="hmm", help="segmenter (entry-point group hri.segmenters; default hmm)")
-    s.add_argument("--n-states", type=int, default=None, help="number of segments (default: chosen by ICL, a BIC with an assignment-entropy penalty)")
+    s.add_argument(
+        "--method", default="hmm", help="segmenter (entry-point group hri.segmenters; default hmm)"
+    )
+    s.add_argument(
+        "--n-states",
+        type=int,
+        default=None,
+        help="number of segments (default: chosen by ICL, a BIC with an assignment-entropy penalty)",
+    )
     s.add_argument("--seed", type=int, default=0)
     s.set_defaults(func=cmd_segment)
 
-    s = sub.add_parser("eval", help="run a study: scenarios x tutors x learners x seeds",
-                       description="Expand a study spec (TOML) into runs, run them (resumably: rerun the same "
-                       "command after an interruption) and write DIR/report.html, DIR/report.md and DIR/episodes.csv.",
-                       epilog="examples:\n  hri eval scenarios/studies/small.toml --out runs/small --workers 2\n"
-                       "  hri eval scenarios/studies/small.toml --out runs/small --backend ray --workers 2\n"
-                       "  hri report runs/small",
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = sub.add_parser(
+        "eval",
+        help="run a study: scenarios x tutors x learners x seeds",
+        description="Expand a study spec (TOML) into runs, run them (resumably: rerun the same "
+        "command after an interruption) and write DIR/report.html, DIR/report.md and DIR/episodes.csv.",
+        epilog="examples:\n  hri eval scenarios/studies/small.toml --out runs/small --workers 2\n"
+        "  hri eval scenarios/studies/small.toml --out runs/small --backend ray --workers 2\n"
+        "  hri report runs/small",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     s.add_argument("spec", help="a study spec TOML file (see docs/studies.md)")
-    s.add_argument("--out", default=None, help="study directory: created, or resumed if it holds the same study "
-                   "(default: the spec's output key, else runs/studies/NAME)")
-    s.add_argument("--workers", type=int, default=1, help="runs in parallel (default 1: in this process)")
-    s.add_argument("--backend", choices=["local", "ray"], default="local",
-                   help="local: a process pool on this machine; ray: a local Ray instance (num_cpus=WORKERS) "
-                   "or the cluster at --address")
-    s.add_argument("--address", default=None, help="Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)")
-    s.add_argument("--force", action="store_true",
-                   help="accept a spec that plans different runs than the one stored in DIR")
+    s.add_argument(
+        "--out",
+        default=None,
+        help="study directory: created, or resumed if it holds the same study "
+        "(default: the spec's output key, else runs/studies/NAME)",
+    )
+    s.add_argument(
+        "--workers", type=int, default=1, help="runs in parallel (default 1: in this process)"
+    )
+    s.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="local: a process pool on this machine; ray: a local Ray instance (num_cpus=WORKERS) "
+        "or the cluster at --address",
+    )
+    s.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)",
+    )
+    s.add_argument(
+        "--force",
+        action="store_true",
+        help="accept a spec that plans different runs than the one stored in DIR",
+    )
     s.set_defaults(func=cmd_eval)
 
-    s = sub.add_parser("report", help="write the HTML/Markdown report of a study directory",
-                       description="Build DIR/report.html (self-contained) and DIR/report.md from a study's store.")
+    s = sub.add_parser(
+        "report",
+        help="write the HTML/Markdown report of a study directory",
+        description="Build DIR/report.html (self-contained) and DIR/report.md from a study's store.",
+    )
     s.add_argument("dir")
     s.set_defaults(func=cmd_report)
     return p

@@ -31,7 +31,13 @@ class RobotView(gymnasium.Env):
 
     metadata = {"render_modes": ["rgb_array", "ansi"]}
 
-    def __init__(self, scene_id: str, scene_options: dict[str, Any], tutors: list[Any], channels: list[set[str]]) -> None:
+    def __init__(
+        self,
+        scene_id: str,
+        scene_options: dict[str, Any],
+        tutors: list[Any],
+        channels: list[set[str]],
+    ) -> None:
         self.scene = make(scene_id, **{**scene_options, "n_tutors": len(tutors)})
         self.render_mode = self.scene.render_mode
         self.tutors = tutors
@@ -62,7 +68,13 @@ class RobotView(gymnasium.Env):
         if terms["robot"] or truncs["robot"]:
             for tutor in self.tutors:
                 tutor.end_episode()
-        return obs["robot"], float(rewards["robot"]), bool(terms["robot"]), bool(truncs["robot"]), infos["robot"]
+        return (
+            obs["robot"],
+            float(rewards["robot"]),
+            bool(terms["robot"]),
+            bool(truncs["robot"]),
+            infos["robot"],
+        )
 
     def render(self):
         return self.scene.render()

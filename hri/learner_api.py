@@ -43,7 +43,12 @@ class Learner:
     def __init__(self, **params: Any) -> None:
         self.params = self.Params(**params)
 
-    def setup(self, observation_space: spaces.Space, action_space: spaces.Space, generator: np.random.Generator) -> None:
+    def setup(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        generator: np.random.Generator,
+    ) -> None:
         self.observation_space = observation_space
         self.action_space = action_space
         self.rng = generator
@@ -54,7 +59,14 @@ class Learner:
     def act(self, observation: dict[str, Any]) -> int:
         raise NotImplementedError
 
-    def observe(self, observation: dict[str, Any], reward: float, terminated: bool, truncated: bool, info: dict[str, Any]) -> None:
+    def observe(
+        self,
+        observation: dict[str, Any],
+        reward: float,
+        terminated: bool,
+        truncated: bool,
+        info: dict[str, Any],
+    ) -> None:
         pass
 
     def end_episode(self) -> None:

@@ -12,7 +12,9 @@ from hri.scenario import load_scenario
 __all__ = ["render_episode"]
 
 
-def render_episode(scenario_path: str | Path, out: Path, *, seed: int | None = None, episode: int = 0, fps: int = 6) -> Path:
+def render_episode(
+    scenario_path: str | Path, out: Path, *, seed: int | None = None, episode: int = 0, fps: int = 6
+) -> Path:
     """Run the scenario's run for ``seed`` up to ``episode`` and write that episode's frames.
 
     Earlier episodes run unfilmed (the learner learns as in ``hri run``), so
@@ -31,10 +33,12 @@ def render_episode(scenario_path: str | Path, out: Path, *, seed: int | None = N
     seed = sc.seeds.values()[0] if seed is None else seed
     frames: list[np.ndarray] = []
     # budget cut at the filmed episode; the scene renders every step of that one only
-    budget = sc.budget.model_copy(update={
-        "demo_episodes": min(sc.budget.demo_episodes, episode + 1),
-        "practice_episodes": max(0, episode + 1 - sc.budget.demo_episodes),
-    })
+    budget = sc.budget.model_copy(
+        update={
+            "demo_episodes": min(sc.budget.demo_episodes, episode + 1),
+            "practice_episodes": max(0, episode + 1 - sc.budget.demo_episodes),
+        }
+    )
     sc = sc.model_copy(update={"budget": budget})
     runner.run_scenario(sc, seed, frame_sink=frames, film_episode=episode)
     if not frames:

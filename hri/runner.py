@@ -32,8 +32,18 @@ __all__ = ["COLUMNS", "RunResult", "episodes_to_criterion", "run_scenario"]
 
 #: the columns every episode row has, in order (learner stats may add more)
 COLUMNS = (
-    "run_id", "scenario", "scene", "tutor", "learner", "seed", "episode", "kind",
-    "return", "success", "steps", *CHANNELS,
+    "run_id",
+    "scenario",
+    "scene",
+    "tutor",
+    "learner",
+    "seed",
+    "episode",
+    "kind",
+    "return",
+    "success",
+    "steps",
+    *CHANNELS,
 )
 CHANNEL_KEYS = {"demo": "demo", "point": "point", "gaze": "gaze", "feedback": "feedback"}
 
@@ -45,7 +55,9 @@ class RunResult:
     demos: list[dict[str, np.ndarray]] = field(default_factory=list)
 
 
-def episodes_to_criterion(success: list[int] | np.ndarray, window: int = 20, rate: float = 0.95) -> int | None:
+def episodes_to_criterion(
+    success: list[int] | np.ndarray, window: int = 20, rate: float = 0.95
+) -> int | None:
     """Episodes needed until the success rate over the last ``window`` episodes
     first reaches ``rate`` (the count includes that window); None if never."""
     s = np.asarray(success, dtype=float)
@@ -66,9 +78,17 @@ def _active(spec: TutorSpec, kind: str, episode: int) -> bool:
 
 def _allowed_channels(spec: TutorSpec, declared: frozenset[str], kind: str) -> set[str]:
     if kind == "demo":
-        chosen = spec.demo_channels if spec.demo_channels is not None else sorted(declared - {"feedback"})
+        chosen = (
+            spec.demo_channels
+            if spec.demo_channels is not None
+            else sorted(declared - {"feedback"})
+        )
     else:
-        chosen = spec.practice_channels if spec.practice_channels is not None else sorted(declared - {"demo"})
+        chosen = (
+            spec.practice_channels
+            if spec.practice_channels is not None
+            else sorted(declared - {"demo"})
+        )
     return set(chosen) & set(declared)
 
 
@@ -121,7 +141,9 @@ def run_scenario(
         options["render_mode"] = "rgb_array"
     factory = scene_factory(scenario.scene.id)
     if tutors:
-        bodies = [body_options_of(t, spec.id) for t, spec in zip(tutors, scenario.tutors, strict=True)]
+        bodies = [
+            body_options_of(t, spec.id) for t, spec in zip(tutors, scenario.tutors, strict=True)
+        ]
         defaults = {**getattr(factory, "presets", {}), **options}
         for key in ("point_noise", "gaze_noise"):
             if any(key in b for b in bodies):
@@ -132,10 +154,18 @@ def run_scenario(
 
     learner_cls = registry.load("hri.learners", scenario.learner.id)
     learner = learner_cls(**scenario.learner.params)
-    learner.setup(scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(learner_ss))
-    if getattr(learner, "requires_model", False):  # planners for textbook checks, given the exact model
+    learner.setup(
+        scene.observation_space("robot"),
+        scene.action_space("robot"),
+        np.random.default_rng(learner_ss),
+    )
+    if getattr(
+        learner, "requires_model", False
+    ):  # planners for textbook checks, given the exact model
         if not hasattr(scene, "model_arrays"):
-            raise HRIError(f"learner {scenario.learner.id!r} needs a scene with an exact model; {scenario.scene.id!r} has none")
+            raise HRIError(
+                f"learner {scenario.learner.id!r} needs a scene with an exact model; {scenario.scene.id!r} has none"
+            )
         learner.set_model(*scene.model_arrays(), scene.discount)
 
     rows: list[dict[str, Any]] = []
@@ -144,7 +174,9 @@ def run_scenario(
         kind = "demo" if episode < budget.demo_episodes else "practice"
         obs, infos = scene.reset(seed=int(scene_seeds[episode]))
         live = []
-        for i, (tutor, spec, stream) in enumerate(zip(tutors, scenario.tutors, tutor_streams, strict=True)):
+        for i, (tutor, spec, stream) in enumerate(
+            zip(tutors, scenario.tutors, tutor_streams, strict=True)
+        ):
             if _active(spec, kind, episode):
                 tutor.reset(np.random.default_rng(stream.spawn(1)[0]))
                 live.append((i, tutor, _allowed_channels(spec, frozenset(tutor.channels), kind)))
@@ -166,7 +198,10 @@ def run_scenario(
             steps += 1
             success = bool(info["success"])
             learner.observe(
-                obs["robot"], rewards["robot"], terms["robot"], truncs["robot"],
+                obs["robot"],
+                rewards["robot"],
+                terms["robot"],
+                truncs["robot"],
                 {"executed_action": info["executed_action"], "step": info["step"]},
             )
             if filming:
@@ -179,17 +214,28 @@ def run_scenario(
         if kind == "demo" and feats[0] is not None:
             demos.append({"features": np.array(feats), "phases": np.array(phases)})
         row = {
-            "run_id": run_id, "scenario": scenario.name, "scene": scenario.scene.id,
-            "tutor": scenario.tutor_label(), "learner": scenario.learner.id, "seed": seed,
-            "episode": episode, "kind": kind, "return": round(ret, 10), "success": int(success),
-            "steps": steps, **info["effort"],
+            "run_id": run_id,
+            "scenario": scenario.name,
+            "scene": scenario.scene.id,
+            "tutor": scenario.tutor_label(),
+            "learner": scenario.learner.id,
+            "seed": seed,
+            "episode": episode,
+            "kind": kind,
+            "return": round(ret, 10),
+            "success": int(success),
+            "steps": steps,
+            **info["effort"],
         }
         for key, value in learner.stats().items():  # never let a stat overwrite a standard column
             row[key if key not in row else f"learner_{key}"] = value
         rows.append(row)
         if on_episode is not None:
             on_episode(row)
-        if budget.stop_at_criterion and episodes_to_criterion([r["success"] for r in rows]) is not None:
+        if (
+            budget.stop_at_criterion
+            and episodes_to_criterion([r["success"] for r in rows]) is not None
+        ):
             break
     scene.close()
     seg = _score_segmentation(learner, demos)

@@ -39,7 +39,9 @@ class _Strict(BaseModel):
 
 class SceneSpec(_Strict):
     id: str = Field(description="registered scene id, e.g. 'grid/fetch-v0'")
-    options: dict[str, Any] = Field(default_factory=dict, description="scene options (see `hri list scenes -v`)")
+    options: dict[str, Any] = Field(
+        default_factory=dict, description="scene options (see `hri list scenes -v`)"
+    )
 
 
 class TutorSpec(_Strict):
@@ -48,13 +50,19 @@ class TutorSpec(_Strict):
     when: Literal["always", "demo", "practice"] = Field(
         "always", description="in which episodes this tutor is present and acts"
     )
-    from_episode: int = Field(0, ge=0, description="first episode (0-based, counting demos) it acts in")
-    until_episode: int | None = Field(None, ge=1, description="episode before which it stops (None: never)")
+    from_episode: int = Field(
+        0, ge=0, description="first episode (0-based, counting demos) it acts in"
+    )
+    until_episode: int | None = Field(
+        None, ge=1, description="episode before which it stops (None: never)"
+    )
     demo_channels: list[Channel] | None = Field(
-        None, description="channels it may use in demonstration episodes (default: all declared but feedback)"
+        None,
+        description="channels it may use in demonstration episodes (default: all declared but feedback)",
     )
     practice_channels: list[Channel] | None = Field(
-        None, description="channels it may use in practice episodes (default: all declared but demo)"
+        None,
+        description="channels it may use in practice episodes (default: all declared but demo)",
     )
 
 
@@ -65,10 +73,15 @@ class LearnerSpec(_Strict):
 
 class Budget(_Strict):
     demo_episodes: int = Field(0, ge=0, description="episodes in which tutors demonstrate (first)")
-    practice_episodes: int = Field(20, ge=0, description="episodes the robot acts on its own (after)")
-    max_steps: int | None = Field(None, ge=1, description="step limit per episode (default: the scene's)")
+    practice_episodes: int = Field(
+        20, ge=0, description="episodes the robot acts on its own (after)"
+    )
+    max_steps: int | None = Field(
+        None, ge=1, description="step limit per episode (default: the scene's)"
+    )
     stop_at_criterion: bool = Field(
-        False, description="end a run once success >= 0.95 over 20 episodes (saves compute in studies)"
+        False,
+        description="end a run once success >= 0.95 over 20 episodes (saves compute in studies)",
     )
 
     @model_validator(mode="after")
@@ -84,10 +97,16 @@ class Seeds(_Strict):
     n: int = Field(1, ge=1, le=100_000, description="number of seeds (runs)")
     start: int = Field(0, ge=0, description="first seed; seeds are start, start+1, ...")
     # TOML key "list"; a field of that name would shadow the builtin in annotations
-    listed: list[int] | None = Field(None, alias="list", description="explicit seeds (overrides n and start)")
+    listed: list[int] | None = Field(
+        None, alias="list", description="explicit seeds (overrides n and start)"
+    )
 
     def values(self) -> list[int]:
-        return list(self.listed) if self.listed is not None else list(range(self.start, self.start + self.n))
+        return (
+            list(self.listed)
+            if self.listed is not None
+            else list(range(self.start, self.start + self.n))
+        )
 
 
 class Output(_Strict):
@@ -98,7 +117,9 @@ class Scenario(_Strict):
     name: str = Field("scenario", description="name used in run ids and the output directory")
     description: str = Field("", description="free text")
     scene: SceneSpec
-    tutors: list[TutorSpec] = Field(default_factory=list, description="tutor_0, tutor_1, ... in order")
+    tutors: list[TutorSpec] = Field(
+        default_factory=list, description="tutor_0, tutor_1, ... in order"
+    )
     learner: LearnerSpec = Field(default_factory=LearnerSpec)
     budget: Budget = Field(default_factory=Budget)
     seeds: Seeds = Field(default_factory=Seeds)
@@ -117,7 +138,9 @@ def _check_params(model: type, params: dict[str, Any], source: str, key: str) ->
     try:
         model(**params)
     except ValidationError as exc:
-        raise ScenarioError(f"{source}: {validation_message(exc, list(model.model_fields), prefix=key + '.')}") from None
+        raise ScenarioError(
+            f"{source}: {validation_message(exc, list(model.model_fields), prefix=key + '.')}"
+        ) from None
 
 
 def _check_plugins(sc: Scenario) -> None:
@@ -132,8 +155,12 @@ def _check_plugins(sc: Scenario) -> None:
         opts = dict(sc.scene.options)
         for managed in ("n_tutors",):
             if managed in opts:
-                raise ScenarioError(f"{src}: scene.options.{managed}: set by the [[tutors]] list, do not give it")
-        _check_params(model(), {**factory.presets, **opts, "n_tutors": len(sc.tutors)}, src, "scene.options")
+                raise ScenarioError(
+                    f"{src}: scene.options.{managed}: set by the [[tutors]] list, do not give it"
+                )
+        _check_params(
+            model(), {**factory.presets, **opts, "n_tutors": len(sc.tutors)}, src, "scene.options"
+        )
     for i, t in enumerate(sc.tutors):
         try:
             cls = registry.load("hri.tutors", t.id)
@@ -154,7 +181,9 @@ def _check_plugins(sc: Scenario) -> None:
     _check_params(lcls.Params, sc.learner.params, src, "learner.params")
 
 
-def scenario_from_dict(data: dict[str, Any], source: str = "<dict>", *, check_plugins: bool = True) -> Scenario:
+def scenario_from_dict(
+    data: dict[str, Any], source: str = "<dict>", *, check_plugins: bool = True
+) -> Scenario:
     """Validate a parsed scenario; ``source`` names it in error messages."""
     if not isinstance(data, dict):
         raise ScenarioError(f"{source}: expected a table of keys, got {type(data).__name__}")

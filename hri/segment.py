@@ -16,8 +16,12 @@ from hri.errors import HRIError
 __all__ = ["segment_file"]
 
 
-def segment_file(demos: Path, out: Path, *, method: str = "hmm", n_states: int | None = None, seed: int = 0) -> Path:
+def segment_file(
+    demos: Path, out: Path, *, method: str = "hmm", n_states: int | None = None, seed: int = 0
+) -> Path:
     if not demos.is_file():
-        raise HRIError(f"{demos}: no such file (expected demonstrations in .npz, see docs/demonstrations.md)")
+        raise HRIError(
+            f"{demos}: no such file (expected demonstrations in .npz, see docs/demonstrations.md)"
+        )
     fn = registry.load("hri.segmenters", method)
     return Path(fn(demos, out, n_states=n_states, seed=seed))

@@ -199,7 +199,9 @@ class TabularLearner(Learner):
                     "use_cues needs a grid observation (objects, places, position) or a tabletop one "
                     f"(objects, bins); got keys {sorted(keys)}"
                 )
-            dim = (observation_space["point"].shape[1] - 1) // 2  # rows are [active, origin, direction]
+            dim = (
+                observation_space["point"].shape[1] - 1
+            ) // 2  # rows are [active, origin, direction]
             self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self.episode_ = -1
 

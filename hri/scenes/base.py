@@ -331,7 +331,9 @@ class SocialScene(ParallelEnv):
                 self._count_effort(i, "demos")
                 break
         if robot_action is None:
-            robot_action = 0  # a robot that gives no action takes action 0 (a no-op where the scene has one)
+            robot_action = (
+                0  # a robot that gives no action takes action 0 (a no-op where the scene has one)
+            )
         robot_action = int(robot_action)
         if not 0 <= robot_action < self.n_robot_actions:
             raise ValueError(

@@ -18,7 +18,9 @@ from hri.errors import OptionError
 __all__ = ["SceneFactory", "describe_options", "validation_message"]
 
 
-def validation_message(exc: ValidationError, allowed: list[str], prefix: str = "", word: str = "option") -> str:
+def validation_message(
+    exc: ValidationError, allowed: list[str], prefix: str = "", word: str = "option"
+) -> str:
     """One line per problem: the option's name, what was given and what is expected."""
     lines = []
     for err in exc.errors():

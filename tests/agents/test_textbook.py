@@ -19,7 +19,10 @@ CLASSIC = Path(__file__).resolve().parents[2] / "scenarios" / "classic"
 
 
 def run(name: str, seeds: int, out: Path) -> list[dict]:
-    assert main(["run", str(CLASSIC / f"{name}.toml"), "--seeds", str(seeds), "--out", str(out), "-q"]) == 0
+    assert (
+        main(["run", str(CLASSIC / f"{name}.toml"), "--seeds", str(seeds), "--out", str(out), "-q"])
+        == 0
+    )
     with (out / "episodes.csv").open() as fh:
         return list(csv.DictReader(fh))
 
@@ -33,11 +36,20 @@ def per_run(rows: list[dict], column: str) -> np.ndarray:
 def test_example_6_2_random_walk_td_beats_constant_alpha_mc(tmp_path):
     """Figure of Example 6.2 (right): RMS error over the 5 states, averaged over runs.
     Book, at episode 100: TD(alpha=.05) about 0.05, MC(alpha=.01) about 0.1; TD lower throughout."""
-    rms = {name: per_run(run(name, 40, tmp_path / name), "rms_error") for name in (
-        "random_walk_td0_alpha0.05", "random_walk_td0_alpha0.1", "random_walk_mc_alpha0.01", "random_walk_mc_alpha0.02")}
+    rms = {
+        name: per_run(run(name, 40, tmp_path / name), "rms_error")
+        for name in (
+            "random_walk_td0_alpha0.05",
+            "random_walk_td0_alpha0.1",
+            "random_walk_mc_alpha0.01",
+            "random_walk_mc_alpha0.02",
+        )
+    }
     mean = {k: v.mean(axis=0) for k, v in rms.items()}
     assert all(v.shape == (40, 100) for v in rms.values())
-    assert 0.2 < mean["random_walk_td0_alpha0.05"][0] < 0.26  # all 0.5 at start: RMS of the errors ~0.236
+    assert (
+        0.2 < mean["random_walk_td0_alpha0.05"][0] < 0.26
+    )  # all 0.5 at start: RMS of the errors ~0.236
     assert 0.02 < mean["random_walk_td0_alpha0.05"][99] < 0.07
     assert 0.07 < mean["random_walk_mc_alpha0.01"][99] < 0.14
     for td in ("random_walk_td0_alpha0.05", "random_walk_td0_alpha0.1"):

@@ -16,7 +16,9 @@ COMMANDS = ["list", "run", "render", "segment", "eval", "report"]
 
 
 def hri(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "hri.cli", *args], capture_output=True, text=True, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "hri.cli", *args], capture_output=True, text=True, cwd=cwd
+    )
 
 
 @pytest.mark.parametrize("command", [None, *COMMANDS])
@@ -70,11 +72,28 @@ def test_run_writes_episodes_and_summary(tmp_path):
     assert r.returncode == 0, r.stderr
     rows = read_rows(out / "episodes.csv")
     assert len(rows) == 8
-    for col in ["run_id", "scenario", "scene", "tutor", "learner", "seed", "episode", "return", "success", "steps",
-                "demos", "pointing", "gaze", "feedback_pos", "feedback_neg"]:
+    for col in [
+        "run_id",
+        "scenario",
+        "scene",
+        "tutor",
+        "learner",
+        "seed",
+        "episode",
+        "return",
+        "success",
+        "steps",
+        "demos",
+        "pointing",
+        "gaze",
+        "feedback_pos",
+        "feedback_neg",
+    ]:
         assert col in rows[0]
     assert {r["run_id"] for r in rows} == {"tiny-s0", "tiny-s1"}
-    assert all(int(r["steps"]) == 20 for r in rows)  # a random robot never finishes in 20 steps here
+    assert all(
+        int(r["steps"]) == 20 for r in rows
+    )  # a random robot never finishes in 20 steps here
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 2 and summary["episodes"] == 8
     assert (out / "learning_curve.png").stat().st_size > 1000
@@ -89,17 +108,44 @@ def test_seeds_flag_overrides_the_file(tmp_path):
 
 
 BAD = {
-    "typo in a key": ('[scene]\nid = "grid/fetch-v0"\n[budgett]\n', r"s.toml: budgett: unknown key; allowed: name, description, scene"),
-    "typo in an option": ('[scene]\nid = "grid/fetch-v0"\noptions = { layuot = "open" }\n', r"s.toml: scene.options.layuot: unknown option; allowed: .*layout"),
-    "wrong type": ('[scene]\nid = "grid/fetch-v0"\n[budget]\npractice_episodes = "ten"\n', r"s.toml: budget.practice_episodes: Input should be a valid integer"),
-    "out of range": ('[scene]\nid = "grid/fetch-v0"\n[budget]\nmax_steps = 0\n', r"s.toml: budget.max_steps: Input should be greater than or equal to 1"),
-    "unknown scene": ('[scene]\nid = "grid/fly-v0"\n', r"s.toml: scene.id: unknown scene 'grid/fly-v0'; known scenes: .*grid/fetch-v0"),
-    "unknown tutor": ('[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "nobody"\n', r"s.toml: tutors.0.id: unknown tutor 'nobody'"),
-    "unknown learner": ('[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "genius"\n', r"s.toml: learner.id: unknown learner 'genius'"),
+    "typo in a key": (
+        '[scene]\nid = "grid/fetch-v0"\n[budgett]\n',
+        r"s.toml: budgett: unknown key; allowed: name, description, scene",
+    ),
+    "typo in an option": (
+        '[scene]\nid = "grid/fetch-v0"\noptions = { layuot = "open" }\n',
+        r"s.toml: scene.options.layuot: unknown option; allowed: .*layout",
+    ),
+    "wrong type": (
+        '[scene]\nid = "grid/fetch-v0"\n[budget]\npractice_episodes = "ten"\n',
+        r"s.toml: budget.practice_episodes: Input should be a valid integer",
+    ),
+    "out of range": (
+        '[scene]\nid = "grid/fetch-v0"\n[budget]\nmax_steps = 0\n',
+        r"s.toml: budget.max_steps: Input should be greater than or equal to 1",
+    ),
+    "unknown scene": (
+        '[scene]\nid = "grid/fly-v0"\n',
+        r"s.toml: scene.id: unknown scene 'grid/fly-v0'; known scenes: .*grid/fetch-v0",
+    ),
+    "unknown tutor": (
+        '[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "nobody"\n',
+        r"s.toml: tutors.0.id: unknown tutor 'nobody'",
+    ),
+    "unknown learner": (
+        '[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "genius"\n',
+        r"s.toml: learner.id: unknown learner 'genius'",
+    ),
     "missing section": ('name = "x"\n', r"s.toml: scene: Field required"),
     "invalid TOML": ('[scene\nid = "grid/fetch-v0"\n', r"s.toml: invalid TOML: "),
-    "n_tutors given": ('[scene]\nid = "grid/fetch-v0"\noptions = { n_tutors = 2 }\n', r"scene.options.n_tutors: set by the \[\[tutors\]\] list"),
-    "not a module path": ('[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "nowhere_xyz:Learner"\n', r"learner.id: learner 'nowhere_xyz:Learner' failed to import module 'nowhere_xyz'"),
+    "n_tutors given": (
+        '[scene]\nid = "grid/fetch-v0"\noptions = { n_tutors = 2 }\n',
+        r"scene.options.n_tutors: set by the \[\[tutors\]\] list",
+    ),
+    "not a module path": (
+        '[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "nowhere_xyz:Learner"\n',
+        r"learner.id: learner 'nowhere_xyz:Learner' failed to import module 'nowhere_xyz'",
+    ),
 }
 
 
@@ -121,7 +167,9 @@ def test_bad_scenarios_give_one_clear_line_and_exit_2(case, tmp_path):
 
 def test_missing_file_and_binary_file(tmp_path):
     r = hri("run", str(tmp_path / "nope.toml"))
-    assert r.returncode == 2 and "nope.toml: no such file" in r.stderr and "Traceback" not in r.stderr
+    assert (
+        r.returncode == 2 and "nope.toml: no such file" in r.stderr and "Traceback" not in r.stderr
+    )
     b = tmp_path / "b.toml"
     b.write_bytes(b"\xff\xfe\x00garbage")
     r = hri("run", str(b))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+
 import numpy as np
 import pytest
 from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, render_test
@@ -15,8 +16,14 @@ from hri.scenes.grid import GridScene
 # Every option set the project ships or documents for the grid scene.
 OPTION_SETS = {
     "fetch": ("grid/fetch-v0", {}),
-    "fetch-open-3tutors": ("grid/fetch-v0", {"layout": "open", "n_tutors": 3, "cue_delay": 2, "feedback_delay": 1}),
-    "put-four-rooms": ("grid/put-v0", {"layout": "four_rooms", "reward": "sparse", "view_radius": 4.0}),
+    "fetch-open-3tutors": (
+        "grid/fetch-v0",
+        {"layout": "open", "n_tutors": 3, "cue_delay": 2, "feedback_delay": 1},
+    ),
+    "put-four-rooms": (
+        "grid/put-v0",
+        {"layout": "four_rooms", "reward": "sparse", "view_radius": 4.0},
+    ),
     "sort": ("grid/sort-v0", {"n_objects": 3, "object_layout": "random", "random_start": True}),
     "sequence": ("grid/sequence-v0", {"n_objects": 4, "sequence_length": 3}),
 }

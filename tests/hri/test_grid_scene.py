@@ -29,12 +29,15 @@ def drive_by_demo(env, seed=0, max_steps=200):
     return obs, infos, total, trace
 
 
-@pytest.mark.parametrize("scene_id,opts,n_subgoals", [
-    ("grid/fetch-v0", {}, 1),
-    ("grid/put-v0", {"layout": "four_rooms"}, 1),
-    ("grid/sort-v0", {"n_objects": 3}, 3),
-    ("grid/sequence-v0", {"n_objects": 4, "sequence_length": 3}, 3),
-])
+@pytest.mark.parametrize(
+    "scene_id,opts,n_subgoals",
+    [
+        ("grid/fetch-v0", {}, 1),
+        ("grid/put-v0", {"layout": "four_rooms"}, 1),
+        ("grid/sort-v0", {"n_objects": 3}, 3),
+        ("grid/sequence-v0", {"n_objects": 4, "sequence_length": 3}, 3),
+    ],
+)
 def test_oracle_demonstration_solves_every_task(scene_id, opts, n_subgoals):
     env = hri.make(scene_id, **opts, max_cycles=300)
     obs, infos, total, trace = drive_by_demo(env)
@@ -42,9 +45,11 @@ def test_oracle_demonstration_solves_every_task(scene_id, opts, n_subgoals):
     phases = [p for p, _ in trace]
     # phases run 0, 1, ..., 2n in order, each at least once, never backwards
     assert sorted(set(phases)) == list(range(2 * n_subgoals + 1))
-    assert all(b >= a for a, b in zip(phases, phases[1:]))
+    assert all(b >= a for a, b in zip(phases, phases[1:], strict=False))
     steps = len(trace) - 1
-    assert total == pytest.approx(n_subgoals - 0.01 * steps)  # dense: +1 per subgoal, -0.01 per step
+    assert total == pytest.approx(
+        n_subgoals - 0.01 * steps
+    )  # dense: +1 per subgoal, -0.01 per step
     assert infos["robot"]["effort"]["demos"] == steps
     assert obs["robot"]["demonstrated"] == 1
 
@@ -71,7 +76,9 @@ def test_robot_actions_pick_and_place_rules():
     assert obs["robot"]["holding"] == 1
     obs, *_ = env.step({"robot": 4, "tutor_0": NONE})  # carry east
     assert tuple(obs["robot"]["objects"][0, :2]) == (2, 4)  # the object moves with the robot
-    obs, r, *_ = env.step({"robot": PLACE, "tutor_0": NONE})  # drop on bare floor: allowed, no reward
+    obs, r, *_ = env.step(
+        {"robot": PLACE, "tutor_0": NONE}
+    )  # drop on bare floor: allowed, no reward
     assert obs["robot"]["holding"] == 0 and r["robot"] == pytest.approx(-0.01)
 
 
@@ -92,7 +99,9 @@ def test_zero_noise_pointing_ray_passes_through_its_target():
     obs, _ = env.reset(seed=1)
     refs = env._referent_positions()
     for k in range(env.n_referents):
-        obs, *_ = env.step({"robot": WAIT, "tutor_0": {**NONE, "point": k + 1}, "tutor_1": {**NONE, "gaze": k + 1}})
+        obs, *_ = env.step(
+            {"robot": WAIT, "tutor_0": {**NONE, "point": k + 1}, "tutor_1": {**NONE, "gaze": k + 1}}
+        )
         p, g = obs["robot"]["point"][0], obs["robot"]["gaze"][1]
         assert p[0] == 1 and g[0] == 1
         assert referent_angles(p[1:3], p[3:5], refs[k : k + 1])[0] < 1e-6
@@ -145,8 +154,20 @@ def test_effort_counts_every_cue_given():
     for a in acts:
         _, _, _, _, infos = env.step({"robot": WAIT, **a})
     # delayed cues are still counted when given
-    assert infos["robot"]["effort"] == {"demos": 1, "pointing": 2, "gaze": 2, "feedback_pos": 1, "feedback_neg": 1}
-    assert infos["tutor_1"]["own_effort"] == {"demos": 0, "pointing": 1, "gaze": 1, "feedback_pos": 1, "feedback_neg": 0}
+    assert infos["robot"]["effort"] == {
+        "demos": 1,
+        "pointing": 2,
+        "gaze": 2,
+        "feedback_pos": 1,
+        "feedback_neg": 1,
+    }
+    assert infos["tutor_1"]["own_effort"] == {
+        "demos": 0,
+        "pointing": 1,
+        "gaze": 1,
+        "feedback_pos": 1,
+        "feedback_neg": 0,
+    }
 
 
 def test_tutor_observation_is_privileged_and_robot_observation_is_not():
@@ -156,7 +177,9 @@ def test_tutor_observation_is_privileged_and_robot_observation_is_not():
     names = env.referent_names()
     assert names[t["target"] - 1] == "green cube"
     assert [names[i] for i in t["goal"][0]] == ["green cube", "red bin"]
-    assert "target" not in obs["robot"] and "goal" not in obs["robot"] and "phase" not in obs["robot"]
+    assert (
+        "target" not in obs["robot"] and "goal" not in obs["robot"] and "phase" not in obs["robot"]
+    )
 
 
 def test_view_radius_hides_far_objects():
@@ -167,13 +190,19 @@ def test_view_radius_hides_far_objects():
     assert (obs["robot"]["objects"][1, :2] == -1).all()
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    ({"layuot": "open"}, "layuot: unknown option; allowed: .*layout"),
-    ({"n_objects": 9}, "n_objects: Input should be less than or equal to 6"),
-    ({"target": "purple cow"}, "target='purple cow' is not an object of this scene; objects: .*red ball"),
-    ({"n_tutors": 5}, "at most 4 tutors"),
-    ({"task": "dance"}, "task: Input should be 'fetch', 'put', 'sort' or 'sequence'"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"layuot": "open"}, "layuot: unknown option; allowed: .*layout"),
+        ({"n_objects": 9}, "n_objects: Input should be less than or equal to 6"),
+        (
+            {"target": "purple cow"},
+            "target='purple cow' is not an object of this scene; objects: .*red ball",
+        ),
+        ({"n_tutors": 5}, "at most 4 tutors"),
+        ({"task": "dance"}, "task: Input should be 'fetch', 'put', 'sort' or 'sequence'"),
+    ],
+)
 def test_invalid_options_name_the_option_and_what_is_allowed(kwargs, match):
     with pytest.raises(hri.OptionError, match=match):
         hri.make("grid/fetch-v0", **kwargs)

@@ -13,7 +13,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_check_env_with_tutors_inside():
-    env = hri.as_gymnasium("grid/fetch-v0", tutors=["pointer", ("feedback", {"likelihood": 0.5})], layout="open")
+    env = hri.as_gymnasium(
+        "grid/fetch-v0", tutors=["pointer", ("feedback", {"likelihood": 0.5})], layout="open"
+    )
     check_env(env, skip_render_check=True)
 
 

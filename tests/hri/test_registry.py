@@ -16,12 +16,19 @@ from hri.errors import PluginLoadError, UnknownPluginError
 def test_builtin_scenes_are_registered_as_entry_points():
     eps = {ep.name: ep for ep in metadata.entry_points(group="hri.scenes")}
     assert "grid/fetch-v0" in eps and eps["grid/fetch-v0"].value == "hri.scenes.grid:fetch_v0"
-    assert set(hri.scene_ids()) >= {"grid/fetch-v0", "grid/put-v0", "grid/sort-v0", "grid/sequence-v0"}
+    assert set(hri.scene_ids()) >= {
+        "grid/fetch-v0",
+        "grid/put-v0",
+        "grid/sort-v0",
+        "grid/sequence-v0",
+    }
 
 
 def test_import_hri_imports_no_plugin():
     code = "import sys, hri; bad = [m for m in sys.modules if m.split('.')[0] in ('tutors', 'agents') or m.startswith('hri.scenes.grid')]; print(bad)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
     assert out.strip() == "[]"
 
 
@@ -46,7 +53,9 @@ def test_module_colon_attr_strings_work_without_registration():
 
 
 def test_unknown_id_lists_known_ids():
-    with pytest.raises(UnknownPluginError, match="unknown scene 'nope'; known scenes: .*grid/fetch-v0"):
+    with pytest.raises(
+        UnknownPluginError, match="unknown scene 'nope'; known scenes: .*grid/fetch-v0"
+    ):
         registry.load("hri.scenes", "nope")
 
 

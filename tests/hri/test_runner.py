@@ -39,15 +39,20 @@ def test_demo_episodes_come_first_and_practice_has_no_demonstrations():
     assert [r["kind"] for r in rows] == ["demo"] * 2 + ["practice"] * 4
     assert all(r["demos"] > 0 and r["feedback_pos"] + r["feedback_neg"] == 0 for r in rows[:2])
     assert all(r["demos"] == 0 for r in rows[2:])
-    assert all(r["success"] == 1 for r in rows[:2])  # the human's demonstrations reach the goal here
+    assert all(
+        r["success"] == 1 for r in rows[:2]
+    )  # the human's demonstrations reach the goal here
 
 
 def test_tutor_schedule_by_phase_and_episode():
-    sc = tiny(tutors=[
-        {"id": "demonstrator", "when": "demo"},
-        {"id": "feedback", "when": "practice", "until_episode": 4},
-        {"id": "pointer", "when": "practice", "from_episode": 4},
-    ], budget={"demo_episodes": 2, "practice_episodes": 4, "max_steps": 30})
+    sc = tiny(
+        tutors=[
+            {"id": "demonstrator", "when": "demo"},
+            {"id": "feedback", "when": "practice", "until_episode": 4},
+            {"id": "pointer", "when": "practice", "from_episode": 4},
+        ],
+        budget={"demo_episodes": 2, "practice_episodes": 4, "max_steps": 30},
+    )
     rows = run_scenario(sc, 0).rows
     fb = [r["feedback_pos"] + r["feedback_neg"] for r in rows]
     assert fb[:2] == [0, 0] and all(f > 0 for f in fb[2:4]) and fb[4:] == [0, 0]
@@ -55,7 +60,10 @@ def test_tutor_schedule_by_phase_and_episode():
 
 
 def test_segmentation_is_scored_against_ground_truth():
-    sc = tiny(tutors=[{"id": "demonstrator"}], budget={"demo_episodes": 4, "practice_episodes": 1, "max_steps": 60})
+    sc = tiny(
+        tutors=[{"id": "demonstrator"}],
+        budget={"demo_episodes": 4, "practice_episodes": 1, "max_steps": 60},
+    )
     res = run_scenario(sc, 0)
     assert res.summary["seg_f1"] >= 0.9
     assert 0.5 <= res.summary["seg_ari"] <= 1.0
@@ -72,11 +80,13 @@ def test_episodes_to_criterion():
 @pytest.mark.parametrize("path", SHIPPED, ids=[str(p.relative_to(ROOT)) for p in SHIPPED])
 def test_every_shipped_scenario_validates_and_runs_a_tiny_budget(path):
     sc = load_scenario(path)
-    small = sc.budget.model_copy(update={
-        "demo_episodes": min(sc.budget.demo_episodes, 1),
-        "practice_episodes": min(sc.budget.practice_episodes, 2),
-        "max_steps": 30,
-    })
+    small = sc.budget.model_copy(
+        update={
+            "demo_episodes": min(sc.budget.demo_episodes, 1),
+            "practice_episodes": min(sc.budget.practice_episodes, 2),
+            "max_steps": 30,
+        }
+    )
     rows = run_scenario(sc.model_copy(update={"budget": small}), sc.seeds.values()[0]).rows
     assert len(rows) == small.demo_episodes + small.practice_episodes
     assert all(0 < r["steps"] <= 30 for r in rows)
@@ -84,15 +94,23 @@ def test_every_shipped_scenario_validates_and_runs_a_tiny_budget(path):
 
 @pytest.mark.parametrize("tutor", registry.names("hri.tutors"))
 def test_every_builtin_tutor_runs_through_the_run_loop(tutor):
-    sc = tiny(tutors=[{"id": tutor}], budget={"demo_episodes": 1, "practice_episodes": 2, "max_steps": 30})
+    sc = tiny(
+        tutors=[{"id": tutor}], budget={"demo_episodes": 1, "practice_episodes": 2, "max_steps": 30}
+    )
     rows = run_scenario(sc, 0).rows
-    effort = sum(r["demos"] + r["pointing"] + r["gaze"] + r["feedback_pos"] + r["feedback_neg"] for r in rows)
+    effort = sum(
+        r["demos"] + r["pointing"] + r["gaze"] + r["feedback_pos"] + r["feedback_neg"] for r in rows
+    )
     assert (effort == 0) == (tutor == "silent")
 
 
 def test_tutor_body_noise_reaches_the_scene():
-    sc = tiny(tutors=[{"id": "human", "params": {"point_noise": 0.0, "gaze_noise": 0.0}},
-                      {"id": "pointer"}])
+    sc = tiny(
+        tutors=[
+            {"id": "human", "params": {"point_noise": 0.0, "gaze_noise": 0.0}},
+            {"id": "pointer"},
+        ]
+    )
     from hri.runner import run_scenario as run
 
     captured = {}

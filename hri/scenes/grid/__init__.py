@@ -65,7 +65,13 @@ def raw_env(**options: Any):
 
 env = raw_env  # parallel_to_aec already applies the order-enforcing wrapper
 
-fetch_v0 = SceneFactory(GridScene, {"task": "fetch"}, "Fetch an object and bring it home to the tutor.")
+fetch_v0 = SceneFactory(
+    GridScene, {"task": "fetch"}, "Fetch an object and bring it home to the tutor."
+)
 put_v0 = SceneFactory(GridScene, {"task": "put"}, "Put an object into a given bin.")
-sort_v0 = SceneFactory(GridScene, {"task": "sort", "n_objects": 3}, "Sort every object into the bin of its colour.")
-sequence_v0 = SceneFactory(GridScene, {"task": "sequence", "sequence_length": 2}, "An ordered sequence of placements.")
+sort_v0 = SceneFactory(
+    GridScene, {"task": "sort", "n_objects": 3}, "Sort every object into the bin of its colour."
+)
+sequence_v0 = SceneFactory(
+    GridScene, {"task": "sequence", "sequence_length": 2}, "An ordered sequence of placements."
+)

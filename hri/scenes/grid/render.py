@@ -82,7 +82,9 @@ def render_rgb(scene: GridScene) -> np.ndarray:
             draw.ellipse((ox - 4, oy - 4, ox + 4, oy + 4), fill=POINT_RAY)
         f = cues["feedback"][i]
         if f != 0:
-            draw.text((hx - 4, hy - 26), "+" if f > 0 else "-", fill=(0, 140, 0) if f > 0 else (200, 0, 0))
+            draw.text(
+                (hx - 4, hy - 26), "+" if f > 0 else "-", fill=(0, 140, 0) if f > 0 else (200, 0, 0)
+            )
     return np.asarray(img, dtype=np.uint8)
 
 
