@@ -20,11 +20,21 @@ import numpy as np
 from gymnasium import spaces
 from pydantic import ValidationError
 
+from hri.checks import DeterminismError, check_determinism
 from hri.errors import PluginLoadError
 from hri.make import make
 from hri.tutor_api import CHANNEL_NAMES, NO_CUE, body_options_of, validate_tutor_class
 
-__all__ = ["Step", "TutorCheckError", "check_tutor", "random_robot", "rollout", "tutor_generator"]
+__all__ = [
+    "DeterminismError",
+    "Step",
+    "TutorCheckError",
+    "check_determinism",
+    "check_tutor",
+    "random_robot",
+    "rollout",
+    "tutor_generator",
+]
 
 TUTOR = "tutor_0"
 ROBOT = "robot"
