@@ -94,11 +94,21 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
     pending: dict[Future[dict[str, Any]], dict[str, Any]] = {}
     try:
         while queue or pending:
+            broken = False
             while queue and len(pending) < workers:
                 task = queue.pop()
-                pending[pool.submit(execute_run, task)] = task
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            broken = False
+                try:
+                    pending[pool.submit(execute_run, task)] = task
+                except BrokenProcessPool:  # a worker died after the last wait returned
+                    queue.append(task)
+                    broken = True
+                    break
+            if broken:
+                # the runs in flight went down with the pool (their futures are being failed);
+                # collect them below, then continue on a new pool
+                done, _ = wait(pending)
+            else:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 task = pending.pop(fut)
                 try:
