@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hri.eval import run_study
+from hri.eval import build_report, run_study
 from hri.eval.data import EFFORT_COLUMNS, load_results
 from hri.runner import episodes_to_criterion
 
@@ -45,6 +45,7 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     run_study(args.spec, args.out, workers=args.workers, progress=True)
+    build_report(args.out)
     res = load_results(args.out)
     rows = []
     for cell in res.cells:
