@@ -39,7 +39,7 @@ import numpy as np
 from pydantic import Field
 
 from agents.rl.learner import TabularLearner, TabularParams, executed_action
-from agents.rl.state_keys import state_key
+from hri.learner_api import demo_features
 
 __all__ = ["CombinedLearner", "CombinedParams"]
 
@@ -69,16 +69,12 @@ class CombinedParams(TabularParams):
     subgoal_bonus: float = Field(
         0.2, ge=0.0, description="potential per subgoal reached (potential-based shaping)"
     )
-    n_skills: int | None = Field(None, ge=1, le=20, description="HMM states (None: chosen by BIC)")
-
-
-def _features(obs: dict[str, Any]) -> np.ndarray:
-    """What a demonstration records each step: position and holding state."""
-    pos = np.asarray(obs["position"], float).ravel()
-    holding = (
-        float(int(np.asarray(obs.get("holding", 0)).ravel()[0]) > 0) if "holding" in obs else 0.0
+    n_skills: int | None = Field(
+        None,
+        ge=1,
+        le=20,
+        description="HMM states (None: chosen by ICL, a BIC with an assignment-entropy penalty)",
     )
-    return np.concatenate([pos, [holding]])
 
 
 class CombinedLearner(TabularLearner):
@@ -95,26 +91,27 @@ class CombinedLearner(TabularLearner):
         self.demos_: list[dict[str, Any]] = []
         self.segmenter_ = None
         self.subgoals_: np.ndarray | None = None
-        self._fitted_on = 0
 
     # -- the protocol ---------------------------------------------------------------
     def start_episode(self, observation: dict[str, Any]) -> None:
         super().start_episode(observation)
         self._trace: list[tuple] = []
-        self._feats = [_features(observation)] if "position" in observation else []
+        first = demo_features(observation)
+        self._feats = [] if first is None else [first]
         self._demonstrated = False
         self._progress = 0
 
     def observe(self, observation, reward, terminated, truncated, info) -> None:
-        a = executed_action(observation, info, self._proposed)
-        s, s2 = self._state, state_key(observation)
-        if self._feats:
-            self._feats.append(_features(observation))
-        self._trace.append((s, a, float(reward), s2, bool(terminated)))
+        a, s = executed_action(observation, info, self._proposed), self._state
+        feats = demo_features(observation) if self._feats else None
+        if feats is not None:
+            self._feats.append(feats)
         if int(observation.get("demonstrated", 0)) == 1:
             self._demonstrated = True
-        reward = float(reward) + self._shaping(observation)
-        super().observe(observation, reward, terminated, truncated, info)
+        shaped = float(reward) + self._shaping(feats)
+        super().observe(observation, shaped, terminated, truncated, info)
+        # the parent keyed the new state (self._state); the trace keeps the scene's reward
+        self._trace.append((s, a, float(reward), self._state, bool(terminated)))
 
     def end_episode(self) -> None:
         super().end_episode()
@@ -134,11 +131,10 @@ class CombinedLearner(TabularLearner):
         for _ in range(p.demo_replays):
             for demo in self.demos_:
                 for s, a, r, s2, done in reversed(demo["trace"]):
-                    td.update(
-                        s, a, r + self._shaping_between(s, s2), s2, done
-                    ) if td.method == "q_learning" else td.update(
-                        s, a, r, s2, done, next_probs=self._explore(td.q.row(s2))
-                    )
+                    if td.method == "q_learning":
+                        td.update(s, a, r, s2, done)
+                    else:  # no next action is replayed: bootstrap on the policy's expectation
+                        td.update(s, a, r, s2, done, next_probs=self._explore(td.q.row(s2)))
                     demo_pairs.add((s, a))
         if p.demo_margin > 0:
             for s, a in demo_pairs:
@@ -169,20 +165,19 @@ class CombinedLearner(TabularLearner):
             ends.append(values[int(np.argmax(counts))])
         self.subgoals_ = np.array(ends[:-1]) if len(ends) > 1 else np.zeros((0, feats[0].shape[1]))
 
-    def _shaping(self, observation: dict[str, Any]) -> float:
-        """Potential-based shaping by subgoals reached, in order, this episode."""
-        if self.subgoals_ is None or not len(self.subgoals_) or "position" not in observation:
+    def _shaping(self, feats: np.ndarray | None) -> float:
+        """Potential-based shaping by subgoals reached, in order, this episode.
+
+        ``feats``: this step's :func:`~hri.learner_api.demo_features` (None: no position).
+        Replayed demonstrations keep their own rewards; shaping applies online only.
+        """
+        if self.subgoals_ is None or not len(self.subgoals_) or feats is None:
             return 0.0
         before = self._progress
-        if before < len(self.subgoals_) and np.allclose(
-            _features(observation), self.subgoals_[before]
-        ):
+        if before < len(self.subgoals_) and np.allclose(feats, self.subgoals_[before]):
             self._progress += 1
         bonus = self.params.subgoal_bonus
         return self.td.gamma * bonus * self._progress - bonus * before
-
-    def _shaping_between(self, s, s2) -> float:
-        return 0.0  # replayed demonstrations keep their own rewards; shaping applies online
 
     def demo_segmentation(self) -> list[np.ndarray]:
         """Skill labels per step of each recorded demonstration (empty if not segmented)."""

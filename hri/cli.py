@@ -27,9 +27,9 @@ def _describe(group: str, name: str, verbose: bool) -> str:
         obj = registry.load(group, name)
     except HRIError as exc:
         return f"  {name:32s} (cannot load: {exc})"
-    text = getattr(obj, "description", None) or (obj.__doc__ or "").strip().splitlines()[0:1]
-    if isinstance(text, list):
-        text = text[0] if text else ""
+    text = getattr(obj, "description", None) or next(
+        iter((obj.__doc__ or "").strip().splitlines()), ""
+    )
     line = f"  {name:32s} {text}"
     if verbose:
         model = getattr(obj, "options_model", None)

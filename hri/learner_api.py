@@ -27,7 +27,21 @@ import numpy as np
 from gymnasium import spaces
 from pydantic import BaseModel, ConfigDict
 
-__all__ = ["Learner", "LearnerParams"]
+__all__ = ["Learner", "LearnerParams", "demo_features"]
+
+
+def demo_features(observation: dict[str, Any]) -> np.ndarray | None:
+    """What a demonstration records of the robot each step: ``(dim + 1,)`` float,
+    its ``position`` then its holding state (1.0 while holding anything, else 0.0).
+
+    None for an observation without a ``position`` (e.g. the tabletop's). The run
+    loop records these to score segmentations; learners record the same.
+    """
+    if "position" not in observation:
+        return None
+    pos = np.asarray(observation["position"], dtype=float).ravel()
+    holding = float(int(np.asarray(observation.get("holding", 0)).ravel()[0]) > 0)
+    return np.append(pos, holding)
 
 
 class LearnerParams(BaseModel):

@@ -23,6 +23,7 @@ import numpy as np
 
 from hri import registry
 from hri.errors import HRIError
+from hri.learner_api import demo_features
 from hri.make import scene_factory
 from hri.scenario import Scenario, TutorSpec
 from hri.scenes.base import CHANNELS, tutor_id
@@ -68,6 +69,13 @@ def episodes_to_criterion(
     return int(hits[0] + window) if hits.size else None
 
 
+def reached_criterion(rows: list[dict[str, Any]], window: int = 20, rate: float = 0.95) -> bool:
+    """Whether the last ``window`` rows reach the success ``rate`` (see :func:`episodes_to_criterion`)."""
+    if len(rows) < window:
+        return False
+    return sum(r["success"] for r in rows[-window:]) / window >= rate - 1e-12
+
+
 def _active(spec: TutorSpec, kind: str, episode: int) -> bool:
     if spec.when not in ("always", kind):
         return False
@@ -97,15 +105,6 @@ def _mask(action: dict[str, Any], allowed: set[str]) -> dict[str, int]:
     for ch in allowed:
         out[ch] = int(action[ch])
     return out
-
-
-def _robot_features(obs: dict[str, Any]) -> np.ndarray | None:
-    """What a demonstration records of the robot each step: position and holding state."""
-    if "position" not in obs:
-        return None
-    pos = np.asarray(obs["position"], dtype=float).ravel()
-    holding = float(np.asarray(obs.get("holding", 0)).ravel()[0] > 0) if "holding" in obs else 0.0
-    return np.concatenate([pos, [holding]])
 
 
 def run_scenario(
@@ -184,7 +183,10 @@ def run_scenario(
         filming = frame_sink is not None and episode == film_episode
         if filming:
             frame_sink.append(scene.render())
-        feats, phases = [_robot_features(obs["robot"])], [infos["robot"]["phase"]]
+        # a demonstration episode records what the robot did, to score segmentations
+        recording = kind == "demo" and "position" in obs["robot"]
+        feats = [demo_features(obs["robot"])] if recording else []
+        phases = [infos["robot"]["phase"]] if recording else []
         ret, steps, success = 0.0, 0, False
         while scene.agents:
             actions: dict[str, Any] = {"robot": int(learner.act(obs["robot"]))}
@@ -206,12 +208,13 @@ def run_scenario(
             )
             if filming:
                 frame_sink.append(scene.render())
-            feats.append(_robot_features(obs["robot"]))
-            phases.append(info["phase"])
+            if recording:
+                feats.append(demo_features(obs["robot"]))
+                phases.append(info["phase"])
         learner.end_episode()
         for _, tutor, _ in live:
             tutor.end_episode()
-        if kind == "demo" and feats[0] is not None:
+        if recording:
             demos.append({"features": np.array(feats), "phases": np.array(phases)})
         row = {
             "run_id": run_id,
@@ -232,10 +235,8 @@ def run_scenario(
         rows.append(row)
         if on_episode is not None:
             on_episode(row)
-        if (
-            budget.stop_at_criterion
-            and episodes_to_criterion([r["success"] for r in rows]) is not None
-        ):
+        # the first window to reach the criterion is the last one: checking it suffices
+        if budget.stop_at_criterion and reached_criterion(rows):
             break
     scene.close()
     seg = _score_segmentation(learner, demos)

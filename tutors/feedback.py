@@ -16,6 +16,7 @@ from pydantic import Field
 
 from hri.tutor_api import Tutor, TutorParams, no_cue
 from tutors.observation import evaluation, feedback_action
+from tutors.teacher_model import label
 
 __all__ = ["FeedbackParams", "FeedbackTutor"]
 
@@ -53,10 +54,7 @@ class FeedbackTutor(Tutor):
         value = evaluation(observation)
         if value == 0 or (observation["demonstrated"] and not self.params.judge_demonstrations):
             return action
-        p = self.params
-        if p.likelihood < 1.0 and self.rng.random() >= p.likelihood:
-            return action
-        if p.consistency < 1.0 and self.rng.random() >= p.consistency:
-            value = -value
-        action["feedback"] = feedback_action(value)
+        value = label(value, self.params.consistency, self.params.likelihood, self.rng)
+        if value:
+            action["feedback"] = feedback_action(value)
         return action

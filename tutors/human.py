@@ -100,7 +100,7 @@ from hri.tutor_api import Tutor, TutorParams, no_cue
 from tutors.demonstrator import PathFollower
 from tutors.observation import evaluation, feedback_action, next_referent, other_referent
 from tutors.schedule import CueSchedule
-from tutors.teacher_model import DelayedLabels, ImprovementTracker, attention, draw_delay
+from tutors.teacher_model import DelayedLabels, ImprovementTracker, attention, draw_delay, label
 
 __all__ = ["HumanParams", "HumanTutor"]
 
@@ -279,10 +279,7 @@ class HumanTutor(Tutor):
     def _decide_label(self, value: int) -> int:
         """From the true evaluation (+1/-1) to what the person decides to say (0: nothing)."""
         p, rng = self.params, self.rng
-        if rng.random() >= p.likelihood:
-            return 0
-        if rng.random() >= p.consistency:
-            value = -value
+        value = label(value, p.consistency, p.likelihood, rng)
         if value < 0 and rng.random() < p.positive_bias:
             value = 0 if p.bias_mode == "suppress" else 1
         return value

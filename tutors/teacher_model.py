@@ -3,6 +3,7 @@
 Each part is a small object with one job, so it can be tested (and reused by a
 plugin author) on its own. Randomness always comes from the generator passed in.
 
+- :func:`label` -- consistency C and likelihood L (Griffith et al. 2013).
 - :func:`attention` -- fatigue: the chance of attending falls over a session.
 - :class:`DelayedLabels` -- a person's reaction delay: labels queued, emitted later.
 - :func:`draw_delay` -- the delay distribution in steps.
@@ -18,7 +19,21 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["DelayedLabels", "ImprovementTracker", "attention", "draw_delay"]
+__all__ = ["DelayedLabels", "ImprovementTracker", "attention", "draw_delay", "label"]
+
+
+def label(value: int, consistency: float, likelihood: float, rng: np.random.Generator) -> int:
+    """What a teacher says about an action whose true evaluation is ``value`` (+1/-1).
+
+    With probability ``1 - likelihood`` nothing (0); otherwise the right label
+    with probability ``consistency``, else the wrong one (Griffith et al. 2013,
+    Policy Shaping). A probability of exactly 1 draws nothing from ``rng``.
+    """
+    if likelihood < 1.0 and rng.random() >= likelihood:
+        return 0
+    if consistency < 1.0 and rng.random() >= consistency:
+        return -value
+    return value
 
 
 def attention(session_steps: int, initial: float, tau: float | None, floor: float) -> float:

@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 
 from hri.errors import HRIError
+from hri.learner_api import demo_features
 
 __all__ = [
     "FORMAT_VERSION",
@@ -108,9 +109,7 @@ def grid_observation_features(obs: Mapping[str, Any]) -> np.ndarray:
 
 def _robot_state(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     """``(features (3,), observation (3 + 2 * n_objects,))`` of one robot observation."""
-    pos = np.asarray(obs["position"], dtype=float)
-    holding = 1.0 if int(obs["holding"]) > 0 else 0.0
-    feats = np.array([pos[0], pos[1], holding])
+    feats = demo_features(obs)
     objects = np.asarray(obs["objects"], dtype=float)[:, :2].ravel()
     return feats, np.concatenate([feats, objects])
 

@@ -25,13 +25,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
-from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hri.cues import (
     FEEDBACK_VALUES,
@@ -42,12 +41,12 @@ from hri.cues import (
     ray_to,
     tutor_action_space,
 )
+from hri.scenes.bodies import CHANNELS, TutorBody
+from hri.scenes.options import SceneOptions
 
 __all__ = ["CHANNELS", "Oracle", "SceneOptions", "SocialScene", "robot_id", "tutor_id"]
 
 ROBOT = "robot"
-#: cue channels, in the order effort is reported
-CHANNELS = ("demos", "pointing", "gaze", "feedback_pos", "feedback_neg")
 
 
 def robot_id() -> str:
@@ -56,46 +55,6 @@ def robot_id() -> str:
 
 def tutor_id(i: int) -> str:
     return f"tutor_{i}"
-
-
-NonNegAngle = Annotated[float, Field(ge=0.0, le=3.2)]
-
-
-class SceneOptions(BaseModel):
-    """Options every social scene accepts (subclasses add their own)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    n_tutors: int = Field(1, ge=0, le=8, description="number of tutors in the scene")
-    point_noise: NonNegAngle | list[NonNegAngle] = Field(
-        0.05,
-        description="std of the pointing ray's angular motor noise (rad); one value or one per tutor",
-    )
-    gaze_noise: NonNegAngle | list[NonNegAngle] = Field(
-        0.15,
-        description="std of the gaze direction's angular jitter (rad); one value or one per tutor",
-    )
-    cue_delay: int = Field(
-        0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived"
-    )
-    feedback_delay: int = Field(0, ge=0, le=50, description="steps before feedback is perceived")
-    max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
-    render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
-        None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"
-    )
-
-    @model_validator(mode="after")
-    def _noise_per_tutor(self):
-        for key in ("point_noise", "gaze_noise"):
-            value = getattr(self, key)
-            if isinstance(value, list) and len(value) != self.n_tutors:
-                raise ValueError(f"{key} lists {len(value)} values for n_tutors={self.n_tutors}")
-        return self
-
-    def noise(self, key: str, tutor: int) -> float:
-        """The angular noise ``key`` ('point_noise'/'gaze_noise') of one tutor's body."""
-        value = getattr(self, key)
-        return float(value[tutor] if isinstance(value, list) else value)
 
 
 @dataclass
@@ -114,31 +73,6 @@ class Oracle:
     phase: int
     phase_name: str
     goal: np.ndarray
-
-
-class _TutorBody:
-    """Where a tutor's hand and head are and which way its head faces."""
-
-    def __init__(self, hand: np.ndarray, head: np.ndarray, heading: np.ndarray) -> None:
-        self.hand = hand
-        self.head = head
-        self.heading = heading
-        self.effort: dict[str, int] = dict.fromkeys(CHANNELS, 0)
-
-    @property
-    def heading(self) -> np.ndarray:
-        """``(dim,)`` unit vector. Every gaze turns the head but few readers look, so a
-        gaze stores a plain tuple and it becomes an array when read."""
-        if not isinstance(self._heading, np.ndarray):
-            self._heading = np.array(self._heading, dtype=float)
-        return self._heading
-
-    @heading.setter
-    def heading(self, value: Any) -> None:
-        self._heading = value
-
-    def __repr__(self) -> str:
-        return f"_TutorBody(hand={self.hand}, head={self.head}, heading={self.heading}, effort={self.effort})"
 
 
 class SocialScene(ParallelEnv):
@@ -289,7 +223,7 @@ class SocialScene(ParallelEnv):
         for i in range(self.options.n_tutors):
             hand, head, heading = self._tutor_body(i)
             self._bodies.append(
-                _TutorBody(
+                TutorBody(
                     np.asarray(hand, float), np.asarray(head, float), np.asarray(heading, float)
                 )
             )
@@ -526,5 +460,5 @@ class SocialScene(ParallelEnv):
             "feedback": self._seen_feedback.copy(),
         }
 
-    def tutor_bodies(self) -> list[_TutorBody]:
+    def tutor_bodies(self) -> list[TutorBody]:
         return self._bodies

@@ -51,10 +51,7 @@ def test_boundary_f1_on_imperfect_grid_demonstrations(scene_id, options):
         f"ARI={report['ari']:.3f}, fit {seconds:.2f}s, steps/demo {np.mean([len(f) for f in demos.features]):.1f}"
     )
     assert report["f1"] >= 0.9
-    assert report["ari"] >= 0.8
-    assert (
-        seconds < 6.0
-    )  # ~0.3-2 s measured on an idle machine; the margin is for a shared, loaded one
+    assert report["ari"] >= 0.8  # the fit time is printed above, not asserted (machines are noisy)
 
 
 def test_segments_align_across_demonstrations():

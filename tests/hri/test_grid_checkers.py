@@ -87,16 +87,23 @@ def test_determinism_check_catches_a_scene_that_ignores_its_seed():
         check_determinism(functools.partial(IgnoresSeed, point_noise=0.3), seed=0, n_steps=250)
 
 
+class LateLeakyGrid(GridScene):
+    """Leaks unseeded randomness into the world from the second step on."""
+
+    _leak = np.random.default_rng()
+
+    def _robot_act(self, action):
+        if self._t >= 1 and self._leak.random() < 0.5:
+            action = 0
+        return super()._robot_act(action)
+
+
 def test_pettingzoo_one_step_seed_test_misses_what_ours_catches():
-    """Why we need our own check: PettingZoo's seed test passes the leaky scene."""
+    """Why we need our own check: PettingZoo's seed test stops after one step
+    (``any(terminations)`` looks at the dict's keys), so it passes a scene whose
+    randomness leaks from step two on; ours fails it."""
     from pettingzoo.test import parallel_seed_test
 
-    try:
-        parallel_seed_test(lambda: LeakyGrid())
-        missed = True
-    except AssertionError:
-        missed = False
-    # The leak shows only sometimes in a single step; ours sees it over 250.
-    with pytest.raises(DeterminismError):
-        check_determinism(lambda: LeakyGrid(), seed=0, n_steps=250)
-    assert missed in (True, False)  # recorded, not asserted: PettingZoo's outcome depends on a coin
+    parallel_seed_test(LateLeakyGrid)  # passes: it never reaches step two
+    with pytest.raises(DeterminismError, match="differs between two runs"):
+        check_determinism(LateLeakyGrid, seed=0, n_steps=250)

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from PIL import Image, ImageDraw
 
+from hri.scenes.text import cue_lines
+
 if TYPE_CHECKING:
     from hri.scenes.classic._tabular import TabularScene
 
@@ -94,16 +96,6 @@ def render_ansi(scene: TabularScene) -> str:
     lines = ["".join(row) for row in grid]
     if scene.column_labels:
         lines.append(scene.column_labels)
-    cues = scene.perceived_cues()
-    for i in range(len(scene.tutor_bodies())):
-        parts = []
-        for kind in ("point", "gaze"):
-            row = cues[kind][i]
-            if row[0] > 0:
-                ang = np.degrees(np.arctan2(row[4], row[3]))
-                parts.append(f"{kind} from ({row[1]:.1f},{row[2]:.1f}) at {ang:.0f} deg")
-        if cues["feedback"][i] != 0:
-            parts.append(f"feedback {int(cues['feedback'][i]):+d}")
-        lines.append(f"tutor_{i}: " + ("; ".join(parts) if parts else "-"))
+    lines.extend(cue_lines(scene))
     lines.append(f"step {scene._t}  state {scene.state}  return {scene._return:g}")
     return "\n".join(lines)

@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from PIL import Image, ImageDraw
 
+from hri.scenes.text import cue_lines
+
 if TYPE_CHECKING:
     from hri.scenes.grid.scene import GridScene
 
@@ -104,17 +106,7 @@ def render_ansi(scene: GridScene) -> str:
     rx, ry = int(scene.robot[0]), int(scene.robot[1])
     grid[ry][rx] = "r" if scene.held >= 0 else "R"
     lines = ["".join(row) for row in grid]
-    cues = scene.perceived_cues()
-    for i in range(len(scene.tutor_bodies())):
-        parts = []
-        for kind in ("point", "gaze"):
-            row = cues[kind][i]
-            if row[0] > 0:
-                ang = np.degrees(np.arctan2(row[4], row[3]))
-                parts.append(f"{kind} from ({row[1]:.1f},{row[2]:.1f}) at {ang:.0f} deg")
-        if cues["feedback"][i] != 0:
-            parts.append(f"feedback {int(cues['feedback'][i]):+d}")
-        lines.append(f"tutor_{i}: " + ("; ".join(parts) if parts else "-"))
+    lines.extend(cue_lines(scene))
     held = scene.object_names[scene.held] if scene.held >= 0 else "nothing"
     lines.append(f"step {scene._t}  holding {held}  phase {scene._oracle_now.phase_name}")
     return "\n".join(lines)
