@@ -2,19 +2,22 @@
 
 User errors (a bad scenario, an unknown plugin, a missing file) print one line,
 ``error: ...``, and exit with status 2, without a traceback. Results already
-computed are written before the program stops, also on Ctrl-C.
+computed are written before the program stops, also on Ctrl-C or SIGTERM
+(exit status 130 or 143), and the output directory's lock is released.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 from hri import registry
-from hri.errors import HRIError
+from hri.errors import HRIError, Terminated
 
 EPILOG_RUN = """examples:
   hri run scenarios/default.toml                 # every seed of the file, results in runs/default/
@@ -57,54 +60,85 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _preflight(sc) -> None:
+    """Build the scenario's scene once, so that an option only the scene can check (a
+    ``target`` that is not one of its objects) fails before anything is written."""
+    from hri.errors import ScenarioError
+    from hri.make import scene_factory
+
+    options = {**sc.scene.options, "n_tutors": len(sc.tutors)}
+    if sc.budget.max_steps is not None:
+        options["max_cycles"] = sc.budget.max_steps
+    try:
+        scene = scene_factory(sc.scene.id)(**options)
+    except HRIError as exc:
+        raise ScenarioError(f"{sc.source}: scene.options: {exc}") from None
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ScenarioError(f"{sc.source}: scene.options: {type(exc).__name__}: {exc}") from None
+    scene.close()
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from hri.results import CsvAppender, plot_learning_curve, summarise, write_summary
+    from hri.results import RunDir, plot_learning_curve, summarise
     from hri.runner import run_scenario
-    from hri.scenario import load_scenario
+    from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario
 
+    # everything is validated before the output directory is touched
     sc = load_scenario(args.scenario)
     seeds = sc.seeds.values()
     if args.seeds is not None:
+        if not 1 <= args.seeds <= MAX_SEEDS:
+            raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
+        if sc.seeds.start + args.seeds - 1 > MAX_SEED:
+            raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
         seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
     out = Path(args.out) if args.out else sc.out_dir()
-    out.mkdir(parents=True, exist_ok=True)
-    csv_out = CsvAppender(out / "episodes.csv")
+    _preflight(sc)
+    rundir = RunDir(out, sc, force=args.force)
+    rundir.check()
     n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
-    rows: list[dict[str, Any]] = []
-    per_run: dict[str, dict] = {}
     t0 = time.perf_counter()
-    print(
-        f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
-        f"{len(seeds)} seed(s) x {n_eps} episodes -> {out}/",
-        file=sys.stderr,
-    )
-    bar = tqdm(total=len(seeds) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr)
-    try:
-        for seed in seeds:
+    with rundir.lock():
+        rundir.open()
+        for note in rundir.notes:
+            print(note, file=sys.stderr)
+        todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
+        print(
+            f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
+            f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",
+            file=sys.stderr,
+        )
+        bar = tqdm(total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr)
+        try:
+            for seed in todo:
 
-            def tick(row: dict[str, Any]) -> None:
-                bar.update(1)
-                bar.set_postfix(seed=row["seed"], success=row["success"])
+                def tick(row: dict[str, Any]) -> None:
+                    bar.update(1)
+                    bar.set_postfix(seed=row["seed"], success=row["success"])
 
-            result = run_scenario(sc, seed, run_id=f"{sc.name}-s{seed}", on_episode=tick)
-            rows.extend(result.rows)
-            per_run[f"{sc.name}-s{seed}"] = result.summary
-            csv_out.add(result.rows)
-            write_summary(out / "summary.json", summarise(rows, per_run))
-    except KeyboardInterrupt:
+                run_id = f"{sc.name}-s{seed}"
+                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick)
+                rundir.add(run_id, seed, result.rows, result.summary)
+        except KeyboardInterrupt as exc:
+            bar.close()
+            print(
+                f"interrupted: {len(rundir.per_run)} finished run(s) kept in {out}/; "
+                "run the same command again to resume",
+                file=sys.stderr,
+            )
+            return 128 + getattr(exc, "signum", signal.SIGINT)
         bar.close()
-        print(f"interrupted: {len(per_run)} finished run(s) kept in {out}/", file=sys.stderr)
-        return 130
-    bar.close()
-    summary = summarise(rows, per_run)
-    summary["scenario"] = sc.name
-    summary["seconds"] = round(time.perf_counter() - t0, 2)
-    write_summary(out / "summary.json", summary)
-    plot_learning_curve(
-        rows, out / "learning_curve.png", f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}"
-    )
+        summary = summarise(rundir.rows, rundir.per_run)
+        summary["scenario"] = sc.name
+        summary["seconds"] = round(time.perf_counter() - t0, 2)
+        rundir.write_summary(summary)
+        plot_learning_curve(
+            rundir.rows,
+            out / "learning_curve.png",
+            f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}",
+        )
     _print_summary(sc, summary, out)
     return 0
 
@@ -134,6 +168,12 @@ def _print_summary(sc, summary: dict[str, Any], out: Path) -> None:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from hri.render_episode import render_episode
+    from hri.scenario import MAX_SEED
+
+    if not 1 <= args.fps <= 100:
+        raise HRIError(f"--fps {args.fps}: expected 1..100 frames per second")
+    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
+        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
 
     path = render_episode(
         args.scenario, Path(args.out), seed=args.seed, episode=args.episode, fps=args.fps
@@ -143,7 +183,13 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_segment(args: argparse.Namespace) -> int:
-    from hri.segment import segment_file
+    from hri.scenario import MAX_SEED
+    from hri.segment import MAX_STATES, segment_file
+
+    if args.n_states is not None and not 1 <= args.n_states <= MAX_STATES:
+        raise HRIError(f"--n-states {args.n_states}: expected 1..{MAX_STATES}")
+    if not 0 <= args.seed <= MAX_SEED:
+        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
 
     path = segment_file(
         Path(args.demos), Path(args.out), method=args.method, n_states=args.n_states, seed=args.seed
@@ -156,7 +202,14 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from hri import eval as hri_eval
 
     return hri_eval.cli_eval(
-        args.spec, args.out, args.workers, args.backend, args.address, args.force
+        args.spec,
+        args.out,
+        args.workers,
+        args.backend,
+        args.address,
+        args.force,
+        yes=args.yes,
+        check=args.check,
     )
 
 
@@ -164,6 +217,15 @@ def cmd_report(args: argparse.Namespace) -> int:
     from hri import eval as hri_eval
 
     return hri_eval.cli_report(args.dir)
+
+
+def _allow_import(s: argparse.ArgumentParser) -> None:
+    s.add_argument(
+        "--allow-import",
+        action="store_true",
+        help="let files and flags name plugins as 'package.module:Class' (imports and runs that "
+        "module; default: registered ids only; same as HRI_ALLOW_IMPORT=1; see docs/security.md)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -205,6 +267,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--out", help="output directory (default: the file's [output] dir)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    s.add_argument(
+        "--force",
+        action="store_true",
+        help="replace results of another scenario in the output directory (default: refuse; "
+        "results of the same scenario are resumed)",
+    )
+    _allow_import(s)
     s.set_defaults(func=cmd_run)
 
     s = sub.add_parser(
@@ -218,7 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--episode", type=int, default=0, help="which episode of the run to film (0 = the first)"
     )
-    s.add_argument("--fps", type=int, default=6)
+    s.add_argument("--fps", type=int, default=6, help="frames per second, 1..100 (default 6)")
+    _allow_import(s)
     s.set_defaults(func=cmd_render)
 
     s = sub.add_parser(
@@ -239,6 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="number of segments (default: chosen by ICL, a BIC with an assignment-entropy penalty)",
     )
     s.add_argument("--seed", type=int, default=0)
+    _allow_import(s)
     s.set_defaults(func=cmd_segment)
 
     s = sub.add_parser(
@@ -278,6 +349,17 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="accept a spec that plans different runs than the one stored in DIR",
     )
+    s.add_argument(
+        "--yes",
+        action="store_true",
+        help="run a study larger than the size that needs confirmation (see docs/studies.md)",
+    )
+    s.add_argument(
+        "--check",
+        action="store_true",
+        help="check the store of DIR (every finished run has all its episodes), run nothing",
+    )
+    _allow_import(s)
     s.set_defaults(func=cmd_eval)
 
     s = sub.add_parser(
@@ -290,17 +372,29 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if getattr(args, "allow_import", False):
+        from hri.registry import ALLOW_IMPORT_ENV
+
+        os.environ[ALLOW_IMPORT_ENV] = "1"  # also for the pool's worker processes
+    # SIGTERM unwinds like Ctrl-C: pools are shut down, locks released, results kept
+    old = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return int(args.func(args) or 0)
     except HRIError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print("interrupted", file=sys.stderr)
-        return 130
+        return 128 + getattr(exc, "signum", signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -8,7 +8,14 @@ with :attr:`HRIError.exit_code`.
 
 from __future__ import annotations
 
-__all__ = ["HRIError", "UnknownPluginError", "OptionError", "PluginLoadError", "ScenarioError"]
+__all__ = [
+    "HRIError",
+    "OptionError",
+    "PluginLoadError",
+    "ScenarioError",
+    "Terminated",
+    "UnknownPluginError",
+]
 
 
 class HRIError(Exception):
@@ -34,3 +41,12 @@ class PluginLoadError(HRIError, ImportError):
 
 class ScenarioError(HRIError, ValueError):
     """A scenario or study file that cannot be read or validated."""
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the CLI's SIGTERM handler: unwinds like Ctrl-C (pools shut down, locks
+    released, finished results kept); the exit status is ``128 + signum``."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum

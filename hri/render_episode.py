@@ -26,6 +26,10 @@ def render_episode(
 
     if out.suffix.lower() != ".gif":
         raise HRIError(f"{out}: only .gif output is supported (got {out.suffix or 'no suffix'!r})")
+    if out.is_dir():
+        raise HRIError(f"{out}: is a directory; --out names the .gif file to write")
+    if not 1 <= fps <= 100:
+        raise HRIError(f"fps {fps}: expected 1..100 frames per second")
     sc = load_scenario(scenario_path)
     n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
     if not 0 <= episode < n_eps:
@@ -43,7 +47,21 @@ def render_episode(
     runner.run_scenario(sc, seed, frame_sink=frames, film_episode=episode)
     if not frames:
         raise HRIError(f"{scenario_path}: the scene {sc.scene.id!r} produced no frames")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    import io
+
+    from hri.results import write_atomic
+
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HRIError(f"{out}: cannot create its directory ({exc.strerror})") from None
     images = [Image.fromarray(f) for f in frames]
-    images[0].save(out, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    buf = io.BytesIO()
+    images[0].save(
+        buf, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+    )
+    try:
+        write_atomic(out, buf.getvalue())
+    except OSError as exc:
+        raise HRIError(f"{out}: cannot write ({exc.strerror})") from None
     return out

@@ -1,46 +1,222 @@
-"""Writing a run's results: ``episodes.csv``, ``summary.json`` and a learning-curve plot."""
+"""What ``hri run`` writes: ``episodes.csv``, ``summary.json``, ``run.json`` and a plot.
+
+A run directory keeps what it made. :class:`RunDir` holds ``DIR/.hri-run.lock``
+(an advisory ``flock``, released by the kernel even on SIGKILL) while a run is
+writing, so two ``hri run`` never share a directory; it records in ``run.json``
+which scenario (a digest of everything but ``seeds`` and ``output``) and which
+finished runs the directory holds, so running again resumes (finished runs are
+kept, the others run) and a changed scenario is refused unless ``--force``.
+Every file is written to a temporary name and renamed, so an interrupt at any
+moment leaves each file either as it was or complete.
+"""
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import json
 import math
+import os
 from collections import defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from hri.errors import HRIError
 from hri.runner import COLUMNS
 
-__all__ = ["CsvAppender", "summarise", "plot_learning_curve"]
+__all__ = [
+    "MANIFEST",
+    "RunDir",
+    "plot_learning_curve",
+    "scenario_digest",
+    "summarise",
+    "write_atomic",
+]
+
+#: the file that says which scenario and which finished runs a run directory holds
+MANIFEST = "run.json"
+LOCK = ".hri-run.lock"
+_FILES = ("episodes.csv", "summary.json", "learning_curve.png", MANIFEST)
 
 
-class CsvAppender:
-    """Appends rows to a CSV file and flushes after every run, so an interrupt loses
-    nothing already computed. Extra columns (learner stats) follow the standard ones."""
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        with tmp.open("wb") as fh:
+            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.fields: list[str] | None = None
-        self._rows: list[dict[str, Any]] = []
 
-    def add(self, rows: list[dict[str, Any]]) -> None:
-        self._rows.extend(rows)
-        extra = sorted({k for r in self._rows for k in r} - set(COLUMNS))
-        fields = [*COLUMNS, *extra]
-        if fields != self.fields:  # a new column: rewrite the whole file
-            self.fields = fields
-            self._write(self._rows, "w")
-        else:
-            self._write(rows, "a")
+def scenario_digest(scenario: Any) -> str:
+    """A digest of what changes a run's episodes: the scenario without ``seeds`` and ``output``."""
+    data = scenario.model_dump(mode="json", exclude={"seeds", "output"})
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
 
-    def _write(self, rows: list[dict[str, Any]], mode: str) -> None:
-        with self.path.open(mode, newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=self.fields, restval="")
-            if mode == "w":
-                w.writeheader()
-            w.writerows(rows)
+
+def _csv_text(rows: list[dict[str, Any]]) -> str:
+    extra = sorted({k for r in rows for k in r} - set(COLUMNS))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=[*COLUMNS, *extra], restval="", lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+class RunDir:
+    """The output directory of ``hri run``: lock, resume, refuse a changed scenario.
+
+    Use :meth:`check` before anything runs (it writes nothing), then, inside
+    :meth:`lock`, :meth:`open` (reads what the directory holds) and :meth:`add`
+    after every finished run.
+    """
+
+    def __init__(self, out: Path, scenario: Any, *, force: bool = False) -> None:
+        self.out = Path(out)
+        self.scenario = scenario
+        self.force = force
+        self.digest = scenario_digest(scenario)
+        self.rows: list[dict[str, Any]] = []
+        self.per_run: dict[str, dict[str, Any]] = {}
+        self.seeds: dict[str, int] = {}
+        #: messages about what was found (runs kept, runs to redo), for the user
+        self.notes: list[str] = []
+
+    def check(self) -> None:
+        """Refuse an output path that cannot hold results, before anything is written."""
+        out = self.out
+        if "\x00" in str(out):
+            raise HRIError(f"{out!r}: an output directory cannot contain a NUL character")
+        if out.exists() and not out.is_dir():
+            raise HRIError(f"{out}: output directory is a file; choose another --out")
+        parent = next((p for p in [out, *out.parents] if p.exists()), Path("."))
+        if not parent.is_dir():
+            raise HRIError(f"{out}: {parent} is a file, not a directory; choose another --out")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise HRIError(f"{out}: {parent} is not writable; choose another --out")
+
+    @contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold ``DIR/.hri-run.lock``: a second ``hri run`` on this directory is refused."""
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+            fh = (self.out / LOCK).open("w")
+        except OSError as exc:
+            raise HRIError(f"{self.out}: cannot write there ({exc.strerror})") from None
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            fcntl = None
+        with fh:
+            if fcntl is not None:
+                try:
+                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    raise HRIError(
+                        f"{self.out}: another 'hri run' is writing to this directory; "
+                        "wait for it or choose another --out"
+                    ) from None
+            try:
+                yield
+            finally:
+                if fcntl is not None:
+                    fcntl.flock(fh, fcntl.LOCK_UN)
+
+    def open(self) -> None:
+        """Read the runs the directory holds; refuse one made by another scenario."""
+        manifest = self.out / MANIFEST
+        present = [f for f in _FILES if (self.out / f).exists()]
+        if not manifest.exists():
+            if present and not self.force:
+                raise HRIError(
+                    f"{self.out}: holds {', '.join(present)} but no {MANIFEST} (not written by "
+                    "this version of 'hri run'); use --force to replace them or choose another --out"
+                )
+            return
+        try:
+            data = json.loads(manifest.read_text(encoding="utf-8"))
+            digest, runs = data["scenario_digest"], dict(data["runs"])
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            if self.force:
+                return
+            raise HRIError(
+                f"{manifest}: unreadable ({type(exc).__name__}: {exc}); use --force to replace "
+                "the results or choose another --out"
+            ) from None
+        if digest != self.digest:
+            if self.force:
+                self.notes.append(
+                    f"--force: replacing the results of scenario {data.get('name')!r}"
+                )
+                return
+            raise HRIError(
+                f"{self.out}: holds {len(runs)} run(s) of another version of scenario "
+                f"{data.get('name')!r} (from {data.get('source')}): the scene, tutors, learner "
+                "or budget differ; use --force to replace them or choose another --out"
+            )
+        by_run: dict[str, list[dict[str, Any]]] = defaultdict(list)
+        try:
+            with (self.out / "episodes.csv").open(newline="", encoding="utf-8") as fh:
+                for row in csv.DictReader(fh):
+                    by_run[row.get("run_id", "")].append({k: v for k, v in row.items() if v != ""})
+        except FileNotFoundError:
+            pass
+        except (OSError, csv.Error, UnicodeDecodeError) as exc:
+            raise HRIError(f"{self.out}/episodes.csv: unreadable ({exc}); use --force") from None
+        for run_id, info in runs.items():
+            rows = by_run.get(run_id, [])
+            if len(rows) != info.get("episodes"):
+                self.notes.append(
+                    f"{run_id}: episodes.csv holds {len(rows)} of its {info.get('episodes')} "
+                    "episodes; running it again"
+                )
+                continue
+            self.rows.extend(rows)
+            self.per_run[run_id] = info["summary"]
+            self.seeds[run_id] = int(info["seed"])
+        if self.per_run:
+            self.notes.insert(0, f"{self.out}: resuming: {len(self.per_run)} finished run(s) kept")
+
+    def done(self, run_id: str) -> bool:
+        return run_id in self.per_run
+
+    def add(self, run_id: str, seed: int, rows: list[dict[str, Any]], summary: dict) -> None:
+        """Record one finished run: episodes.csv, summary.json, then run.json (atomically)."""
+        self.rows.extend(rows)
+        self.per_run[run_id] = summary
+        self.seeds[run_id] = seed
+        write_atomic(self.out / "episodes.csv", _csv_text(self.rows))
+        self.write_summary(summarise(self.rows, self.per_run))
+        counts: dict[str, int] = defaultdict(int)
+        for r in self.rows:
+            counts[str(r["run_id"])] += 1
+        manifest = {
+            "format": "hri-run",
+            "version": 1,
+            "name": self.scenario.name,
+            "source": self.scenario.source,
+            "scenario_digest": self.digest,
+            "runs": {
+                rid: {"seed": self.seeds[rid], "episodes": counts[rid], "summary": s}
+                for rid, s in self.per_run.items()
+            },
+        }
+        write_atomic(self.out / MANIFEST, json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+
+    def write_summary(self, summary: dict[str, Any]) -> None:
+        write_atomic(
+            self.out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n"
+        )
 
 
 def summarise(rows: list[dict[str, Any]], run_summaries: dict[str, dict]) -> dict[str, Any]:
@@ -87,9 +263,7 @@ def plot_learning_curve(rows: list[dict[str, Any]], path: Path, title: str) -> N
     ax.set_title(title)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
     plt.close(fig)
-
-
-def write_summary(path: Path, summary: dict[str, Any]) -> None:
-    path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    write_atomic(path, buf.getvalue())

@@ -9,11 +9,21 @@ key path and what was expected.
 
 from __future__ import annotations
 
+import re
+import string
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 from hri import registry
 from hri.errors import HRIError, ScenarioError
@@ -31,6 +41,23 @@ __all__ = [
 ]
 
 Channel = Literal["demo", "point", "gaze", "feedback"]
+
+#: upper bounds of the schema (docs/scenarios.md, "Limits"), checked before anything is allocated
+MAX_DEMO_EPISODES = 10_000
+MAX_PRACTICE_EPISODES = 100_000
+MAX_STEPS = 1_000_000
+MAX_SEEDS = 100_000
+MAX_SEED = 2**32 - 1
+MAX_TUTORS = 16
+MAX_FILE_BYTES = 1_000_000
+#: names (run ids, output directories): letters, digits, '_', '-', '.', not starting with '.' or '-'
+NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]{0,99}$")
+NAME_RULE = "letters, digits, '_', '-' or '.' (at most 100), not starting with '.' or '-'"
+
+
+def _invalid(message: str) -> PydanticCustomError:
+    """A validation error whose message is ``message`` (no "Value error," prefix)."""
+    return PydanticCustomError("invalid", message)
 
 
 class _Strict(BaseModel):
@@ -72,12 +99,14 @@ class LearnerSpec(_Strict):
 
 
 class Budget(_Strict):
-    demo_episodes: int = Field(0, ge=0, description="episodes in which tutors demonstrate (first)")
+    demo_episodes: int = Field(
+        0, ge=0, le=MAX_DEMO_EPISODES, description="episodes in which tutors demonstrate (first)"
+    )
     practice_episodes: int = Field(
-        20, ge=0, description="episodes the robot acts on its own (after)"
+        20, ge=0, le=MAX_PRACTICE_EPISODES, description="episodes the robot acts on its own (after)"
     )
     max_steps: int | None = Field(
-        None, ge=1, description="step limit per episode (default: the scene's)"
+        None, ge=1, le=MAX_STEPS, description="step limit per episode (default: the scene's)"
     )
     stop_at_criterion: bool = Field(
         False,
@@ -94,12 +123,35 @@ class Budget(_Strict):
 class Seeds(_Strict):
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
-    n: int = Field(1, ge=1, le=100_000, description="number of seeds (runs)")
-    start: int = Field(0, ge=0, description="first seed; seeds are start, start+1, ...")
+    n: int = Field(1, ge=1, le=MAX_SEEDS, description="number of seeds (runs)")
+    start: int = Field(
+        0, ge=0, le=MAX_SEED, description="first seed; seeds are start, start+1, ..."
+    )
     # TOML key "list"; a field of that name would shadow the builtin in annotations
     listed: list[int] | None = Field(
-        None, alias="list", description="explicit seeds (overrides n and start)"
+        None,
+        alias="list",
+        min_length=1,
+        max_length=MAX_SEEDS,
+        description="explicit seeds (overrides n and start)",
     )
+
+    @field_validator("listed")
+    @classmethod
+    def _seed_values(cls, v: list[int] | None) -> list[int] | None:
+        if v is not None:
+            bad = [s for s in v if not 0 <= s <= MAX_SEED]
+            if bad:
+                raise _invalid(f"seeds must be in 0..{MAX_SEED}, got {bad[0]}")
+            if len(set(v)) != len(v):
+                raise _invalid("a seed is listed twice")
+        return v
+
+    @model_validator(mode="after")
+    def _last_seed(self):
+        if self.listed is None and self.start + self.n - 1 > MAX_SEED:
+            raise ValueError(f"start + n - 1 must be at most {MAX_SEED}")
+        return self
 
     def values(self) -> list[int]:
         return (
@@ -110,15 +162,34 @@ class Seeds(_Strict):
 
 
 class Output(_Strict):
-    dir: str = Field("runs/{name}", description="output directory; '{name}' is the scenario's name")
+    dir: str = Field(
+        "runs/{name}",
+        min_length=1,
+        max_length=1000,
+        description="output directory; '{name}' is the scenario's name",
+    )
+
+    @field_validator("dir")
+    @classmethod
+    def _template(cls, v: str) -> str:
+        if "\x00" in v:
+            raise _invalid("must not contain a NUL character")
+        try:
+            fields = list(string.Formatter().parse(v))
+        except ValueError as exc:
+            raise _invalid(f"{exc} (write '{{{{' and '}}}}' for literal braces)") from None
+        for _, field, spec, conv in fields:
+            if field is not None and (field != "name" or spec or conv):
+                raise _invalid(f"unknown placeholder {{{field}}}; the only one is {{name}}")
+        return v
 
 
 class Scenario(_Strict):
     name: str = Field("scenario", description="name used in run ids and the output directory")
-    description: str = Field("", description="free text")
+    description: str = Field("", max_length=10_000, description="free text")
     scene: SceneSpec
     tutors: list[TutorSpec] = Field(
-        default_factory=list, description="tutor_0, tutor_1, ... in order"
+        default_factory=list, max_length=MAX_TUTORS, description="tutor_0, tutor_1, ... in order"
     )
     learner: LearnerSpec = Field(default_factory=LearnerSpec)
     budget: Budget = Field(default_factory=Budget)
@@ -127,8 +198,25 @@ class Scenario(_Strict):
     #: where the scenario was read from (not a TOML key)
     source: str = Field("<dict>", exclude=True)
 
+    @field_validator("name")
+    @classmethod
+    def _safe_name(cls, v: str) -> str:
+        if not NAME_RE.match(v):
+            raise _invalid(f"must be {NAME_RULE}")
+        return v
+
     def out_dir(self) -> Path:
-        return Path(self.output.dir.format(name=self.name))
+        """``output.dir`` with ``{name}`` filled in; a directory made from the name must stay
+        inside the directory the template gives (``runs/{name}`` stays in ``runs``)."""
+        out = Path(self.output.dir.format(name=self.name))
+        head = self.output.dir.partition("{name}")[0]
+        if "{name}" in self.output.dir:
+            parent = Path((head.rsplit("/", 1)[0] or "/") if "/" in head else ".")
+            if not out.resolve().is_relative_to(parent.resolve()):
+                raise ScenarioError(
+                    f"{self.source}: output.dir: {out} does not resolve inside {parent}/"
+                )
+        return out
 
     def tutor_label(self) -> str:
         return "+".join(t.id for t in self.tutors) or "none"
@@ -146,8 +234,9 @@ def _check_params(model: type, params: dict[str, Any], source: str, key: str) ->
 def _check_plugins(sc: Scenario) -> None:
     """Resolve every plugin named in ``sc`` and validate its parameters."""
     src = sc.source
+    imports = registry.imports_allowed()  # "package.module:Attr" ids only after an opt-in
     try:
-        factory = registry.load("hri.scenes", sc.scene.id)
+        factory = registry.load("hri.scenes", sc.scene.id, allow_import=imports)
     except HRIError as exc:
         raise ScenarioError(f"{src}: scene.id: {exc}") from None
     model = getattr(factory, "options_model", None)
@@ -163,7 +252,7 @@ def _check_plugins(sc: Scenario) -> None:
         )
     for i, t in enumerate(sc.tutors):
         try:
-            cls = registry.load("hri.tutors", t.id)
+            cls = registry.load("hri.tutors", t.id, allow_import=imports)
         except HRIError as exc:
             raise ScenarioError(f"{src}: tutors.{i}.id: {exc}") from None
         _check_params(cls.Params, t.params, src, f"tutors.{i}.params")
@@ -175,7 +264,7 @@ def _check_plugins(sc: Scenario) -> None:
                     f"{src}: tutors.{i}.{key}: tutor {t.id!r} does not use {sorted(extra)}; it declares {sorted(declared)}"
                 )
     try:
-        lcls = registry.load("hri.learners", sc.learner.id)
+        lcls = registry.load("hri.learners", sc.learner.id, allow_import=imports)
     except HRIError as exc:
         raise ScenarioError(f"{src}: learner.id: {exc}") from None
     _check_params(lcls.Params, sc.learner.params, src, "learner.params")
@@ -204,8 +293,12 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     if not p.is_file():
         raise ScenarioError(f"{p}: no such file" + (" (it is a directory)" if p.is_dir() else ""))
+    size = p.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ScenarioError(f"{p}: {size} bytes; a TOML file may have at most {MAX_FILE_BYTES}")
     try:
-        return tomllib.loads(p.read_text(encoding="utf-8"))
+        # utf-8-sig: a byte-order mark some editors write is not a TOML statement
+        return tomllib.loads(p.read_text(encoding="utf-8-sig"))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: invalid TOML: {exc}") from None
     except UnicodeDecodeError:
@@ -215,5 +308,12 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file. ``name`` defaults to the file's stem."""
     data = read_toml(path)
-    data.setdefault("name", Path(path).stem)
+    if "name" not in data:
+        stem = Path(path).stem
+        if not NAME_RE.match(stem):
+            raise ScenarioError(
+                f"{path}: name: the file name {stem!r} is not a valid scenario name "
+                f'({NAME_RULE}); give a name = "..." key'
+            )
+        data["name"] = stem
     return scenario_from_dict(data, source=str(path))

@@ -1,27 +1,64 @@
 """``hri segment``: segment recorded demonstrations with a registered segmenter.
 
-A segmenter plugin (entry-point group ``hri.segmenters``) is a callable
+A segmenter plugin (entry-point group ``hri.segmenters``) is a function
 ``segment_file(demos: Path, out: Path, *, n_states: int | None, seed: int) -> Path``
 that reads a demonstrations file (docs/demonstrations.md), fits itself, and
 writes every demonstration's segments as JSON.
+
+The plugin writes to a temporary file beside ``out``; it becomes ``out`` only
+once it parses as strict JSON (no ``NaN`` or ``Infinity``, which JSON does not
+have), so a failing or degenerate segmentation never leaves a broken ``out``.
 """
 
 from __future__ import annotations
 
+import json
+import os
 from pathlib import Path
 
 from hri import registry
 from hri.errors import HRIError
 
-__all__ = ["segment_file"]
+__all__ = ["MAX_STATES", "segment_file"]
+
+#: the largest ``--n-states`` (segments per demonstration)
+MAX_STATES = 100
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(name)
 
 
 def segment_file(
     demos: Path, out: Path, *, method: str = "hmm", n_states: int | None = None, seed: int = 0
 ) -> Path:
+    demos, out = Path(demos), Path(out)
     if not demos.is_file():
         raise HRIError(
             f"{demos}: no such file (expected demonstrations in .npz, see docs/demonstrations.md)"
         )
-    fn = registry.load("hri.segmenters", method)
-    return Path(fn(demos, out, n_states=n_states, seed=seed))
+    if out.is_dir():
+        raise HRIError(f"{out}: is a directory; --out names the JSON file to write")
+    fn = registry.load("hri.segmenters", method, allow_import=registry.imports_allowed())
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HRIError(f"{out}: cannot create its directory ({exc.strerror})") from None
+    tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
+    try:
+        written = Path(fn(demos, tmp, n_states=n_states, seed=seed))
+        try:
+            json.loads(written.read_text(encoding="utf-8"), parse_constant=_no_constant)
+        except ValueError as exc:
+            raise HRIError(
+                f"{demos}: segmenter {method!r} produced no valid JSON ({exc}: a score is not a "
+                "finite number; too few steps in the demonstrations?); nothing written"
+            ) from None
+        except OSError as exc:
+            raise HRIError(f"segmenter {method!r} wrote no file ({exc.strerror})") from None
+        os.replace(written, out)
+    except PermissionError as exc:
+        raise HRIError(f"{out}: cannot write ({exc.strerror})") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    return out

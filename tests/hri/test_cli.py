@@ -142,9 +142,10 @@ BAD = {
         '[scene]\nid = "grid/fetch-v0"\noptions = { n_tutors = 2 }\n',
         r"scene.options.n_tutors: set by the \[\[tutors\]\] list",
     ),
-    "not a module path": (
+    "a module path without --allow-import": (
         '[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "nowhere_xyz:Learner"\n',
-        r"learner.id: learner 'nowhere_xyz:Learner' failed to import module 'nowhere_xyz'",
+        r"learner.id: learner 'nowhere_xyz:Learner' names a Python module, which is imported "
+        r"only with --allow-import",
     ),
 }
 
