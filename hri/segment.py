@@ -13,7 +13,12 @@ have), so a failing or degenerate segmentation never leaves a broken ``out``.
 from __future__ import annotations
 
 import json
+import logging
 import os
+import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from hri import registry
@@ -27,6 +32,33 @@ MAX_STATES = 100
 
 def _no_constant(name: str) -> None:
     raise ValueError(name)
+
+
+class _Keep(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(level=logging.WARNING)
+        self.lines: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.lines.append(f"{record.name}: {record.getMessage()}")
+
+
+@contextmanager
+def _held_warnings() -> Iterator[list[str]]:
+    """Hold the plugin's warnings and log records: printed (one line each) only if it
+    succeeds; a failure is reported by one error line."""
+    lines: list[str] = []
+    handler = _Keep()
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield lines
+    finally:
+        root.removeHandler(handler)
+        lines.extend(handler.lines)
+        lines.extend(f"{w.category.__name__}: {w.message}" for w in caught)
 
 
 def segment_file(
@@ -46,7 +78,8 @@ def segment_file(
         raise HRIError(f"{out}: cannot create its directory ({exc.strerror})") from None
     tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
     try:
-        written = Path(fn(demos, tmp, n_states=n_states, seed=seed))
+        with _held_warnings() as held:
+            written = Path(fn(demos, tmp, n_states=n_states, seed=seed))
         try:
             json.loads(written.read_text(encoding="utf-8"), parse_constant=_no_constant)
         except ValueError as exc:
@@ -57,6 +90,8 @@ def segment_file(
         except OSError as exc:
             raise HRIError(f"segmenter {method!r} wrote no file ({exc.strerror})") from None
         os.replace(written, out)
+        for line in dict.fromkeys(held):  # each distinct warning once
+            print(f"warning: {line}", file=sys.stderr)
     except PermissionError as exc:
         raise HRIError(f"{out}: cannot write ({exc.strerror})") from None
     finally:

@@ -26,8 +26,10 @@ a NumPy ``.npz`` archive with no pickled objects; see ``docs/demonstrations.md``
 from __future__ import annotations
 
 import json
+import math
+import re
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -289,22 +291,65 @@ def save_demos(
     return path
 
 
+#: limits of :func:`load_demos`, checked on each member's header before anything is decompressed
+MAX_DEMOS = 100_000
+MAX_DEMO_FEATURES = 1_000
+MAX_DEMO_VALUES = 50_000_000  # all features_<i> together (400 MB as float64)
+MAX_META_CHARS = 1_000_000
+_MEMBER_RE = re.compile(r"^(meta|(features|phases)_(0|[1-9][0-9]{0,5}))\.npy$")
+
+
+def _npy_header(zf: zipfile.ZipFile, info: zipfile.ZipInfo) -> tuple[tuple[int, ...], np.dtype]:
+    """The shape and dtype a member's ``.npy`` header declares (reads only the header),
+    checked against the member's uncompressed size so the header cannot understate it."""
+    with zf.open(info) as fh:
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+        elif version in ((2, 0), (3, 0)):
+            shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+        else:
+            raise ValueError(f"unsupported .npy version {version}")
+        offset = fh.tell()
+    if dtype.hasobject:
+        raise ValueError("holds Python objects (pickles are never read)")
+    if any(n < 0 for n in shape):
+        raise ValueError(f"declares the shape {shape}")
+    expected = offset + math.prod(shape) * dtype.itemsize
+    if info.file_size != expected:
+        raise ValueError(
+            f"declares shape {shape} of {dtype} ({expected} bytes) but holds {info.file_size} bytes"
+        )
+    return tuple(shape), dtype
+
+
+def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
+    with zf.open(info) as fh:
+        return np.lib.format.read_array(fh, allow_pickle=False)
+
+
 def load_demos(
     path: str | Path,
 ) -> tuple[list[np.ndarray], list[np.ndarray] | None, dict[str, Any]]:
     """Read a file written by :func:`save_demos`.
 
+    Before anything is decompressed, every member's name and its ``.npy``
+    header (shape, dtype, size) are checked: only ``meta``, ``features_<i>``
+    and ``phases_<i>`` for ``i < n_demos``, at most :data:`MAX_DEMOS`
+    demonstrations of at most :data:`MAX_DEMO_FEATURES` features and
+    :data:`MAX_DEMO_VALUES` values in all; then only those members are read.
+
     Returns
     -------
-    demos : list of ``(n_steps_i, n_features)`` float arrays
+    demos : list of ``(n_steps_i, n_features)`` float arrays, ``n_steps_i >= 1``, all finite
     phases : list of ``(n_steps_i,)`` int arrays, or None when the file has none
     meta : dict, the metadata given to :func:`save_demos`
 
     Raises
     ------
     DemoFileError
-        (a ``ValueError``) naming the file and what was expected, for a missing,
-        corrupt or foreign file.
+        (a ``ValueError``) naming the file, the member and what was expected, for a
+        missing, corrupt, foreign or oversized file, an empty demonstration, or NaN/inf values.
     """
     path = Path(path)
     expected = "an .npz archive written by agents.imitation.demos.save_demos (arrays features_<i>, phases_<i>, meta)"
@@ -315,21 +360,44 @@ def load_demos(
     if not path.is_file():
         raise bad("no such file")
     try:
-        # open the file ourselves: np.load leaks its handle when the zip is corrupt
+        # open the file ourselves: a corrupt zip must not leak its handle
         with open(path, "rb") as fh:
-            data = np.load(fh, allow_pickle=False)
-            if not isinstance(data, np.lib.npyio.NpzFile):
+            if fh.read(6) == b"\x93NUMPY":
                 raise bad("a single .npy array, not an .npz archive")
-            with data:
-                contents = {k: data[k] for k in data.files}
+            fh.seek(0)
+            with zipfile.ZipFile(fh) as zf:
+                return _load_members(zf, bad)
     except DemoFileError:
         raise
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError, NotImplementedError) as exc:
         raise bad(f"cannot be read as .npz ({type(exc).__name__}: {exc})") from None
-    if "meta" not in contents:
+
+
+def _load_members(
+    zf: zipfile.ZipFile, bad: Callable[[str], DemoFileError]
+) -> tuple[list[np.ndarray], list[np.ndarray] | None, dict[str, Any]]:
+    infos: dict[str, zipfile.ZipInfo] = {}
+    for info in zf.infolist():
+        if not _MEMBER_RE.match(info.filename):
+            raise bad(f"unexpected member {info.filename[:80]!r}")
+        if info.filename in infos:
+            raise bad(f"member {info.filename!r} appears twice")
+        infos[info.filename.removesuffix(".npy")] = info
+    if "meta" not in infos:
         raise bad("no 'meta' entry")
+    headers: dict[str, tuple[tuple[int, ...], np.dtype]] = {}
+    for key, info in infos.items():
+        try:
+            headers[key] = _npy_header(zf, info)
+        except ValueError as exc:
+            raise bad(f"member {key!r} cannot be read: {exc}") from None
+    shape, dtype = headers["meta"]
+    if shape != () or dtype.kind != "U" or dtype.itemsize > 4 * MAX_META_CHARS:
+        raise bad(
+            f"'meta' is {dtype} of shape {shape}, expected a string of at most {MAX_META_CHARS} characters"
+        )
     try:
-        header = json.loads(str(contents["meta"]))
+        header = json.loads(str(_read_member(zf, infos["meta"])))
     except json.JSONDecodeError as exc:
         raise bad(f"'meta' is not JSON ({exc})") from None
     if not isinstance(header, dict) or header.get("format") != "hri-demonstrations":
@@ -339,30 +407,55 @@ def load_demos(
             f"format version {header.get('version')!r} is not supported (this reader reads {FORMAT_VERSION})"
         )
     n = header.get("n_demos")
-    if not isinstance(n, int) or n < 1:
-        raise bad(f"'n_demos' is {n!r}, expected a positive integer")
-    demos: list[np.ndarray] = []
-    phases: list[np.ndarray] | None = [] if header.get("has_phases") else None
+    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= MAX_DEMOS:
+        raise bad(f"'n_demos' is {n!r}, expected an integer in 1..{MAX_DEMOS}")
+    with_phases = bool(header.get("has_phases"))
+    wanted = {"meta"} | {f"features_{i}" for i in range(n)}
+    if with_phases:
+        wanted |= {f"phases_{i}" for i in range(n)}
+    extra = sorted(set(infos) - wanted, key=lambda k: (len(k), k))
+    if extra:
+        raise bad(f"unexpected member {extra[0]!r} (n_demos is {n}, has_phases {with_phases})")
+    total = 0
     for i in range(n):
         key = f"features_{i}"
-        if key not in contents:
+        if key not in headers:
             raise bad(f"missing array {key!r} (n_demos is {n})")
-        d = contents[key]
-        if d.ndim != 2 or not np.issubdtype(d.dtype, np.number):
+        shape, dtype = headers[key]
+        if len(shape) != 2 or dtype.kind not in "fiu":
+            raise bad(f"{key!r} has shape {shape} and dtype {dtype}, expected a 2-D numeric array")
+        if shape[0] < 1 or not 1 <= shape[1] <= MAX_DEMO_FEATURES:
             raise bad(
-                f"{key!r} has shape {d.shape} and dtype {d.dtype}, expected a 2-D numeric array"
+                f"{key!r} has shape {shape}, expected at least 1 step and 1..{MAX_DEMO_FEATURES} features"
             )
-        demos.append(d.astype(float))
-        if phases is not None:
+        total += shape[0] * shape[1]
+        if total > MAX_DEMO_VALUES:
+            raise bad(f"the demonstrations hold more than {MAX_DEMO_VALUES} values (at {key!r})")
+        if with_phases:
             pkey = f"phases_{i}"
-            if pkey not in contents:
+            if pkey not in headers:
                 raise bad(f"missing array {pkey!r}")
-            p = contents[pkey]
-            if p.shape != (len(d),) or not np.issubdtype(p.dtype, np.integer):
+            pshape, pdtype = headers[pkey]
+            if pshape != (shape[0],) or pdtype.kind not in "iu":
                 raise bad(
-                    f"{pkey!r} has shape {p.shape} and dtype {p.dtype}, expected ({len(d)},) integers"
+                    f"{pkey!r} has shape {pshape} and dtype {pdtype}, expected ({shape[0]},) integers"
                 )
-            phases.append(p.astype(np.int64))
-    if len({d.shape[1] for d in demos}) != 1:
+    if len({headers[f"features_{i}"][0][1] for i in range(n)}) != 1:
         raise bad("demonstrations have different numbers of features")
-    return demos, phases, dict(header.get("meta", {}))
+    demos: list[np.ndarray] = []
+    phases: list[np.ndarray] | None = [] if with_phases else None
+    for i in range(n):
+        key = f"features_{i}"
+        d = _read_member(zf, infos[key]).astype(float, copy=False)
+        finite = np.isfinite(d).all(axis=1)
+        if not finite.all():
+            raise bad(
+                f"{key!r} holds NaN or infinite values (first in row {int(np.argmin(finite))})"
+            )
+        demos.append(d)
+        if phases is not None:
+            phases.append(_read_member(zf, infos[f"phases_{i}"]).astype(np.int64, copy=False))
+    meta = header.get("meta", {})
+    if not isinstance(meta, dict):
+        raise bad(f"'meta.meta' is {type(meta).__name__}, expected a JSON object")
+    return demos, phases, dict(meta)
