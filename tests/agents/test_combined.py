@@ -1,4 +1,4 @@
-"""The combined learner: each part works and each can be switched off."""
+"""The first-round combined learner (`combined_cells`, keyed on cells): each part works and each can be switched off."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def scenario(learner_params, tutors, demos=3, practice=60):
             "name": "c",
             "scene": TASK,
             "tutors": tutors,
-            "learner": {"id": "combined", "params": {"epsilon": 0.1, **learner_params}},
+            "learner": {"id": "combined_cells", "params": {"epsilon": 0.1, **learner_params}},
             "budget": {"demo_episodes": demos, "practice_episodes": practice, "max_steps": 100},
         },
         "test",

@@ -1,0 +1,619 @@
+"""The combined learner that generalises across layouts: skills from demonstrations, bound to
+referents by attribute and by the tutor's cues, chosen by SMDP Q-learning shaped by feedback.
+
+Pipeline (every part switchable for ablations, :class:`~agents.skills.params.SkillParams`)::
+
+    demonstrations --HMMSegmenter, boundaries snapped to hand events--> segments tied to referents
+    segments --(referent kind, end action, hand condition)--> skills (options, agents.skills.library)
+    options = learned skills x visible referents + innate walks to a referent + primitive actions
+    values: SMDP Q-learning over (symbolic state, option), both keyed by attributes, never cells
+            + replay of the demonstrated segments (and their walk/primitive parts) with a margin
+            + potential-based shaping by the demonstrations' relations reached
+    feedback: lands on the option that was running at the credited step
+              (Advise policy shaping or reward shaping) and, within the episode, on its binding
+    cues: the pointing/gaze posterior over referents multiplies the option policy; when another
+          referent becomes far more likely, the running option is interrupted (re-binding)
+    navigation: a wall map learned from every move (agents.skills.navigation)
+
+What it keeps (values, advice, skills, walls) is the same whichever cells the objects occupy,
+so a skill learned in one layout runs in any other. Grid scenes only (``position``, ``holding``,
+``objects``, ``places`` in the observation).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+
+from agents.rl.credit import StepHistory, credit_weights
+from agents.rl.cues import ReferentPosterior
+from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
+from agents.rl.learner import executed_action
+from agents.skills.library import DemoStep, Skill, learn_skills, segment_demo
+from agents.skills.navigation import MOVES, WallMap
+from agents.skills.params import SkillParams
+from agents.skills.persist import LearnerFileError, read_document, to_tuples, write_document
+from agents.skills.symbols import Referent, grid_referents, symbolic_state
+from hri.learner_api import Learner, demo_features
+
+__all__ = ["Option", "SkillLearner"]
+
+REQUIRED_KEYS = frozenset({"position", "holding", "objects", "places"})
+
+
+@dataclass(frozen=True)
+class Option:
+    """A skill bound to a referent (or a primitive, ``referent`` None)."""
+
+    skill: Skill
+    referent: Referent | None
+
+    @property
+    def key(self) -> tuple:
+        return (self.skill.name, None if self.referent is None else self.referent.key)
+
+
+@dataclass
+class _Running:
+    """The option under way and what it has collected since it started."""
+
+    option: Option
+    state: Hashable
+    ret: float = 0.0
+    tau: int = 0
+    done: bool = False
+    arrival: tuple | None = None  # (state, refs, cell, ret, tau) when it reached its referent
+    trace: list = field(default_factory=list)
+
+
+def _task_part(state: tuple) -> tuple:
+    """What is held and what lies where: the part of the state an option is meant to change."""
+    return state[0], state[2]
+
+
+def _key_state(state: tuple, okey: tuple) -> tuple:
+    """The state an option's value is keyed on: options about a referent find it wherever the
+    robot stands, so they see only the task part; a primitive acts where the robot is, so it
+    also sees what the robot stands on (a state abstraction per option, as in MAXQ)."""
+    return state if okey[1] is None else _task_part(state)
+
+
+def _innate_skills(n_actions: int) -> list[Skill]:
+    """What the robot can do before any demonstration: walk to what it sees, or act in place."""
+    out = [
+        Skill("walk:object", "object", None, "any"),
+        Skill("walk:place", "place", None, "any"),
+    ]
+    out += [Skill(f"act:a{a}", None, a, "any") for a in range(n_actions) if a not in MOVES]
+    return out
+
+
+class SkillLearner(Learner):
+    """Demonstrated skills bound to referents + SMDP Q-learning with feedback and cues (grid)."""
+
+    description: ClassVar[str] = (
+        "generalising combined learner: HMM skills bound to referents by attribute and cues, "
+        "SMDP Q-learning over options with Advise feedback; layout-free; save/load"
+    )
+    Params: ClassVar[type] = SkillParams
+    params: SkillParams
+
+    # -- set-up -------------------------------------------------------------------
+    def setup(self, observation_space, action_space, generator) -> None:
+        super().setup(observation_space, action_space, generator)
+        keys = set(getattr(observation_space, "spaces", {}))
+        if not REQUIRED_KEYS <= keys:
+            raise ValueError(
+                f"{type(self).__name__} needs a grid observation with {sorted(REQUIRED_KEYS)}; "
+                f"got keys {sorted(keys)} (use 'tabular', 'dqn' or the tabletop pipeline elsewhere)"
+            )
+        if not isinstance(action_space, spaces.Discrete):
+            raise TypeError(
+                f"{type(self).__name__} needs a Discrete action space, got {action_space}"
+            )
+        p = self.params
+        self.n_actions = int(action_space.n)
+        size = int(np.ceil(float(np.max(observation_space["position"].high))))
+        self.walls_ = WallMap(size)
+        self.skills_: list[Skill] = _innate_skills(self.n_actions)
+        self.q_: dict[tuple, float] = {}
+        self.advice_: dict[tuple, float] = {}
+        self.relations_: set[tuple] = set()  # (object, place) the demonstrations ended with
+        self.carried_: set[tuple] = set()  # objects the demonstrations carried
+        self.demos_: list[list[DemoStep]] = []
+        self.demo_features_: list[np.ndarray] = []
+        self.segmenter_ = None
+        self.segment_counts_: dict[str, int] = {}
+        self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
+        self.history = StepHistory(len(self.credit_))
+        n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
+        self.n_referents = int(n_ref)
+        self.cues_: ReferentPosterior | None = None
+        if p.use_cues:
+            dim = (observation_space["point"].shape[1] - 1) // 2
+            self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
+        self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
+        self.episode_ = -1
+
+    # -- options ------------------------------------------------------------------
+    def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
+        held = state[0]
+        out = []
+        for skill in self.skills_:
+            if (skill.needs == "empty" and held is not None) or (
+                skill.needs == "holding" and held is None
+            ):
+                continue
+            if skill.referent_kind is None:
+                out.append(Option(skill, None))
+                continue
+            for r in refs:
+                if r.kind != skill.referent_kind or r.cell is None or r.key == held:
+                    continue
+                if skill.end_action is None and r.cell == cell:
+                    continue  # a walk to where the robot already is would take no step
+                out.append(Option(skill, r))
+        return out
+
+    def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
+        q0 = self.params.q_init
+        return np.array([self.q_.get((_key_state(state, o.key), o.key), q0) for o in options])
+
+    def _grounding(self) -> np.ndarray:
+        """``(n_referents,)`` this episode's belief about what the tutor means (cues x feedback)."""
+        z = self._binding_evidence.copy()
+        if self.cues_ is not None:
+            z += np.log(np.maximum(self.cues_.posterior(), 1e-300))
+        z -= z.max()
+        g = np.exp(z)
+        return g / g.sum()
+
+    def _cue_factor(self, options: list[Option]) -> np.ndarray:
+        """How much the tutor's cues (and this episode's feedback) favour each option.
+
+        A cue is read as evidence of reliability ``rho = cue_weight``: the likelihood of an
+        option about referent ``k`` is ``(1 - rho) + rho * n * g_k`` (1 under a uniform belief
+        ``g``); primitives are about no referent (1). The demonstrated values can so outweigh
+        a misleading cue, and a confident cue outweighs values that do not tell referents apart.
+        """
+        rho = self.params.cue_weight
+        g = self._grounding() * self.n_referents
+        return np.array(
+            [
+                1.0 if o.referent is None else (1.0 - rho) + rho * g[o.referent.index]
+                for o in options
+            ]
+        )
+
+    def option_probs(self, state: tuple, options: list[Option]) -> np.ndarray:
+        """``(len(options),)`` the distribution an option is drawn from in ``state``."""
+        p = self.params
+        q = self._q(state, options)
+        probs = (
+            softmax_probs(q, p.temperature)
+            if p.exploration == "softmax"
+            else epsilon_greedy_probs(q, self.epsilon_)
+        )
+        if p.feedback == "policy_shaping":
+            delta = np.array(
+                [self.advice_.get((_key_state(state, o.key), o.key), 0.0) for o in options]
+            )
+            probs = probs / (1.0 + np.exp(-delta * self._log_odds))  # Advise, Griffith et al. 2013
+        if self.cues_ is not None or self._binding_evidence.any():
+            probs = probs * self._cue_factor(options)
+        total = probs.sum()
+        return probs / total if total > 0 else np.full(len(options), 1.0 / len(options))
+
+    def _choose(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> None:
+        options = self._available(state, refs, cell)
+        option = options[sample(self.option_probs(state, options), self.rng)]
+        self._run = _Running(option, state)
+        self._ep["options"] += 1
+
+    def _option_action(self, refs: list[Referent], cell: tuple[int, int]) -> int | None:
+        """The running option's next primitive; None when it has nothing left to do."""
+        run = self._run
+        opt = run.option
+        if opt.referent is None:
+            return opt.skill.end_action if run.tau == 0 else None
+        target = next((r for r in refs if r.key == opt.referent.key), None)
+        if target is None or target.cell is None:
+            return None  # lost from view
+        if cell != target.cell:
+            return self.walls_.step_toward(cell, target.cell)
+        if run.arrival is None:
+            run.arrival = (self._state, self._refs, cell, run.ret, run.tau)
+        return opt.skill.end_action
+
+    def _should_rebind(self) -> bool:
+        """Interrupt when another referent of the same kind is far more likely than the bound one."""
+        opt = self._run.option
+        if opt.referent is None or (self.cues_ is None and not self._binding_evidence.any()):
+            return False
+        g = self._grounding()
+        rivals = [
+            g[r.index]
+            for r in self._refs
+            if r.kind == opt.referent.kind and r.cell is not None and r.key != opt.referent.key
+        ]
+        return bool(rivals) and max(rivals) > self.params.rebind_ratio * g[opt.referent.index]
+
+    def _rechoose(self) -> None:
+        """Choose again in the middle of an option; keep it running if the choice is the same."""
+        run = self._run
+        self._choose(self._state, self._refs, self._cell)
+        if self._run.option.key == run.option.key:
+            self._run = run  # same option: nothing was interrupted
+            self._ep["options"] -= 1
+            return
+        self._ep["rebinds"] += 1
+        new, self._run = self._run, run
+        self._finish(interrupted=True)
+        self._run = new
+
+    # -- the protocol -------------------------------------------------------------
+    def start_episode(self, observation: dict[str, Any]) -> None:
+        p = self.params
+        self.episode_ += 1
+        self.epsilon_ = DecaySchedule(p.epsilon, p.epsilon_decay, p.epsilon_min)(self.episode_)
+        self.history.clear()
+        self._binding_evidence = np.zeros(self.n_referents)
+        if self.cues_ is not None:
+            self.cues_.reset()
+        self._perceive(observation)
+        self._run: _Running | None = None
+        self._proposed: int | None = None
+        self._demo_steps: list[DemoStep] = []
+        self._feats = [demo_features(observation)]
+        self._ep = dict.fromkeys(
+            ("return", "steps", "demonstrated_steps", "feedback_received", "options", "rebinds"),
+            0.0,
+        )
+
+    def _perceive(self, observation: dict[str, Any]) -> None:
+        self._refs = grid_referents(observation)
+        self._state = symbolic_state(observation, self._refs)
+        self._cell = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
+        if self.cues_ is not None:
+            pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in self._refs]) + 0.5
+            known = np.array([r.cell is not None for r in self._refs])
+            self.cues_.update(pos, observation.get("point"), observation.get("gaze"), known)
+
+    def act(self, observation: dict[str, Any]) -> int:
+        if self._run is not None and not self._run.done and self._should_rebind():
+            self._rechoose()
+        for _ in range(3):  # a walk that has arrived ends; choose again
+            if self._run is None or self._run.done:
+                self._choose(self._state, self._refs, self._cell)
+            a = self._option_action(self._refs, self._cell)
+            if a is not None:
+                break
+            self._finish()
+        else:
+            a = 0
+        self._proposed = int(a)
+        return self._proposed
+
+    def observe(self, observation, reward, terminated, truncated, info) -> None:
+        a = executed_action(observation, info, self._proposed)
+        before = (self._state, self._refs, self._cell)
+        self._perceive(observation)
+        self.walls_.observe(before[2], a, self._cell)
+        demonstrated = int(observation.get("demonstrated", 0)) == 1
+        r = float(reward)
+        if demonstrated:
+            self._demo_steps.append(
+                DemoStep(
+                    before[2],
+                    before[0],
+                    before[1],
+                    a,
+                    r,
+                    self._state,
+                    bool(terminated),
+                    self._refs,
+                    self._cell,
+                )
+            )
+            self._run = None  # the tutor drove: whatever the robot had in mind is abandoned
+            self.history.push(None, -1)
+        elif self._run is not None:
+            run = self._run
+            run.ret += self.params.gamma**run.tau * r
+            run.tau += 1
+            self.history.push((run.state, run.option.key, run.option.referent), a)
+            opt = run.option
+            ended = (
+                opt.referent is None
+                or (opt.skill.end_action is not None and run.arrival is not None)
+                or _task_part(self._state) != _task_part(run.state)
+                or run.tau >= self.params.option_timeout
+            )
+            if ended or terminated or truncated:
+                self._finish(terminal=bool(terminated))
+        self._feats.append(demo_features(observation))
+        self._learn_from_feedback(observation)
+        self._ep["return"] += r
+        self._ep["steps"] += 1
+        self._ep["demonstrated_steps"] += float(demonstrated)
+
+    def _learn_from_feedback(self, observation: dict[str, Any]) -> None:
+        p = self.params
+        for h in np.asarray(observation.get("feedback", ()), float).ravel():
+            if h == 0.0:
+                continue
+            self._ep["feedback_received"] += 1
+            sign = float(np.sign(h))
+            for entry, _, w in self.history.credited(self.credit_):
+                if entry is None:
+                    continue
+                state, okey, referent = entry
+                state = _key_state(state, okey)
+                if p.feedback == "policy_shaping":
+                    self.advice_[(state, okey)] = self.advice_.get((state, okey), 0.0) + sign * w
+                elif p.feedback == "reward_shaping":
+                    q = self.q_.get((state, okey), p.q_init)
+                    self.q_[(state, okey)] = q + p.alpha * p.beta * sign * w
+                if p.feedback != "none" and referent is not None:
+                    # within this episode, feedback on what the robot went for is about the binding
+                    self._binding_evidence[referent.index] += sign * w * self._log_odds
+
+    def end_episode(self) -> None:
+        if self._run is not None and not self._run.done:
+            self._finish()
+        if self._demo_steps:
+            self.demos_.append(self._demo_steps)
+            self.demo_features_.append(np.array(self._feats[: len(self._demo_steps) + 1]))
+            self._learn_from_demos()
+
+    # -- values -------------------------------------------------------------------
+    def _potential(self, state: tuple, terminal: bool) -> float:
+        if terminal or not self.relations_:
+            return 0.0
+        done = len(self.relations_.intersection(state[2]))
+        holding = 0.5 if state[0] in self.carried_ else 0.0
+        return self.params.subgoal_bonus * (done + holding)
+
+    def _update(self, state, okey, ret, tau, next_state, next_options, terminal) -> None:
+        p = self.params
+        target = ret
+        if not terminal and next_options:
+            target += p.gamma**tau * float(self._q(next_state, next_options).max())
+        key = (_key_state(state, okey), okey)
+        q = self.q_.get(key, p.q_init)
+        self.q_[key] = q + p.alpha * (target - q)
+
+    def _finish(self, terminal: bool = False, interrupted: bool = False) -> None:
+        run, p = self._run, self.params
+        run.done = True
+        if run.tau == 0:
+            return
+        shaping = p.gamma**run.tau * self._potential(self._state, terminal) - self._potential(
+            run.state, False
+        )
+        options = self._available(self._state, self._refs, self._cell)
+        self._update(
+            run.state, run.option.key, run.ret + shaping, run.tau, self._state, options, terminal
+        )
+        # intra-option learning: a skill that walked and then acted also teaches the walk and the act
+        opt = run.option
+        if not interrupted and opt.skill.learned and run.arrival is not None:
+            a_state, a_refs, a_cell, a_ret, a_tau = run.arrival
+            if a_tau > 0:
+                walk = self._walk_key(opt)
+                self._update(
+                    run.state,
+                    walk,
+                    a_ret,
+                    a_tau,
+                    a_state,
+                    self._available(a_state, a_refs, a_cell),
+                    False,
+                )
+            act = (f"act:a{opt.skill.end_action}", None)
+            step_ret = (run.ret - a_ret) / p.gamma**a_tau
+            self._update(a_state, act, step_ret, run.tau - a_tau, self._state, options, terminal)
+
+    @staticmethod
+    def _walk_key(opt: Option) -> tuple:
+        return (f"walk:{opt.skill.referent_kind}", opt.referent.key)
+
+    # -- imitation ----------------------------------------------------------------
+    def _learn_from_demos(self) -> None:
+        """Segment every demonstration, learn the skills, replay the segments onto the values."""
+        p = self.params
+        labels: list[np.ndarray | None] = [None] * len(self.demos_)
+        if p.segmentation:
+            labels = self._segment()
+        pieces_by_demo, counts = [], {"hmm": 0, "snapped": 0, "dropped": 0, "added": 0}
+        all_segments = []
+        for steps, lab in zip(self.demos_, labels, strict=True):
+            segments, c = segment_demo(steps, lab)
+            for k in counts:
+                counts[k] += c[k]
+            all_segments.append((steps, segments))
+        self.segment_counts_ = counts
+        if p.segmentation:
+            innate = [s for s in self.skills_ if not s.learned]
+            known = {s.name for s in innate}
+            learned = [s for s in learn_skills([seg for _, segs in all_segments for seg in segs])]
+            self.skills_ = innate + [s for s in learned if s.name not in known]
+        by_sig = {(s.referent_kind, s.end_action, s.needs): s for s in self.skills_ if s.learned}
+        for steps, segments in all_segments:
+            pieces_by_demo.append(self._pieces(steps, segments, by_sig))
+            final = steps[-1].next_state
+            self.relations_.update(final[2])
+            self.carried_.update(s.next_state[0] for s in steps if s.next_state[0] is not None)
+        if not p.imitation:
+            return
+        for _ in range(p.demo_replays):
+            for pieces in pieces_by_demo:
+                for piece in reversed(pieces):
+                    self._update(*piece[:7])
+        if p.demo_margin > 0:
+            for pieces in pieces_by_demo:
+                for state, okey, *_rest, avail_here, top in pieces:
+                    if not top or not avail_here:
+                        continue
+                    others = [o for o in avail_here if o.key != okey]
+                    if not others:
+                        continue
+                    best = float(self._q(state, others).max())
+                    key = (_key_state(state, okey), okey)
+                    if self.q_.get(key, p.q_init) < best + p.demo_margin:
+                        self.q_[key] = best + p.demo_margin
+
+    def _segment(self) -> list[np.ndarray | None]:
+        from agents.imitation.segmentation import HMMSegmenter
+
+        feats = self.demo_features_
+        usable = [f for f in feats if len(f) >= 4]
+        if not usable:
+            return [None] * len(feats)
+        seed = int(self.rng.integers(2**31))
+        try:
+            self.segmenter_ = HMMSegmenter(n_states=self.params.n_skills, random_state=seed).fit(
+                usable
+            )
+        except ValueError:  # too little data for any model: ground segments in hand events only
+            self.segmenter_ = None
+            return [None] * len(feats)
+        return [self.segmenter_.predict(f) if len(f) >= 4 else None for f in feats]
+
+    def _pieces(self, steps: list[DemoStep], segments, by_sig) -> list[tuple]:
+        """SMDP transitions of one demonstration: each segment as its skill, its walk and its act.
+
+        A piece is ``(state, option key, return, tau, next state, next options, terminal,
+        options available at the start, top-level?)``; the margin applies to top-level pieces.
+        """
+        g = self.params.gamma
+        out = []
+        for seg in segments:
+            first, last = steps[seg.start], steps[seg.end]
+            ret = sum(g**k * steps[seg.start + k].reward for k in range(seg.end - seg.start + 1))
+            tau = seg.end - seg.start + 1
+            nxt = (
+                last.next_state,
+                self._available(last.next_state, last.next_refs, last.next_cell),
+            )
+            here = self._available(first.state, first.refs, first.cell)
+            skill = by_sig.get((seg.referent_kind, seg.end_action, seg.needs))
+            if skill is not None:
+                out.append(
+                    (
+                        first.state,
+                        (skill.name, seg.referent),
+                        ret,
+                        tau,
+                        *nxt,
+                        last.terminated,
+                        here,
+                        True,
+                    )
+                )
+            walk_tau = tau - 1
+            at_ref = self._available(last.state, last.refs, last.cell)
+            if walk_tau > 0:
+                walk_ret = ret - g**walk_tau * last.reward
+                walk = (f"walk:{seg.referent_kind}", seg.referent)
+                out.append(
+                    (
+                        first.state,
+                        walk,
+                        walk_ret,
+                        walk_tau,
+                        last.state,
+                        at_ref,
+                        False,
+                        here,
+                        skill is None,
+                    )
+                )
+            act = (f"act:a{seg.end_action}", None)
+            out.append(
+                (last.state, act, last.reward, 1, *nxt, last.terminated, at_ref, skill is None)
+            )
+        return out
+
+    # -- reporting ----------------------------------------------------------------
+    def demo_segmentation(self) -> list[np.ndarray]:
+        """The HMM's labels per step of each recorded demonstration (empty if not segmented)."""
+        if self.segmenter_ is None:
+            return []
+        return [self.segmenter_.predict(f) for f in self.demo_features_]
+
+    def stats(self) -> dict[str, float]:
+        out = dict(self._ep)
+        out.update(
+            {
+                "epsilon": float(self.epsilon_),
+                "n_values": float(len(self.q_)),
+                "n_skills": float(sum(s.learned for s in self.skills_)),
+                "n_demos": float(len(self.demos_)),
+                "n_walls": float(self.walls_.n_walls()),
+            }
+        )
+        if self.cues_ is not None:
+            out["cue_confidence"] = self.cues_.confidence()
+        return out
+
+    def describe(self) -> dict[str, Any]:
+        """What was learned, for people: skills, the demonstrations' segments, the best options."""
+        best: dict[Hashable, tuple[tuple, float]] = {}
+        for (state, okey), v in self.q_.items():
+            if state not in best or v > best[state][1]:
+                best[state] = (okey, v)
+        return {
+            "skills": [s.to_dict() for s in self.skills_ if s.learned],
+            "segments": self.segment_counts_,
+            "policy": {repr(s): (repr(o), round(v, 3)) for s, (o, v) in best.items()},
+        }
+
+    # -- persistence --------------------------------------------------------------
+    def save(self, path: str | Path) -> None:
+        """Write everything learned to ``path`` (JSON, :mod:`agents.skills.persist`)."""
+        blocked = np.argwhere(self.walls_.blocked).tolist()
+        write_document(
+            path,
+            {
+                "params": self.params.model_dump(),
+                "skills": [s.to_dict() for s in self.skills_],
+                "q": [[s, o, v] for (s, o), v in self.q_.items()],
+                "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
+                "walls": {"size": self.walls_.size, "blocked": blocked},
+                "relations": sorted(self.relations_),
+                "carried": sorted(self.carried_),
+                "episodes": self.episode_ + 1,
+                "n_demos": len(self.demos_),
+            },
+        )
+
+    def load(self, path: str | Path) -> SkillLearner:
+        """Restore what :meth:`save` wrote into this (set-up) learner; the parameters stay this one's."""
+        doc = read_document(path)
+        size = doc["walls"].get("size")
+        if size != self.walls_.size:
+            raise LearnerFileError(
+                f"{path}: key 'walls.size' is {size!r}, this scene's floor is {self.walls_.size}"
+            )
+        try:
+            skills = [Skill(**s) for s in doc["skills"]]
+            q = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q"]}
+            advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
+            blocked = np.zeros_like(self.walls_.blocked)
+            for y, x, a in doc["walls"]["blocked"]:
+                blocked[y, x, a] = True
+        except (TypeError, ValueError, IndexError) as exc:
+            raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
+        self.skills_, self.q_, self.advice_ = skills, q, advice
+        self.walls_.blocked = blocked
+        self.walls_._dist.clear()
+        self.relations_ = {to_tuples(r) for r in doc["relations"]}
+        self.carried_ = {to_tuples(c) for c in doc["carried"]}
+        self.episode_ = int(doc["episodes"]) - 1
+        return self

@@ -1,0 +1,80 @@
+"""Parameters of the skill learner (names as in agents.rl.learner where they mean the same)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from hri.learner_api import LearnerParams
+
+__all__ = ["SkillParams"]
+
+
+class SkillParams(LearnerParams):
+    alpha: float = Field(0.5, gt=0.0, le=1.0, description="SMDP Q-learning step size")
+    gamma: float = Field(0.99, ge=0.0, le=1.0, description="discount per primitive step")
+    q_init: float = Field(0.0, description="initial Q value of every (state, option)")
+    exploration: Literal["epsilon_greedy", "softmax"] = Field(
+        "epsilon_greedy", description="exploration rule over options"
+    )
+    epsilon: float = Field(0.1, ge=0.0, le=1.0, description="epsilon-greedy: at episode 0")
+    epsilon_decay: float = Field(0.97, gt=0.0, le=1.0, description="per-episode decay of epsilon")
+    epsilon_min: float = Field(0.0, ge=0.0, le=1.0, description="floor of the decayed epsilon")
+    temperature: float = Field(0.05, ge=0.0, description="softmax: temperature in Q units")
+    feedback: Literal["none", "reward_shaping", "policy_shaping"] = Field(
+        "policy_shaping",
+        description="how evaluative feedback is used, at the level of the option it lands on",
+    )
+    beta: float = Field(0.5, ge=0.0, description="reward_shaping: Q units per feedback unit")
+    consistency: float = Field(
+        0.8,
+        gt=0.5,
+        lt=1.0,
+        description="policy_shaping and re-binding: the assumed consistency C of the tutor",
+    )
+    feedback_lag: int = Field(
+        1, ge=0, le=50, description="steps back the feedback refers to (agents.rl.credit)"
+    )
+    credit: Literal["point", "uniform", "gamma"] = Field(
+        "point", description="spread of one feedback signal over past steps"
+    )
+    credit_spread: int = Field(1, ge=0, le=20, description="uniform credit: half-width in steps")
+    credit_shape: float = Field(2.0, gt=1.0, le=50.0, description="gamma credit: shape")
+    use_cues: bool = Field(
+        True, description="ground options in the referent inferred from pointing/gaze rays"
+    )
+    cue_weight: float = Field(
+        0.8,
+        ge=0.0,
+        le=1.0,
+        description="assumed reliability of cues: an option about referent k is weighted by "
+        "(1 - w) + w n P(k | rays) (0: ignore cues, 1: trust them fully)",
+    )
+    cue_decay: float = Field(0.9, ge=0.0, le=1.0, description="per-step discount of cue evidence")
+    point_noise: float = Field(0.08, ge=0.0, description="assumed angular noise of pointing (rad)")
+    gaze_noise: float = Field(0.15, ge=0.0, description="assumed angular noise of gaze (rad)")
+    rebind_ratio: float = Field(
+        4.0,
+        gt=1.0,
+        description="interrupt an option when another referent is this many times more probable",
+    )
+    imitation: bool = Field(
+        True, description="learn option values from the demonstrations (SMDP replay + margin)"
+    )
+    segmentation: bool = Field(
+        True,
+        description="segment demonstrations (HMM) into skills bound to referents; off: "
+        "demonstrations are replayed onto the innate walk and primitive options only",
+    )
+    n_skills: int | None = Field(
+        None, ge=1, le=20, description="HMM states (None: chosen by the segmenter's criterion)"
+    )
+    demo_replays: int = Field(20, ge=0, le=1000, description="backward sweeps after each demo")
+    demo_margin: float = Field(
+        0.05, ge=0.0, description="Q margin of a demonstrated option over the others"
+    )
+    subgoal_bonus: float = Field(
+        0.2, ge=0.0, description="potential per demonstrated relation reached (shaping)"
+    )
+    option_timeout: int = Field(60, ge=1, le=10_000, description="steps before an option gives up")

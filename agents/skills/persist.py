@@ -1,0 +1,98 @@
+"""Saving and loading a skill learner: one JSON document, no pickle.
+
+Format ``hri.skill-learner`` version 1::
+
+    {"format": "hri.skill-learner", "version": 1,
+     "params": {...},                      # the learner's parameters, as given
+     "skills": [{"name", "referent_kind", "end_action", "needs", "learned"}, ...],
+     "q": [[state, option, value], ...],   # state and option as nested lists (tuples in memory)
+     "advice": [[state, option, delta], ...],
+     "walls": {"size": n, "blocked": [[y, x, action], ...]},
+     "relations": [[object, place], ...],  # the demonstrations' final relations (shaping)
+     "carried": [object, ...],
+     "episodes": n, "n_demos": n}
+
+A state is ``[held, at, relations]`` and an option ``[skill name, referent]`` with
+referents as ``["object", colour, shape]`` or ``["place", k]``
+(:mod:`agents.skills.symbols`). Loading checks the format, the version and every
+field's type, and raises :class:`LearnerFileError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from hri.errors import HRIError
+
+__all__ = ["FORMAT", "VERSION", "LearnerFileError", "read_document", "to_tuples", "write_document"]
+
+FORMAT = "hri.skill-learner"
+VERSION = 1
+_REQUIRED = {
+    "params": dict,
+    "skills": list,
+    "q": list,
+    "advice": list,
+    "walls": dict,
+    "relations": list,
+    "carried": list,
+    "episodes": int,
+}
+
+
+class LearnerFileError(HRIError, ValueError):
+    """A learner file that cannot be read: not JSON, another format or version, or a bad field."""
+
+
+def to_tuples(value: Any) -> Any:
+    """Lists (from JSON) back to the tuples the learner keys its tables on."""
+    if isinstance(value, list):
+        return tuple(to_tuples(v) for v in value)
+    return value
+
+
+def write_document(path: str | Path, doc: dict[str, Any]) -> None:
+    """Write atomically: a reader never sees half a file."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps({"format": FORMAT, "version": VERSION, **doc}))
+    tmp.replace(path)
+
+
+def read_document(path: str | Path) -> dict[str, Any]:
+    """The checked document of a learner file (see the module docstring)."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise LearnerFileError(f"{path}: no such learner file") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise LearnerFileError(
+            f"{path}: not a learner file (expected JSON of format {FORMAT!r}): {exc}"
+        ) from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        found = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
+        raise LearnerFileError(f"{path}: format is {found!r}, expected {FORMAT!r}")
+    if doc.get("version") != VERSION:
+        raise LearnerFileError(
+            f"{path}: version {doc.get('version')!r} of {FORMAT!r}; this hri reads version {VERSION}"
+        )
+    for key, kind in _REQUIRED.items():
+        if not isinstance(doc.get(key), kind):
+            raise LearnerFileError(
+                f"{path}: key {key!r} must be a {kind.__name__}, got {type(doc.get(key)).__name__}"
+            )
+    for key in ("q", "advice"):
+        for i, entry in enumerate(doc[key]):
+            if not (
+                isinstance(entry, list)
+                and len(entry) == 3
+                and isinstance(entry[2], int | float)
+                and not isinstance(entry[2], bool)
+            ):
+                raise LearnerFileError(
+                    f"{path}: {key}[{i}] must be [state, option, number], got {entry!r:.80}"
+                )
+    return doc
