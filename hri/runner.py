@@ -115,11 +115,14 @@ def run_scenario(
     on_episode: Callable[[dict[str, Any]], None] | None = None,
     frame_sink: list[np.ndarray] | None = None,
     film_episode: int | None = None,
+    learner: Any = None,
 ) -> RunResult:
     """Run every episode of ``scenario`` with ``seed``; deterministic in both.
 
     ``on_episode(row)`` is called after each episode (progress bars).
     ``frame_sink`` collects ``rgb_array`` frames of episode ``film_episode``.
+    ``learner``: an already set-up learner to go on training (a curriculum's next stage,
+    :mod:`hri.curriculum`); None builds and sets up the scenario's own.
     """
     run_id = run_id or f"{scenario.name}-s{seed}"
     root = np.random.SeedSequence(seed)
@@ -151,13 +154,14 @@ def run_scenario(
                 options[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]
     scene = factory(**options)
 
-    learner_cls = registry.load("hri.learners", scenario.learner.id)
-    learner = learner_cls(**scenario.learner.params)
-    learner.setup(
-        scene.observation_space("robot"),
-        scene.action_space("robot"),
-        np.random.default_rng(learner_ss),
-    )
+    if learner is None:
+        learner_cls = registry.load("hri.learners", scenario.learner.id)
+        learner = learner_cls(**scenario.learner.params)
+        learner.setup(
+            scene.observation_space("robot"),
+            scene.action_space("robot"),
+            np.random.default_rng(learner_ss),
+        )
     if getattr(
         learner, "requires_model", False
     ):  # planners for textbook checks, given the exact model
