@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import re
+import signal
+import socket
 import sys
 import traceback
 from collections.abc import Iterator
@@ -19,12 +22,17 @@ from typing import Any
 from hri.errors import OptionError
 from hri.eval.worker import execute_run, failed_outcome
 
-__all__ = ["BACKENDS", "MP_CONTEXT", "limit_threads", "run_tasks"]
+__all__ = ["BACKENDS", "MP_CONTEXT", "RAY_CONNECT_TIMEOUT_ENV", "limit_threads", "run_tasks"]
 
 BACKENDS = ("local", "ray")
 #: the multiprocessing start method of the local pool: a fresh interpreter per worker, so a
 #: worker inherits no state (generators, open files, threads) from the parent
 MP_CONTEXT = "spawn"
+#: seconds to wait for a Ray cluster's address to answer (default 10)
+RAY_CONNECT_TIMEOUT_ENV = "HRI_RAY_CONNECT_TIMEOUT"
+_ADDRESS_RE = re.compile(
+    r"^(?:ray://)?(?P<host>[A-Za-z0-9.\-]+|\[[0-9A-Fa-f:]+\]):(?P<port>[0-9]{1,5})$"
+)
 
 
 def run_tasks(
@@ -41,6 +49,8 @@ def run_tasks(
         raise OptionError(f"workers must be a positive integer, got {workers!r}")
     if address is not None and backend != "ray":
         raise OptionError("an address is only used with backend 'ray'")
+    if address is not None:
+        _check_address(address)
     if backend == "ray":
         return _ray(tasks, workers, address)
     if workers == 1:
@@ -50,6 +60,37 @@ def run_tasks(
 
 #: environment variables that cap the thread pools of numerical libraries loaded later
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _check_address(address: str) -> None:
+    """``--address`` must be ``auto``, ``HOST:PORT`` or ``ray://HOST:PORT`` whose port answers
+    within ``HRI_RAY_CONNECT_TIMEOUT`` seconds (Ray itself retries for minutes)."""
+    if address == "auto":
+        return
+    m = _ADDRESS_RE.match(address)
+    if m is None or not 0 < int(m["port"]) < 65536:
+        raise OptionError(
+            f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto "
+            "(e.g. ray://10.0.0.5:10001)"
+        )
+    try:
+        timeout = float(os.environ.get(RAY_CONNECT_TIMEOUT_ENV, "10"))
+    except ValueError:
+        raise OptionError(f"{RAY_CONNECT_TIMEOUT_ENV} must be a number of seconds") from None
+    host = m["host"].strip("[]")
+    try:
+        socket.create_connection((host, int(m["port"])), timeout=timeout).close()
+    except OSError as err:
+        raise OptionError(
+            f"--address {address}: no Ray cluster answers there within {timeout:g} s "
+            f"({err.strerror or err}); is the head node running?"
+        ) from None
+
+
+def _init_worker() -> None:
+    """A pool worker: one BLAS thread, and Ctrl-C left to the parent (which stops the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    limit_threads()
 
 
 def limit_threads() -> None:
@@ -75,8 +116,23 @@ def _new_pool(workers: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(
         max_workers=workers,
         mp_context=multiprocessing.get_context(MP_CONTEXT),
-        initializer=limit_threads,
+        initializer=_init_worker,
     )
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: cancel what has not started and terminate the workers (an interrupt
+    must not leave processes running their current task to the end)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(timeout=5)
+        if proc.is_alive():  # pragma: no cover - ignored SIGTERM
+            proc.kill()
+            proc.join(timeout=5)
 
 
 def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
@@ -90,6 +146,7 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
     """
     workers = min(workers, max(1, len(tasks)))
     pool = _new_pool(workers)
+    finished = False
     queue = list(reversed(tasks))
     pending: dict[Future[dict[str, Any]], dict[str, Any]] = {}
     try:
@@ -121,10 +178,14 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
                 for task in pending.values():
                     yield failed_outcome(task, _DIED)
                 pending.clear()
-                pool.shutdown(wait=False, cancel_futures=True)
+                _stop(pool)
                 pool = _new_pool(workers)
+        finished = True
     finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+        if finished:
+            pool.shutdown(wait=True)
+        else:  # an interrupt, or the consumer stopped early: no worker may outlive us
+            _stop(pool)
 
 
 _DIED = (

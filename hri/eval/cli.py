@@ -35,30 +35,46 @@ def cli_eval(
     backend: str = "local",
     address: str | None = None,
     force: bool = False,
+    *,
+    yes: bool = False,
+    check: bool = False,
 ) -> int:
     """``hri eval``: run (or resume) the study, then write its report; return the exit code.
 
-    ``out_dir`` None: the spec's ``output`` key, or ``runs/studies/<name>``.
+    ``out_dir`` None: the spec's ``output`` key, or ``runs/studies/<name>``. ``yes``
+    runs a study larger than :data:`~hri.eval.spec.CONFIRM_RUNS` runs; ``check`` only
+    checks the store (exit 0 if every done run has all its episodes, else 1).
     """
     from hri.eval.report import build_report
     from hri.eval.spec import load_study
-    from hri.eval.study import run_study
+    from hri.eval.study import check_study, run_study
 
     try:
         if out_dir is None:
             out_dir = load_study(spec_path)[0].default_out_dir()
-        result = run_study(spec_path, out_dir, workers, backend, address, force, progress=True)
+        if check:
+            bad = check_study(out_dir)
+            for run_id, want, got in bad:
+                print(f"{run_id}: {got} of {want} episodes stored")
+            print(
+                f"{out_dir}: {len(bad)} done run(s) with missing episodes"
+                + ("; 'hri eval' without --check runs them again" if bad else "")
+            )
+            return 1 if bad else 0
+        result = run_study(
+            spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes
+        )
         paths = build_report(out_dir)
     except HRIError as err:
         print(f"hri eval: error: {err}", file=sys.stderr)
         return err.exit_code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print(
             f"hri eval: interrupted; finished runs are saved in {out_dir}; "
             "run the same command again to resume",
             file=sys.stderr,
         )
-        return 130
+        return 128 + getattr(exc, "signum", 2)
     print(f"report: {paths[0]} and {paths[1]}")
     return result.exit_code
 

@@ -24,7 +24,14 @@ from typing import Any
 from pydantic import ValidationError
 
 from hri.errors import ScenarioError
-from hri.eval.spec import SeedSpec, StudySpec, load_study, validation_message
+from hri.eval.spec import (
+    MAX_RUNS,
+    SeedSpec,
+    StudySpec,
+    load_study,
+    read_text,
+    validation_message,
+)
 
 __all__ = [
     "DEFAULT_SCENARIO_FN",
@@ -156,12 +163,10 @@ class Study:
 
 
 def _read_scenario(path: Path, study_path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise ScenarioError(f"{study_path}: scenarios: cannot read {path} (no such file)")
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise ScenarioError(
-            f"{study_path}: scenarios: cannot read {path} ({err.strerror})"
-        ) from None
+        return tomllib.loads(read_text(path, "scenario file"))
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{path}: not valid TOML ({err})") from None
 
@@ -198,6 +203,7 @@ def expand_study(
     spec_path: str | Path,
     *,
     scenario_fn: str | None = DEFAULT_SCENARIO_FN,
+    confirm_above: int | None = None,
 ) -> Study:
     """Read, validate and expand a study spec file.
 
@@ -205,6 +211,10 @@ def expand_study(
     ``"module:function"`` taking ``(data, source)``; ``None`` skips that), so a
     wrong override path fails here, before any run starts, with a
     :class:`ScenarioError` that names the study file, the cell and the key.
+
+    The study's size is computed before anything is expanded: more than
+    :data:`~hri.eval.spec.MAX_RUNS` runs is refused, and so is more than
+    ``confirm_above`` runs (``hri eval`` passes its ``--yes`` threshold).
     """
     spec_path = Path(spec_path)
     spec, text = load_study(spec_path)
@@ -213,6 +223,7 @@ def expand_study(
     paths = [base / s for s in spec.scenarios]
     raws = [_read_scenario(p, spec_path) for p in paths]
     names = _scenario_names(paths, raws, base)
+    _check_size(spec, spec_path, paths, raws, confirm_above)
 
     conditions = spec.conditions or []
     grid_keys = list(spec.grid)
@@ -289,6 +300,32 @@ def expand_study(
         dup = next(lab for lab in labels if labels.count(lab) > 1)
         raise ScenarioError(f"{spec_path}: two cells share the label '{dup}'; give distinct labels")
     return Study(spec=spec, path=spec_path, text=text, cells=cells, runs=runs)
+
+
+def _check_size(
+    spec: StudySpec,
+    spec_path: Path,
+    paths: list[Path],
+    raws: list[dict[str, Any]],
+    confirm_above: int | None,
+) -> None:
+    """Refuse a study of more than MAX_RUNS runs (or ``confirm_above``) before expanding it."""
+    per_scenario = spec.n_cells() // len(paths)
+    if spec.seeds is not None:
+        n_seeds = [len(spec.seeds.values())] * len(paths)
+    else:
+        n_seeds = [len(_scenario_seeds(raw, p)) for raw, p in zip(raws, paths, strict=True)]
+    n_runs = per_scenario * sum(n_seeds)
+    if n_runs > MAX_RUNS:
+        raise ScenarioError(
+            f"{spec_path}: the study has {n_runs} runs ({spec.n_cells()} cells x seeds); "
+            f"at most {MAX_RUNS}"
+        )
+    if confirm_above is not None and n_runs > confirm_above:
+        raise ScenarioError(
+            f"{spec_path}: the study has {n_runs} runs ({spec.n_cells()} cells x seeds), more "
+            f"than {confirm_above}: give --yes to run it"
+        )
 
 
 def _scenario_seeds(raw: dict[str, Any], path: Path) -> list[int]:

@@ -58,7 +58,22 @@ __all__ = [
 ]
 
 _PATH_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*(\.([A-Za-z_][A-Za-z0-9_\-]*|[0-9]+))*$")
-_NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
+_NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]{0,99}$")
+
+#: upper bounds of the schema (docs/studies.md, "Limits"), checked before anything is expanded
+MAX_SCENARIOS = 100
+MAX_CONDITIONS = 1_000
+MAX_GRID_KEYS = 16
+MAX_GRID_VALUES = 1_000
+MAX_CELLS = 10_000
+MAX_RUNS = 100_000
+#: a study of more runs than this runs only with ``--yes`` (``run_study(..., yes=True)``)
+CONFIRM_RUNS = 5_000
+MAX_SEEDS = 100_000
+MAX_SEED = 2**32 - 1
+MAX_BOOTSTRAP = 100_000
+MAX_WINDOW = 100_000
+MAX_SPEC_BYTES = 1_000_000
 
 
 def _check_paths(values: dict[str, Any]) -> dict[str, Any]:
@@ -77,19 +92,21 @@ class _Strict(BaseModel):
 class SeedSpec(_Strict):
     """Seeds of every grid cell: ``n`` consecutive seeds from ``start``, or an explicit ``list``."""
 
-    n: int | None = Field(default=None, ge=1)
-    start: int = Field(default=0, ge=0)
-    seed_list: builtins.list[int] | None = Field(default=None, alias="list")
+    n: int | None = Field(default=None, ge=1, le=MAX_SEEDS)
+    start: int = Field(default=0, ge=0, le=MAX_SEED)
+    seed_list: builtins.list[int] | None = Field(default=None, alias="list", max_length=MAX_SEEDS)
 
     @model_validator(mode="after")
     def _one_form(self) -> SeedSpec:
         if (self.n is None) == (self.seed_list is None):
             raise ValueError("give either n (with an optional start) or list, not both or neither")
+        if self.n is not None and self.start + self.n - 1 > MAX_SEED:
+            raise ValueError(f"start + n - 1 must be at most {MAX_SEED}")
         if self.seed_list is not None:
             if not self.seed_list:
                 raise ValueError("list must hold at least one seed")
-            if any(s < 0 for s in self.seed_list):
-                raise ValueError("seeds must be >= 0")
+            if any(not 0 <= s <= MAX_SEED for s in self.seed_list):
+                raise ValueError(f"seeds must be in 0..{MAX_SEED}")
             if len(set(self.seed_list)) != len(self.seed_list):
                 raise ValueError("list holds a seed twice")
         return self
@@ -136,29 +153,36 @@ class ReportSpec(_Strict):
     baseline: str | None = None
     #: success rate over ``criterion_window`` episodes that counts as "learned"
     criterion_success: float = Field(default=0.95, gt=0.0, le=1.0)
-    criterion_window: int = Field(default=20, ge=1)
+    criterion_window: int = Field(default=20, ge=1, le=MAX_WINDOW)
     #: episodes at the end of a run whose success rate/return is the run's final score
-    final_window: int = Field(default=20, ge=1)
+    final_window: int = Field(default=20, ge=1, le=MAX_WINDOW)
     #: the two grid keys of the heat map (default: the two grid keys when there are exactly two)
     heatmap: list[str] | None = Field(default=None, min_length=2, max_length=2)
     #: bootstrap resamples of every interval
-    n_bootstrap: int = Field(default=2000, ge=100)
+    n_bootstrap: int = Field(default=2000, ge=100, le=MAX_BOOTSTRAP)
 
 
 class StudySpec(_Strict):
     """A parsed, shape-validated study spec (not yet expanded)."""
 
     name: str
-    description: str = ""
-    scenarios: list[str] = Field(min_length=1)
+    description: str = Field(default="", max_length=10_000)
+    scenarios: list[str] = Field(min_length=1, max_length=MAX_SCENARIOS)
     seeds: SeedSpec | None = None
     overrides: dict[str, Any] = Field(default_factory=dict)
-    grid: dict[str, list[Any]] = Field(default_factory=dict)
-    conditions: list[ConditionSpec] = Field(default_factory=list)
+    grid: dict[str, list[Any]] = Field(default_factory=dict, max_length=MAX_GRID_KEYS)
+    conditions: list[ConditionSpec] = Field(default_factory=list, max_length=MAX_CONDITIONS)
     report: ReportSpec = Field(default_factory=ReportSpec)
     #: the study directory when none is given (relative to the current directory;
     #: default ``runs/studies/<name>``)
-    output: str | None = None
+    output: str | None = Field(default=None, min_length=1, max_length=1000)
+
+    @field_validator("output", "scenarios")
+    @classmethod
+    def _no_nul(cls, v: Any) -> Any:
+        if any("\x00" in x for x in ([v] if isinstance(v, str) else v or [])):
+            raise ValueError("a path must not contain a NUL character")
+        return v
 
     def default_out_dir(self) -> Path:
         """Where ``hri eval`` writes when no ``--out`` is given."""
@@ -185,10 +209,19 @@ class StudySpec(_Strict):
         for key, values in v.items():
             if not values:
                 raise ValueError(f"{key!r} has no values")
+            if len(values) > MAX_GRID_VALUES:
+                raise ValueError(f"{key!r} has {len(values)} values; at most {MAX_GRID_VALUES}")
             canon = [_canonical(x) for x in values]
             if len(set(canon)) != len(canon):
                 raise ValueError(f"{key!r} lists a value twice")
         return v
+
+    def n_cells(self) -> int:
+        """Cells of the design (conditions x scenarios x grid points), computed without expanding."""
+        points = 1
+        for values in self.grid.values():
+            points *= len(values)
+        return max(1, len(self.conditions)) * len(self.scenarios) * points
 
     @field_validator("scenarios")
     @classmethod
@@ -261,12 +294,28 @@ def load_study(path: str | Path) -> tuple[StudySpec, str]:
     does not validate (the message names the file and the key path).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ScenarioError(f"{path}: cannot read study spec ({err.strerror})") from None
+    text = read_text(path, "study spec")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{path}: not valid TOML ({err})") from None
-    return study_from_dict(data, str(path)), text
+    spec = study_from_dict(data, str(path))
+    if spec.n_cells() > MAX_CELLS:
+        raise ScenarioError(
+            f"{path}: grid: the study has {spec.n_cells()} cells (conditions x scenarios x grid "
+            f"points); at most {MAX_CELLS}"
+        )
+    return spec, text
+
+
+def read_text(path: Path, what: str) -> str:
+    """The text of a small UTF-8 file (a BOM is dropped); errors name the file."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_SPEC_BYTES:
+            raise ScenarioError(f"{path}: {size} bytes; a {what} may have at most {MAX_SPEC_BYTES}")
+        return path.read_text(encoding="utf-8-sig")
+    except OSError as err:
+        raise ScenarioError(f"{path}: cannot read {what} ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not a UTF-8 text file (expected TOML)") from None

@@ -18,6 +18,12 @@ Only the parent process writes, in WAL mode, one transaction per finished run
 (its ``runs`` row and all its episodes), so a process killed at any moment
 leaves every run either fully recorded or absent: none lost, none doubled.
 NaN values are stored as NULL and read back as NaN.
+
+Integrity is checked, not assumed: an existing store that is empty, is not an
+SQLite database or fails SQLite's ``quick_check`` is a one-line error saying how
+to start over, and :meth:`Store.incomplete` finds done runs whose stored episode
+count differs from their rows (they are run again on resume; ``hri eval --check``
+reports them).
 """
 
 from __future__ import annotations
@@ -121,13 +127,44 @@ class Store:
         self.path = self.out_dir / DB_NAME
 
     # -- connection -------------------------------------------------------------------------
+    def _unusable(self, why: str) -> ScenarioError:
+        return ScenarioError(
+            f"{self.path}: {why}; it is not a usable study store: move it away (or choose "
+            "another --out) to start the study over"
+        )
+
     def connect(self) -> sqlite3.Connection:
-        """A connection in autocommit mode (transactions are explicit), WAL journal."""
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across a process kill
-        conn.executescript(_SCHEMA)
+        """A connection in autocommit mode (transactions are explicit), WAL journal.
+
+        An existing store is checked first: an empty file, a file that is not SQLite
+        or a database that fails ``PRAGMA quick_check`` raises :class:`ScenarioError`.
+        """
+        existed = self.path.exists()
+        if existed:
+            if self.path.is_dir():
+                raise self._unusable("is a directory")
+            with self.path.open("rb") as fh:
+                head = fh.read(16)
+            if not head:
+                raise self._unusable("is empty (0 bytes)")
+            if head != b"SQLite format 3\x00":
+                raise self._unusable("is not an SQLite database")
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ScenarioError(f"{self.out_dir}: cannot create it ({err.strerror})") from None
+        try:
+            conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
+            if existed:
+                check = conn.execute("PRAGMA quick_check").fetchone()
+                if check is None or check[0] != "ok":
+                    conn.close()
+                    raise self._unusable(f"fails SQLite's integrity check ({check and check[0]})")
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across a kill
+            conn.executescript(_SCHEMA)
+        except sqlite3.DatabaseError as err:
+            raise self._unusable(f"cannot be read ({err})") from None
         return conn
 
     @contextmanager
@@ -291,6 +328,15 @@ class Store:
                 )
 
     # -- reading ----------------------------------------------------------------------------
+    def incomplete(self, conn: sqlite3.Connection) -> list[tuple[str, int, int]]:
+        """``(run_id, n_episodes recorded, episode rows found)`` of every planned done run
+        whose rows do not match its recorded count (rows deleted or added behind our back)."""
+        return conn.execute(
+            "SELECT r.run_id, r.n_episodes, COUNT(e.episode) FROM runs r JOIN plan USING (run_id) "
+            "LEFT JOIN episodes e USING (run_id) WHERE r.status = 'done' GROUP BY r.run_id "
+            "HAVING COUNT(e.episode) != r.n_episodes ORDER BY r.run_id"
+        ).fetchall()
+
     def finished(self, conn: sqlite3.Connection) -> dict[str, str]:
         """Planned run id -> status, for every planned run that has finished."""
         return dict(

@@ -10,19 +10,30 @@ from __future__ import annotations
 
 import sys
 import time
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
+from hri import registry
+from hri.errors import OptionError, ScenarioError
 from hri.eval.backends import run_tasks
 from hri.eval.data import load_results
 from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study, resolve_target
 from hri.eval.metrics import CellSummary, format_table, summarise_cells
+from hri.eval.spec import CONFIRM_RUNS
 from hri.eval.store import Store
 from hri.eval.worker import DEFAULT_RUN_FN
 
-__all__ = ["StudyResult", "run_study"]
+__all__ = ["MAX_WORKERS", "NOMINAL_STEPS_PER_SECOND", "StudyResult", "check_study", "run_study"]
+
+#: the most parallel runs ``hri eval`` starts
+MAX_WORKERS = 256
+#: the step rate behind the time estimate printed before a study starts (per worker; a
+#: grid scene with a tabular learner; the progress bar's ETA then measures the real one)
+NOMINAL_STEPS_PER_SECOND = 5_000
 
 
 @dataclass(frozen=True)
@@ -55,6 +66,7 @@ def run_study(
     *,
     run_fn: str = DEFAULT_RUN_FN,
     scenario_fn: str | None = DEFAULT_SCENARIO_FN,
+    yes: bool = False,
 ) -> StudyResult:
     """Run every run of the study ``spec_path`` that ``out_dir`` does not hold yet.
 
@@ -71,13 +83,21 @@ def run_study(
     run_fn, scenario_fn : ``"module:function"`` of the run function
         ``(scenario, seed, *, run_id) -> RunResult`` and of the function that turns a
         resolved scenario dict into its argument (``None``: pass the dict).
+    yes : run a study of more than :data:`~hri.eval.spec.CONFIRM_RUNS` runs (else refused).
 
-    Raises :class:`~hri.errors.ScenarioError` for an invalid spec or a changed one
-    without ``force``; a run that raises does not raise here.
+    Raises :class:`~hri.errors.ScenarioError` for an invalid spec, a changed one
+    without ``force``, a study too large, or an unusable store; a run that raises
+    does not raise here.
     """
     t0 = time.perf_counter()
+    if not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
+        raise OptionError(f"workers must be a positive integer <= {MAX_WORKERS}, got {workers!r}")
     resolve_target(run_fn)  # a wrong run function is an error of the call, not of every run
-    study = expand_study(spec_path, scenario_fn=scenario_fn)
+    study = expand_study(
+        spec_path, scenario_fn=scenario_fn, confirm_above=None if yes else CONFIRM_RUNS
+    )
+    if progress:
+        print(_size_line(study, workers), file=sys.stderr)
     store = Store(out_dir)
     with store.lock():
         reused, todo, csv_path = _run(
@@ -126,6 +146,16 @@ def _run(
     try:
         store.init_study(conn, study, force=force)
         finished = store.finished(conn)
+        broken = store.incomplete(conn)
+        for run_id, *_ in broken:  # rows lost behind our back: run it again
+            finished.pop(run_id, None)
+        if broken and progress:
+            run_id, want, got = broken[0]
+            print(
+                f"{store.path}: {len(broken)} finished run(s) lost episodes (e.g. {run_id}: "
+                f"{got} of {want} rows); running them again",
+                file=sys.stderr,
+            )
         todo = [r for r in study.runs if finished.get(r.run_id) != "done"]
         reused = len(study.runs) - len(todo)
         retried = sum(finished.get(r.run_id) == "failed" for r in todo)
@@ -144,10 +174,10 @@ def _run(
                 "seed": r.seed,
                 "run_fn": run_fn,
                 "scenario_fn": scenario_fn,
+                "allow_import": registry.imports_allowed(),
             }
             for r in todo
         ]
-        failed = logged = 0
         bar = tqdm(
             total=len(study.runs),
             initial=reused,
@@ -157,16 +187,15 @@ def _run(
             disable=not progress,
             dynamic_ncols=True,
         )
+        counts = {"failed": 0, "log": 0}
+        outcomes = run_tasks(tasks, workers=workers, backend=backend, address=address)
         try:
-            for outcome in run_tasks(tasks, workers=workers, backend=backend, address=address):
-                spec = by_id[outcome["run_id"]]
-                store.record(conn, outcome, spec.cell, spec.seed)
-                failed += outcome["status"] != "done"
-                logged += bool(outcome.get("log"))
-                bar.update(1)
-                bar.set_postfix(failed=failed, refresh=False)
+            # closing: an interrupt (Ctrl-C, SIGTERM) shuts the pool or Ray down at once
+            with closing(outcomes):
+                _record_all(outcomes, by_id, store, conn, bar, counts)
         finally:
             bar.close()
+        logged = counts["log"]
         csv_path = store.export_csv(conn)
     finally:
         conn.close()
@@ -176,3 +205,72 @@ def _run(
             file=sys.stderr,
         )
     return reused, todo, csv_path
+
+
+def _record_all(outcomes, by_id, store, conn, bar, counts: dict[str, int]) -> None:
+    for outcome in outcomes:
+        spec = by_id[outcome["run_id"]]
+        store.record(conn, outcome, spec.cell, spec.seed)
+        counts["failed"] += outcome["status"] != "done"
+        counts["log"] += bool(outcome.get("log"))
+        bar.update(1)
+        bar.set_postfix(failed=counts["failed"], refresh=False)
+
+
+def _max_steps(scenario: dict[str, Any]) -> int | None:
+    """A resolved scenario's step limit per episode (its budget, else its scene's default)."""
+    steps = scenario.get("budget", {}).get("max_steps")
+    if steps is not None:
+        return int(steps)
+    try:
+        factory = registry.load("hri.scenes", scenario["scene"]["id"])
+        options = {**factory.presets, **scenario["scene"].get("options", {})}
+        return int(
+            options.get("max_cycles", factory.options_model().model_fields["max_cycles"].default)
+        )
+    except Exception:  # a custom scenario function's dict: no estimate
+        return None
+
+
+def _size_line(study: Study, workers: int) -> str:
+    """The study's size and a rough time estimate, printed before it starts."""
+    episodes = steps = 0
+    known = True
+    for run in study.runs:
+        budget = run.scenario.get("budget", {})
+        n = int(budget.get("demo_episodes", 0)) + int(budget.get("practice_episodes", 20))
+        episodes += n
+        per = _max_steps(run.scenario)
+        known = known and per is not None
+        steps += n * (per or 0)
+    line = (
+        f"{study.spec.name}: {len(study.runs)} runs ({len(study.cells)} cells x seeds), "
+        f"at most {episodes} episodes"
+    )
+    if known and steps:
+        seconds = steps / (NOMINAL_STEPS_PER_SECOND * workers)
+        line += (
+            f" and {steps} steps; at most ~{_duration(seconds)} on {workers} worker(s) at "
+            f"{NOMINAL_STEPS_PER_SECOND} steps/s each (episodes that end early take less)"
+        )
+    return line
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def check_study(out_dir: str | Path) -> list[tuple[str, int, int]]:
+    """``hri eval --check``: the done runs of ``out_dir`` whose episodes are incomplete."""
+    store = Store(out_dir)
+    if not store.exists():
+        raise ScenarioError(f"{out_dir}: no study store ({store.path} does not exist)")
+    conn = store.connect()
+    try:
+        return store.incomplete(conn)
+    finally:
+        conn.close()

@@ -76,6 +76,25 @@ def _capture_logs() -> Iterator[_Collect]:
         root.removeHandler(handler)
 
 
+@contextmanager
+def _imports(allowed: bool) -> Iterator[None]:
+    """Let this run's scenario name ``package.module:Attr`` plugins if the parent allowed it
+    (``--allow-import``), also on a Ray worker that does not share the parent's environment."""
+    from hri.registry import ALLOW_IMPORT_ENV
+
+    old = os.environ.get(ALLOW_IMPORT_ENV)
+    if allowed:
+        os.environ[ALLOW_IMPORT_ENV] = "1"
+    try:
+        yield
+    finally:
+        if allowed:
+            if old is None:
+                os.environ.pop(ALLOW_IMPORT_ENV, None)
+            else:
+                os.environ[ALLOW_IMPORT_ENV] = old
+
+
 def execute_run(task: dict[str, Any]) -> dict[str, Any]:
     """Run one task and return its outcome; never raises for an error of the run itself.
 
@@ -101,7 +120,7 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
         "finished": started,
         "pid": os.getpid(),
     }
-    with _capture_logs() as logs:
+    with _capture_logs() as logs, _imports(bool(task.get("allow_import"))):
         try:
             run_fn = resolve_target(task["run_fn"])
             data = task["scenario"]
