@@ -78,6 +78,9 @@ def _default_segmenter(n_states: int, random_state: Any):
         topology="left-right",
         random_state=random_state,
         position_dims=(0, 1, 2, 3),
+        # the representation this pipeline was measured with (features="auto", the
+        # segmenter's default, has not been measured on the scene's demonstrations yet)
+        features=("velocity", "state"),
         # variance floors in standardised units: the hand's velocity is smooth
         # here (a 60 Hz record of a minimum-jerk motion), unlike grid moves
         min_covar=0.1,

@@ -67,8 +67,10 @@ from typing import Literal
 import numpy as np
 from hmmlearn.hmm import GaussianHMM
 from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError
 
 from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
+from agents.imitation.adaptive import AdaptiveFeatures, on_lattice
 from agents.imitation.features import (
     FeatureKind,
     change_point_order,
@@ -81,7 +83,11 @@ __all__ = ["HMMSegmenter", "derive_features", "feature_kinds"]
 
 
 def _as_sequences(X, lengths) -> list[np.ndarray]:
-    """A list of demonstrations from either a list or a stacked array plus lengths."""
+    """A list of demonstrations from either a list or a stacked array plus lengths.
+
+    Every demonstration must be a finite 2-D ``(n_steps, n_features)`` array of
+    one width; a ``ValueError`` names the first that is not.
+    """
     if lengths is None:
         if isinstance(X, np.ndarray) and X.ndim == 2:
             seqs = [X]
@@ -97,12 +103,27 @@ def _as_sequences(X, lengths) -> list[np.ndarray]:
         seqs = np.split(X, np.cumsum(lengths)[:-1])
     if not seqs:
         raise ValueError("need at least one demonstration")
-    widths = {s.shape[1] if s.ndim == 2 else -1 for s in seqs}
-    if len(widths) != 1 or -1 in widths:
-        raise ValueError(
-            f"each demonstration must be 2-D (n_steps, n_features) with one n_features; got shapes {[s.shape for s in seqs]}"
-        )
-    return [np.asarray(s, dtype=float) for s in seqs]
+    seqs = [np.asarray(s, dtype=float) for s in seqs]
+    for i, s in enumerate(seqs):
+        if s.ndim != 2 or len(s) == 0:
+            raise ValueError(
+                f"demonstration {i} must be a non-empty 2-D array (n_steps, n_features), got shape {s.shape}"
+            )
+    width = seqs[0].shape[1]
+    for i, s in enumerate(seqs):
+        if s.shape[1] != width:
+            raise ValueError(
+                f"demonstration {i} has {s.shape[1]} features but demonstration 0 has {width}; "
+                "every demonstration needs the same columns"
+            )
+        bad = ~np.isfinite(s)
+        if bad.any():
+            t, c = np.argwhere(bad)[0]
+            raise ValueError(
+                f"demonstration {i} has {int(bad.sum())} NaN or infinite values "
+                f"(first at step {t}, column {c}); fill or drop them before fitting"
+            )
+    return seqs
 
 
 class HMMSegmenter(BaseEstimator):
@@ -126,7 +147,10 @@ class HMMSegmenter(BaseEstimator):
     position_dims
         Columns of a demonstration that are positions (default: all but the last).
     features
-        Parts modelled, see :func:`derive_features`.
+        ``"auto"`` (default): features, smoothing and floors estimated from the
+        demonstrations (:mod:`agents.imitation.adaptive`; on a lattice -- grid
+        cells -- the grid's representation, velocities and state levels); or
+        the parts to model, see :func:`derive_features`.
     covariance_type
         ``"diag"`` or ``"full"`` Gaussians.
     min_covar
@@ -146,6 +170,11 @@ class HMMSegmenter(BaseEstimator):
     init
         First EM run's start: ``"change_points"`` (default) or ``"slices"``
         (``n`` equal time slices of every demonstration).
+    merge_pauses
+        With ``features="auto"`` off a lattice and ``n_states=None``: dissolve
+        short pause states into their neighbours after selection (see
+        ``_merge_pauses``); the count is then ``n_states_`` and the selected
+        number of HMM states ``n_regimes_``.
     random_state
         Seed or ``numpy.random.Generator`` for the random restarts and
         hmmlearn's own draws.
@@ -156,6 +185,9 @@ class HMMSegmenter(BaseEstimator):
     n_states_ : int
     scores_ : dict ``{n_states: criterion value}`` (lower is better), for every ``n`` tried
     durations_ : dict ``{n_states: (n,) expected state durations}``
+    n_regimes_ : int, states selected before pauses were merged (= ``n_states_`` without merging)
+    pauses_ : ``(k,)`` int, the selected states dissolved as pauses
+    features_ : the fitted :class:`~agents.imitation.adaptive.AdaptiveFeatures`, or None
     floor_ : ``(n_derived,)`` variance floor used
     feature_mean_, feature_scale_ : ``(n_derived,)`` standardisation
     n_features_in_ : int
@@ -173,7 +205,7 @@ class HMMSegmenter(BaseEstimator):
         min_states: int = 2,
         criterion: Literal["icl", "bic"] = "icl",
         position_dims: Sequence[int] | None = None,
-        features: Sequence[FeatureKind] = ("velocity", "state"),
+        features: Literal["auto"] | Sequence[FeatureKind] = "auto",
         covariance_type: Literal["diag", "full"] = "diag",
         min_covar: float | Sequence[float] = 0.1,
         velocity_min_covar: float = 1.0,
@@ -183,6 +215,7 @@ class HMMSegmenter(BaseEstimator):
         velocity_window: int = 1,
         patience: int | None = 3,
         init: Literal["change_points", "slices"] = "change_points",
+        merge_pauses: bool = True,
     ) -> None:
         self.n_states = n_states
         self.topology = topology
@@ -202,6 +235,7 @@ class HMMSegmenter(BaseEstimator):
         self.velocity_window = velocity_window
         self.patience = patience
         self.init = init
+        self.merge_pauses = merge_pauses
 
     # -- sklearn plumbing ------------------------------------------------------------
     def _check_params(self) -> None:
@@ -225,8 +259,22 @@ class HMMSegmenter(BaseEstimator):
             raise ValueError(f"n_init must be >= 1, got {self.n_init}")
 
     # -- features --------------------------------------------------------------------
+    def _auto(self) -> bool:
+        """True when this fit uses :class:`AdaptiveFeatures` (``features="auto"`` off a lattice)."""
+        return getattr(self, "features_", None) is not None
+
+    def _kinds(self) -> Sequence[FeatureKind]:
+        if isinstance(self.features, str):
+            return ("velocity", "state")  # "auto" on a lattice: the grid's representation
+        return self.features
+
+    def _position_dims(self) -> list[int]:
+        if self.position_dims is None:
+            return list(range(max(self.n_features_in_ - 1, 1)))
+        return [int(c) for c in self.position_dims]
+
     def _derive(self, demo: np.ndarray) -> np.ndarray:
-        return derive_features(demo, self.position_dims, self.features, self.velocity_window)
+        return derive_features(demo, self.position_dims, self._kinds(), self.velocity_window)
 
     def transform(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps, n_derived)`` standardised features of one demonstration."""
@@ -236,6 +284,8 @@ class HMMSegmenter(BaseEstimator):
             raise ValueError(
                 f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}"
             )
+        if self._auto():
+            return self.features_.transform(demo)
         return (self._derive(demo) - self.feature_mean_) / self.feature_scale_
 
     # -- fitting ---------------------------------------------------------------------
@@ -255,14 +305,27 @@ class HMMSegmenter(BaseEstimator):
         self._check_params()
         seqs = _as_sequences(X, lengths)
         self.n_features_in_ = seqs[0].shape[1]
+        self._check_demos(seqs)
         self.random_state_ = np.random.default_rng(self.random_state)
-        derived = [self._derive(s) for s in seqs]
-        stacked = np.concatenate(derived)
-        self.feature_mean_ = stacked.mean(axis=0)
-        scale = stacked.std(axis=0)
-        self.feature_scale_ = np.where(scale > 1e-12, scale, 1.0)
-        Z = [(d - self.feature_mean_) / self.feature_scale_ for d in derived]
-        self.floor_ = self._floor(stacked.shape[1])
+        self.features_ = None
+        if self.features == "auto" and not on_lattice(seqs, self._position_dims()):
+            self.features_ = AdaptiveFeatures(
+                self._position_dims(), random_state=int(self.random_state_.integers(2**31 - 1))
+            ).fit(seqs)
+            Z = [self.features_.transform(s) for s in seqs]
+            self.feature_mean_, self.feature_scale_ = self.features_.mean_, self.features_.scale_
+            self.floor_ = self.features_.floors(
+                float(np.min(self.min_covar)), self.velocity_min_covar
+            )
+        else:
+            derived = [self._derive(s) for s in seqs]
+            stacked = np.concatenate(derived)
+            self.feature_mean_ = stacked.mean(axis=0)
+            scale = stacked.std(axis=0)
+            self.feature_scale_ = np.where(scale > 1e-12, scale, 1.0)
+            Z = [(d - self.feature_mean_) / self.feature_scale_ for d in derived]
+            self.floor_ = self._floor(stacked.shape[1])
+        stacked = np.concatenate(Z)
         shortest = min(len(z) for z in Z)
         if self.n_states is not None:
             candidates = [self.n_states]
@@ -294,7 +357,93 @@ class HMMSegmenter(BaseEstimator):
             elif best is not None:
                 since_best += 1
         _, self.n_states_, self.model_ = best if best is not None else fallback
+        self.n_regimes_ = self.n_states_
+        self.pauses_ = np.zeros(0, dtype=int)
+        if (
+            self.n_states is None
+            and self._auto()
+            and self.merge_pauses
+            and self.topology == "left-right"
+        ):
+            self._merge_pauses(Z)
         return self
+
+    def _check_demos(self, seqs: list[np.ndarray]) -> None:
+        """Raise a ``ValueError`` naming a demonstration that cannot be segmented."""
+        need = self.n_states if self.n_states is not None else 2
+        for i, s in enumerate(seqs):
+            if len(s) < max(need, 2):
+                raise ValueError(
+                    f"demonstration {i} has {len(s)} steps, fewer than the {max(need, 2)} "
+                    "states to segment it into"
+                )
+            if np.all(np.ptp(s, axis=0) == 0):
+                raise ValueError(
+                    f"demonstration {i} is constant (every column keeps one value over its "
+                    f"{len(s)} steps): there is nothing to segment"
+                )
+
+    def _merge_pauses(self, Z: list[np.ndarray]) -> None:
+        """Dissolve short pause states into their neighbours and refit with fewer states.
+
+        A *pause* is a state in which nothing is active (every activity feature
+        of :class:`~agents.imitation.adaptive.AdaptiveFeatures` below one half:
+        the hand is still and no state column changes). A pause state whose
+        mean run is shorter than half the median run of the active states is a
+        stop between two phases, not a phase: its first half goes to the
+        phase before, its second half to the phase after. Long pauses (an
+        alignment before an insertion) stay phases.
+        """
+        kinds = np.array(self.features_.kinds_)
+        act = kinds == "activity"
+        if not act.any():
+            return
+        raw_means = self.model_.means_ * self.features_.scale_ + self.features_.mean_
+        pause = np.all(raw_means[:, act] < 0.5, axis=1)
+        paths = [self.model_.decode(z)[1] for z in Z]
+        n = self.n_states_
+        runs: list[list[int]] = [[] for _ in range(n)]
+        for path in paths:
+            starts = np.r_[0, np.flatnonzero(np.diff(path)) + 1]
+            ends = np.r_[starts[1:], len(path)]
+            for a, b in zip(starts, ends, strict=True):
+                runs[path[a]].append(b - a)
+        mean_run = np.array([np.mean(r) if r else 0.0 for r in runs])
+        if (~pause).sum() == 0:
+            return
+        cut = 0.5 * float(np.median(mean_run[~pause]))
+        dissolve = pause & (mean_run < cut)
+        if not dissolve.any() or dissolve.all():
+            return
+        keep = np.flatnonzero(~dissolve)
+        labels = [self._dissolve(path, dissolve, keep) for path in paths]
+        self.pauses_ = np.flatnonzero(dissolve)
+        self.n_states_ = len(keep)
+        self.model_ = self._fit_n(Z, self.n_states_, labels=labels)
+        self.durations_[self.n_states_] = expected_durations(self.model_.transmat_)
+
+    @staticmethod
+    def _dissolve(path: np.ndarray, dissolve: np.ndarray, keep: np.ndarray) -> np.ndarray:
+        """Labels over the kept states: each dissolved run split between its neighbours."""
+        new_index = np.full(len(dissolve), -1)
+        new_index[keep] = np.arange(len(keep))
+        out = new_index[path].astype(float)
+        starts = np.r_[0, np.flatnonzero(np.diff(path)) + 1]
+        ends = np.r_[starts[1:], len(path)]
+        for a, b in zip(starts, ends, strict=True):
+            if not dissolve[path[a]]:
+                continue
+            before = out[a - 1] if a > 0 else np.nan
+            after = new_index[path[b]] if b < len(path) else np.nan
+            if np.isnan(before):
+                before = after
+            if np.isnan(after):
+                after = before
+            mid = (a + b) // 2
+            out[a:mid], out[mid:b] = before, after
+        if np.isnan(out).any():  # a demonstration that is one dissolved run
+            out[np.isnan(out)] = 0
+        return np.maximum.accumulate(out.astype(int))
 
     def _floor(self, d: int) -> np.ndarray:
         """``(d,)`` variance floor of each derived feature, in standardised units."""
@@ -305,7 +454,7 @@ class HMMSegmenter(BaseEstimator):
                     f"min_covar has {floor.size} values but there are {d} derived features"
                 )
             return floor
-        kinds = feature_kinds(self.n_features_in_, self.position_dims, self.features)
+        kinds = feature_kinds(self.n_features_in_, self.position_dims, self._kinds())
         return np.array(
             [self.velocity_min_covar if k == "velocity" else self.min_covar for k in kinds],
             dtype=float,
@@ -335,16 +484,23 @@ class HMMSegmenter(BaseEstimator):
         edges = np.concatenate([[0], np.clip(cuts, 0, length), [length]])
         return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
 
-    def _fit_n(self, Z: list[np.ndarray], n: int) -> MaskedGaussianHMM:
+    def _fit_n(
+        self, Z: list[np.ndarray], n: int, labels: list[np.ndarray] | None = None
+    ) -> MaskedGaussianHMM:
         best = None
         X = np.concatenate(Z)
         lengths = [len(z) for z in Z]
         d = X.shape[1]
         mask = self._mask(n)
         orders = [change_point_order(z, self.floor_) for z in Z]
-        for run in range(self.n_init):
-            labels = np.concatenate(
-                [self._initial_labels(z, o, n, run) for z, o in zip(Z, orders, strict=True)]
+        given = np.concatenate(labels) if labels is not None else None
+        for run in range(1 if given is not None else self.n_init):
+            labels = (
+                given
+                if given is not None
+                else np.concatenate(
+                    [self._initial_labels(z, o, n, run) for z, o in zip(Z, orders, strict=True)]
+                )
             )
             means = np.zeros((n, d))
             var = np.ones((n, d))
@@ -413,7 +569,7 @@ class HMMSegmenter(BaseEstimator):
     # -- using the fitted model -------------------------------------------------------
     def _check_fitted(self) -> None:
         if not hasattr(self, "model_"):
-            raise RuntimeError("this HMMSegmenter is not fitted yet; call fit(demos) first")
+            raise NotFittedError("this HMMSegmenter is not fitted yet; call fit(demos) first")
 
     @property
     def transmat_(self) -> np.ndarray:

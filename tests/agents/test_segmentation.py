@@ -55,7 +55,9 @@ def test_init_stores_params_unchanged_and_fit_returns_self():
 
 
 def test_unfitted_use_is_a_clear_error():
-    with pytest.raises(RuntimeError, match="not fitted"):
+    from sklearn.exceptions import NotFittedError
+
+    with pytest.raises(NotFittedError, match="not fitted"):
         HMMSegmenter().predict(np.zeros((5, 3)))
 
 

@@ -1,0 +1,225 @@
+"""Segmentation features estimated from the demonstrations themselves (``features="auto"``).
+
+:class:`AdaptiveFeatures` turns raw recordings -- any units, any sampling
+rate -- into features whose scale, smoothing and noise floors come from the
+data, not from constants tuned to one recorder:
+
+* **Noise.** The white-noise variance of every column is estimated from its
+  high-frequency residual ``r[t] = x[t] - (x[t-1] + x[t+1]) / 2``
+  (``var(r) = 1.5 sigma^2`` for white noise, 0 for any straight-line trend).
+* **Velocity smoothing.** Velocities are central differences over ``2h``
+  samples; ``h`` is the smallest half-width at which the velocity noise
+  ``sigma sqrt(2) / (2h)`` is below 5 % of the 95th-percentile speed (at most
+  ``max_half_width``), so a 100 Hz recording is smoothed more than a 20 Hz one.
+* **Activity.** ``log(speed + s0)`` (``s0`` the speed noise) has a "still" and
+  a "moving" mode; a two-component scikit-learn ``GaussianMixture`` fitted to
+  it over all demonstrations gives every sample a probability of moving. The
+  same is done with ``log |rate|`` of every continuous state column (a
+  gripper, a pen's pressure: more than ``discrete_max`` distinct values), so a
+  gripper closing while the hand is still is activity too. Binary columns
+  (a holding flag) are used as levels only. Probabilities are unit-free and
+  do not follow the bell shape of a movement's speed, which a
+  piecewise-constant model would otherwise pay extra states for.
+* **Heading.** The unit velocity times the probability of moving (0 when still).
+* **Log speed** ``log(speed + s0)``, with a floor of ``SPEED_FLOOR``.
+* **Levels** of the state columns.
+
+Every feature is standardised over the training set. Noise floors (the least
+variance a state may have, standardised units) are ``min_covar`` for
+activity and levels, ``SPEED_FLOOR`` for the log speed, and for headings the
+larger of ``heading_min_covar`` (the segmenter's ``velocity_min_covar``) and
+their own high-frequency noise variance.
+
+On a lattice (:func:`on_lattice`: every position an integer, the grid's
+cells) a step's move is a symbol, not a sample of a smooth velocity; the
+segmenter then keeps the representation it was built and measured on for
+the grid (velocities with the whole-spread floor, state levels).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from sklearn.mixture import GaussianMixture
+
+__all__ = ["SPEED_FLOOR", "AdaptiveFeatures", "hf_noise_var", "on_lattice"]
+
+#: two modes of log speed (or log rate) count as "still" and "active" only this far apart (d')
+MODE_SEPARATION = 3.0
+
+#: variance floor of the log speed, standardised units: within a movement the
+#: log speed sweeps a bell (up and down by ~1 in log units), not a new phase
+SPEED_FLOOR = 0.3
+
+
+def on_lattice(demos: Sequence[np.ndarray], position_dims: Sequence[int]) -> bool:
+    """True when every position value is an integer (grid cells): moves are symbols, not kinematics."""
+    dims = list(position_dims)
+    if not dims:
+        return False
+    return all(np.all(d[:, dims] == np.round(d[:, dims])) for d in demos)
+
+
+def hf_noise_var(x: np.ndarray) -> np.ndarray:
+    """``(d,)`` white-noise variance of ``x`` ``(n, d)`` from its high-frequency residual."""
+    if len(x) < 3:
+        return np.zeros(x.shape[1])
+    r = x[1:-1] - 0.5 * (x[:-2] + x[2:])
+    return np.mean(r**2, axis=0) / 1.5
+
+
+def central_rate(x: np.ndarray, h: int) -> np.ndarray:
+    """``(x[t + h] - x[t - h]) / (2h)`` per sample, edges repeated; ``x`` ``(n, d)``."""
+    pad = np.concatenate([np.repeat(x[:1], h, axis=0), x, np.repeat(x[-1:], h, axis=0)])
+    return (pad[2 * h :] - pad[: -2 * h]) / (2 * h)
+
+
+class _TwoModes:
+    """Probability of the upper of two modes of a 1-D quantity (a fitted 2-GMM)."""
+
+    def __init__(self, values: np.ndarray, seed: int) -> None:
+        values = values[np.isfinite(values)]
+        self.degenerate = values.std() < 1e-9
+        if not self.degenerate:
+            self.gmm = GaussianMixture(2, random_state=seed, reg_covar=1e-4).fit(values[:, None])
+            self.high = int(np.argmax(self.gmm.means_[:, 0]))
+            mu = self.gmm.means_[:, 0]
+            sd = np.sqrt(self.gmm.covariances_.reshape(2))
+            # two modes only if they are apart (d' >= 3) and both hold >= 5 % of the samples;
+            # otherwise the quantity is one regime (e.g. a hand that never stops)
+            separation = abs(mu[0] - mu[1]) / np.sqrt(0.5 * (sd[0] ** 2 + sd[1] ** 2))
+            self.degenerate = bool(separation < MODE_SEPARATION or self.gmm.weights_.min() < 0.05)
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        if self.degenerate:
+            return np.ones(len(values))  # one regime: always active
+        return self.gmm.predict_proba(values[:, None])[:, self.high]
+
+
+class AdaptiveFeatures:
+    """Fitted on a list of demonstrations; :meth:`transform` gives the derived features.
+
+    Attributes (after :meth:`fit`): ``half_width_`` (h), ``speed_noise_`` (s0, the
+    position columns' units per sample), ``kinds_`` (``"activity"``, ``"heading"``,
+    ``"level"`` per derived column), ``names_``, ``mean_``, ``scale_``,
+    ``noise_var_`` (standardised high-frequency noise variance per derived column).
+    """
+
+    def __init__(
+        self,
+        position_dims: Sequence[int],
+        *,
+        discrete_max: int = 10,
+        max_half_width: int = 10,
+        random_state: int = 0,
+        log_speed: bool = True,
+    ) -> None:
+        self.log_speed = log_speed
+        self.position_dims = position_dims
+        self.discrete_max = discrete_max
+        self.max_half_width = max_half_width
+        self.random_state = random_state
+
+    def fit(self, demos: Sequence[np.ndarray]) -> AdaptiveFeatures:
+        n_features = demos[0].shape[1]
+        self.pos_ = np.asarray(list(self.position_dims), dtype=int)
+        self.state_ = np.setdiff1d(np.arange(n_features), self.pos_)
+        stacked = np.concatenate(demos)
+        self.continuous_ = np.array(
+            [len(np.unique(stacked[:, c])) > self.discrete_max for c in self.state_], dtype=bool
+        )
+        lengths = np.array([len(d) for d in demos])
+        weights = lengths / lengths.sum()
+        if self.pos_.size:
+            sig2 = sum(
+                w * hf_noise_var(d[:, self.pos_]) for w, d in zip(weights, demos, strict=True)
+            )
+            step = np.concatenate(
+                [np.linalg.norm(np.diff(d[:, self.pos_], axis=0), axis=1) for d in demos]
+            )
+            peak = float(np.percentile(step, 95)) if step.size else 0.0
+            noise = float(np.sqrt(2 * np.sum(sig2)))
+            h = 1
+            cap = max(1, min(self.max_half_width, int(lengths.min()) // 8))
+            while h < cap and noise / (2 * h) > 0.05 * peak:
+                h += 1
+            self.half_width_ = h
+            self.speed_noise_ = max(noise / (2 * h), 0.01 * peak, 1e-12)
+            self._moving = _TwoModes(
+                np.concatenate([self._log_speed(d) for d in demos]), self.random_state
+            )
+        else:
+            self.half_width_, self.speed_noise_ = 1, 1e-12
+        self._changing = {}
+        for c, cont in zip(self.state_, self.continuous_, strict=True):
+            if not cont:
+                continue
+            rates = np.concatenate([central_rate(d[:, [c]], self.half_width_)[:, 0] for d in demos])
+            sig = float(
+                np.sqrt(
+                    sum(w * hf_noise_var(d[:, [c]])[0] for w, d in zip(weights, demos, strict=True))
+                )
+            )
+            r0 = max(
+                sig * np.sqrt(2) / (2 * self.half_width_),
+                0.01 * float(np.percentile(np.abs(rates), 95)),
+                1e-12,
+            )
+            self._changing[int(c)] = (r0, _TwoModes(np.log(np.abs(rates) + r0), self.random_state))
+        raw = [self._raw(d) for d in demos]
+        flat = np.concatenate(raw)
+        self.mean_ = flat.mean(axis=0)
+        scale = flat.std(axis=0)
+        self.scale_ = np.where(scale > 1e-12, scale, 1.0)
+        Z = [(r - self.mean_) / self.scale_ for r in raw]
+        self.noise_var_ = sum(w * hf_noise_var(z) for w, z in zip(weights, Z, strict=True))
+        return self
+
+    def _log_speed(self, demo: np.ndarray) -> np.ndarray:
+        v = central_rate(demo[:, self.pos_], self.half_width_)
+        return np.log(np.linalg.norm(v, axis=1) + self.speed_noise_)
+
+    def _raw(self, demo: np.ndarray) -> np.ndarray:
+        cols, kinds, names = [], [], []
+        if self.pos_.size:
+            v = central_rate(demo[:, self.pos_], self.half_width_)
+            speed = np.linalg.norm(v, axis=1)
+            moving = self._moving(np.log(speed + self.speed_noise_))
+            cols.append(moving)
+            kinds.append("activity")
+            names.append("moving")
+            if self.log_speed:
+                cols.append(np.log(speed + self.speed_noise_))
+                kinds.append("speed")
+                names.append("log_speed")
+            heading = v / (speed + self.speed_noise_)[:, None] * moving[:, None]
+            for j, c in enumerate(self.pos_):
+                cols.append(heading[:, j])
+                kinds.append("heading")
+                names.append(f"heading_{c}")
+        for c in self.state_:
+            cols.append(demo[:, c])
+            kinds.append("level")
+            names.append(f"level_{c}")
+            if int(c) in self._changing:
+                r0, modes = self._changing[int(c)]
+                rate = central_rate(demo[:, [c]], self.half_width_)[:, 0]
+                cols.append(modes(np.log(np.abs(rate) + r0)))
+                kinds.append("activity")
+                names.append(f"changing_{c}")
+        self.kinds_, self.names_ = kinds, names
+        return np.column_stack(cols)
+
+    def transform(self, demo: np.ndarray) -> np.ndarray:
+        """``(n_steps, n_derived)`` standardised features of one demonstration."""
+        return (self._raw(np.asarray(demo, dtype=float)) - self.mean_) / self.scale_
+
+    def floors(self, min_covar: float, heading_min_covar: float = 1.0) -> np.ndarray:
+        """``(n_derived,)`` variance floors, standardised units (see the module docstring)."""
+        kinds = np.array(self.kinds_)
+        floor = np.full(len(kinds), float(min_covar))
+        floor[kinds == "speed"] = SPEED_FLOOR
+        head = kinds == "heading"
+        floor[head] = np.maximum(heading_min_covar, self.noise_var_[head])
+        return floor
