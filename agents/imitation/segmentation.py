@@ -465,18 +465,27 @@ class HMMSegmenter(BaseEstimator):
             return np.ones((n, n), dtype=bool)
         return np.eye(n, dtype=bool) | np.eye(n, k=1, dtype=bool)
 
-    def _initial_labels(self, z: np.ndarray, order: np.ndarray, n: int, run: int) -> np.ndarray:
+    def _starts(self) -> list[str]:
+        """How each EM run starts: ``init`` first, then random cuts up to ``n_init`` runs.
+
+        Measured on the outside-style sets (``agents.imitation.synthetic``):
+        also running equal slices and keeping the higher likelihood made the
+        told-count F1 worse on average (pick-and-place 0.98 -> 0.53, letters
+        0.75 -> 1.0): the likelihood optimum is not the true segmentation there.
+        """
+        return [self.init] + ["random"] * (self.n_init - 1)
+
+    def _initial_labels(self, z: np.ndarray, order: np.ndarray, n: int, how: str) -> np.ndarray:
         """``(len(z),)`` initial state of each step of one standardised demonstration.
 
-        Run 0 cuts the demonstration at its ``n - 1`` strongest change points
+        ``"change_points"`` cuts the demonstration at its ``n - 1`` strongest change points
         (see :func:`~agents.imitation.features.change_point_order`), falling back to equal time slices
-        where there are too few (``init="slices"``: always equal slices); later
-        runs cut at random times.
+        where there are too few; ``"slices"``: equal slices; ``"random"``: cuts at random times.
         """
         length = len(z)
-        if run == 0 and self.init == "slices":
+        if how == "slices":
             cuts = np.round(np.linspace(0, length, n + 1)[1:-1]).astype(int)
-        elif run > 0:
+        elif how == "random":
             inner = np.sort(self.random_state_.uniform(0, length, n - 1))
             cuts = np.round(inner).astype(int)
         else:
@@ -494,12 +503,12 @@ class HMMSegmenter(BaseEstimator):
         mask = self._mask(n)
         orders = [change_point_order(z, self.floor_) for z in Z]
         given = np.concatenate(labels) if labels is not None else None
-        for run in range(1 if given is not None else self.n_init):
+        for how in ["given"] if given is not None else self._starts():
             labels = (
                 given
                 if given is not None
                 else np.concatenate(
-                    [self._initial_labels(z, o, n, run) for z, o in zip(Z, orders, strict=True)]
+                    [self._initial_labels(z, o, n, how) for z, o in zip(Z, orders, strict=True)]
                 )
             )
             means = np.zeros((n, d))

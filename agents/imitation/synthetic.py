@@ -35,6 +35,7 @@ __all__ = [
     "GENERATORS",
     "DemoSet",
     "assembly",
+    "baseline_features",
     "letters",
     "make_set",
     "pick_place",
@@ -367,3 +368,20 @@ def make_set(name: str, n: int = 20, seed: int = 0) -> DemoSet:
     if name not in GENERATORS:
         raise ValueError(f"unknown generator {name!r}; expected one of {sorted(GENERATORS)}")
     return GENERATORS[name](n, seed)
+
+
+def baseline_features(demo: np.ndarray, position_dims: tuple[int, ...]) -> np.ndarray:
+    """``(n_steps, 1 + 2k)`` hand-made features for a change-point baseline, standardised.
+
+    Log speed of the position columns, then every other column and its rate
+    (central differences): the three simple features the issue's ruptures
+    baseline used.
+    """
+    pos = list(position_dims)
+    rest = [c for c in range(demo.shape[1]) if c not in pos]
+    speed = np.linalg.norm(np.gradient(demo[:, pos], axis=0), axis=1)
+    cols = [np.log(speed + 1e-3 * (speed.max() + 1e-12))]
+    cols += [demo[:, c] for c in rest] + [np.gradient(demo[:, c]) for c in rest]
+    F = np.column_stack(cols)
+    sd = F.std(axis=0)
+    return (F - F.mean(axis=0)) / np.where(sd > 1e-12, sd, 1.0)
