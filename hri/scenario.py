@@ -150,7 +150,7 @@ class Seeds(_Strict):
     @model_validator(mode="after")
     def _last_seed(self):
         if self.listed is None and self.start + self.n - 1 > MAX_SEED:
-            raise ValueError(f"start + n - 1 must be at most {MAX_SEED}")
+            raise _invalid(f"start + n - 1 must be at most {MAX_SEED}")
         return self
 
     def values(self) -> list[int]:

@@ -79,7 +79,12 @@ def segment_file(
     tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
     try:
         with _held_warnings() as held:
-            written = Path(fn(demos, tmp, n_states=n_states, seed=seed))
+            try:
+                written = Path(fn(demos, tmp, n_states=n_states, seed=seed))
+            except HRIError:
+                raise
+            except ValueError as exc:  # a segmenter rejects data it cannot segment
+                raise HRIError(f"{demos}: segmenter {method!r}: {exc}") from None
         try:
             json.loads(written.read_text(encoding="utf-8"), parse_constant=_no_constant)
         except ValueError as exc:

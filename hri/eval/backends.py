@@ -22,7 +22,14 @@ from typing import Any
 from hri.errors import OptionError
 from hri.eval.worker import execute_run, failed_outcome
 
-__all__ = ["BACKENDS", "MP_CONTEXT", "RAY_CONNECT_TIMEOUT_ENV", "limit_threads", "run_tasks"]
+__all__ = [
+    "BACKENDS",
+    "MP_CONTEXT",
+    "RAY_CONNECT_TIMEOUT_ENV",
+    "check_backend",
+    "limit_threads",
+    "run_tasks",
+]
 
 BACKENDS = ("local", "ray")
 #: the multiprocessing start method of the local pool: a fresh interpreter per worker, so a
@@ -43,6 +50,16 @@ def run_tasks(
     address: str | None = None,
 ) -> Iterator[dict[str, Any]]:
     """Execute ``tasks`` and yield one outcome per task as each finishes."""
+    check_backend(workers=workers, backend=backend, address=address)
+    if backend == "ray":
+        return _ray(tasks, workers, address)
+    if workers == 1:
+        return (execute_run(t) for t in tasks)
+    return _pool(tasks, workers)
+
+
+def check_backend(*, workers: int, backend: str, address: str | None) -> None:
+    """Raise :class:`OptionError` for a bad backend, worker count or Ray address."""
     if backend not in BACKENDS:
         raise OptionError(f"backend {backend!r} is not one of {', '.join(BACKENDS)}")
     if not isinstance(workers, int) or workers < 1:
@@ -51,11 +68,6 @@ def run_tasks(
         raise OptionError("an address is only used with backend 'ray'")
     if address is not None:
         _check_address(address)
-    if backend == "ray":
-        return _ray(tasks, workers, address)
-    if workers == 1:
-        return (execute_run(t) for t in tasks)
-    return _pool(tasks, workers)
 
 
 #: environment variables that cap the thread pools of numerical libraries loaded later

@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from hri import registry
 from hri.errors import OptionError, ScenarioError
-from hri.eval.backends import run_tasks
+from hri.eval.backends import check_backend, run_tasks
 from hri.eval.data import load_results
 from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study, resolve_target
 from hri.eval.metrics import CellSummary, format_table, summarise_cells
@@ -33,7 +33,7 @@ __all__ = ["MAX_WORKERS", "NOMINAL_STEPS_PER_SECOND", "StudyResult", "check_stud
 MAX_WORKERS = 256
 #: the step rate behind the time estimate printed before a study starts (per worker; a
 #: grid scene with a tabular learner; the progress bar's ETA then measures the real one)
-NOMINAL_STEPS_PER_SECOND = 5_000
+NOMINAL_STEPS_PER_SECOND = 2_000
 
 
 @dataclass(frozen=True)
@@ -96,8 +96,7 @@ def run_study(
     study = expand_study(
         spec_path, scenario_fn=scenario_fn, confirm_above=None if yes else CONFIRM_RUNS
     )
-    if progress:
-        print(_size_line(study, workers), file=sys.stderr)
+    check_backend(workers=workers, backend=backend, address=address)  # before DIR is touched
     store = Store(out_dir)
     with store.lock():
         reused, todo, csv_path = _run(
@@ -156,6 +155,8 @@ def _run(
                 f"{got} of {want} rows); running them again",
                 file=sys.stderr,
             )
+        if progress:
+            print(_size_line(study, workers), file=sys.stderr)
         todo = [r for r in study.runs if finished.get(r.run_id) != "done"]
         reused = len(study.runs) - len(todo)
         retried = sum(finished.get(r.run_id) == "failed" for r in todo)
