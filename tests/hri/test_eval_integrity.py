@@ -1,0 +1,68 @@
+"""The store's integrity is checked, not assumed (issue 14): episodes deleted behind the
+study's back are noticed on resume (the run is run again) and by ``hri eval --check``."""
+
+from __future__ import annotations
+
+import sqlite3
+
+from hri.cli import main
+from hri.eval import run_study
+from hri.eval.store import DB_NAME
+
+SCENARIO = """
+name = "tiny"
+[scene]
+id = "grid/fetch-v0"
+[learner]
+id = "random"
+[budget]
+practice_episodes = 4
+max_steps = 8
+"""
+
+
+def _spec(tmp_path):
+    (tmp_path / "tiny.toml").write_text(SCENARIO)
+    spec = tmp_path / "study.toml"
+    spec.write_text('name = "t"\nscenarios = ["tiny.toml"]\nseeds = { n = 3 }\n')
+    return spec
+
+
+def _rows(out) -> list[tuple]:
+    conn = sqlite3.connect(out / DB_NAME)
+    rows = conn.execute("SELECT * FROM episodes ORDER BY run_id, episode").fetchall()
+    conn.close()
+    return rows
+
+
+def test_lost_episodes_are_reported_by_check_and_rerun_on_resume(tmp_path, capsys):
+    spec = _spec(tmp_path)
+    out = tmp_path / "out"
+    first = run_study(spec, out, progress=False)
+    assert first.done == 3
+    complete = _rows(out)
+    conn = sqlite3.connect(out / DB_NAME)
+    victim = conn.execute("SELECT run_id FROM runs ORDER BY run_id LIMIT 1").fetchone()[0]
+    conn.execute("DELETE FROM episodes WHERE run_id = ? AND episode >= 2", (victim,))
+    conn.commit()
+    conn.close()
+
+    assert main(["eval", str(spec), "--out", str(out), "--check"]) == 1
+    report = capsys.readouterr().out
+    assert f"{victim}: 2 of 4 episodes stored" in report and "1 done run(s) with missing" in report
+
+    again = run_study(spec, out, progress=True)
+    err = capsys.readouterr().err
+    assert "1 finished run(s) lost episodes" in err and f"{victim}: 2 of 4 rows" in err
+    assert (again.reused, again.ran, again.done) == (2, 1, 3)
+    assert _rows(out) == complete  # the rerun restored exactly what was lost
+
+    assert main(["eval", str(spec), "--out", str(out), "--check"]) == 0
+    assert "0 done run(s) with missing episodes" in capsys.readouterr().out
+
+
+def test_a_study_prints_its_size_before_it_starts(tmp_path, capsys):
+    spec = _spec(tmp_path)
+    run_study(spec, tmp_path / "out", progress=True)
+    err = capsys.readouterr().err
+    assert "t: 3 runs (1 cells x seeds), at most 12 episodes and 96 steps" in err

@@ -1,0 +1,91 @@
+"""``hri run`` keeps what it made (issue 14): resume, refuse a changed scenario, --force,
+integrity of run.json against episodes.csv, atomic files, nothing written on a bad flag."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+from hri.cli import main
+
+TINY = """
+name = "tiny"
+[scene]
+id = "grid/fetch-v0"
+[learner]
+id = "random"
+[budget]
+practice_episodes = 3
+max_steps = 6
+[seeds]
+n = 2
+"""
+
+
+def _run(*args: str) -> int:
+    return main(["run", *args, "-q"])
+
+
+def _csv(out) -> list[dict[str, str]]:
+    with (out / "episodes.csv").open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_running_again_resumes_and_keeps_every_finished_run(tmp_path, capsys):
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out)) == 0
+    first = (out / "episodes.csv").read_text()
+    assert _run(str(sc), "--out", str(out), "--seeds", "3") == 0
+    err = capsys.readouterr().err
+    assert "resuming: 2 finished run(s) kept" in err and "1 seed(s) x 3 episodes" in err
+    assert (out / "episodes.csv").read_text().startswith(first)  # old rows untouched
+    rows = _csv(out)
+    assert [r["run_id"] for r in rows] == ["tiny-s0"] * 3 + ["tiny-s1"] * 3 + ["tiny-s2"] * 3
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 3 and summary["episodes"] == 9
+    manifest = json.loads((out / "run.json").read_text())
+    assert sorted(manifest["runs"]) == ["tiny-s0", "tiny-s1", "tiny-s2"]
+    assert not [p.name for p in out.iterdir() if ".tmp" in p.name]  # no temporary file left
+
+    # the same command once more runs nothing and changes no row
+    assert _run(str(sc), "--out", str(out), "--seeds", "3") == 0
+    assert _csv(out) == rows
+
+
+def test_a_bad_flag_on_an_existing_directory_changes_nothing(tmp_path, capsys):
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out)) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert _run(str(sc), "--out", str(out), "--seeds", "0") == 2
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_force_replaces_the_results_of_another_scenario(tmp_path, capsys):
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out)) == 0
+    sc.write_text(TINY.replace("practice_episodes = 3", "practice_episodes = 2"))
+    assert _run(str(sc), "--out", str(out)) == 2
+    assert len(_csv(out)) == 6  # refused: the old results are intact
+    assert _run(str(sc), "--out", str(out), "--force") == 0
+    assert "--force: replacing the results" in capsys.readouterr().err
+    assert len(_csv(out)) == 4
+
+
+def test_a_run_whose_rows_are_missing_is_run_again(tmp_path, capsys):
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out)) == 0
+    complete = _csv(out)
+    lines = (out / "episodes.csv").read_text().splitlines(keepends=True)
+    (out / "episodes.csv").write_text("".join(lines[:-1]))  # tiny-s1 lost its last episode
+    assert _run(str(sc), "--out", str(out)) == 0
+    err = capsys.readouterr().err
+    assert "tiny-s1: episodes.csv holds 2 of its 3 episodes; running it again" in err
+    assert _csv(out) == complete
