@@ -126,6 +126,7 @@ class SkillLearner(Learner):
         self.relations_: set[tuple] = set()  # (object, place) the demonstrations ended with
         self.carried_: set[tuple] = set()  # objects the demonstrations carried
         self.demos_: list[list[DemoStep]] = []
+        self.n_demos_loaded_ = 0  # demonstrations behind a loaded file (their steps are not kept)
         self.demo_features_: list[np.ndarray] = []
         self.segmenter_ = None
         self.segment_counts_: dict[str, int] = {}
@@ -143,8 +144,13 @@ class SkillLearner(Learner):
     # -- options ------------------------------------------------------------------
     def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
         held = state[0]
+        # a learned skill walks to its referent and acts: it replaces the innate walk of its kind
+        # (a bare walk changes nothing the values see, so its value is ever close to the best)
+        taught = {s.referent_kind for s in self.skills_ if s.learned}
         out = []
         for skill in self.skills_:
+            if not skill.learned and skill.end_action is None and skill.referent_kind in taught:
+                continue
             if (skill.needs == "empty" and held is not None) or (
                 skill.needs == "holding" and held is None
             ):
@@ -176,13 +182,16 @@ class SkillLearner(Learner):
     def _cue_factor(self, options: list[Option]) -> np.ndarray:
         """How much the tutor's cues (and this episode's feedback) favour each option.
 
-        A cue is read as evidence of reliability ``rho = cue_weight``: the likelihood of an
-        option about referent ``k`` is ``(1 - rho) + rho * n * g_k`` (1 under a uniform belief
-        ``g``); primitives are about no referent (1). The demonstrated values can so outweigh
+        A cue is read as evidence of reliability ``rho = cue_weight * confidence(g)``: the
+        likelihood of an option about referent ``k`` is ``(1 - rho) + rho * n * g_k`` (1 under
+        a uniform belief ``g``); primitives are about no referent (1). The demonstrated values can so outweigh
         a misleading cue, and a confident cue outweighs values that do not tell referents apart.
         """
-        rho = self.params.cue_weight
-        g = self._grounding() * self.n_referents
+        g = self._grounding()
+        nz = g[g > 0]
+        confidence = 1.0 + float((nz * np.log(nz)).sum()) / np.log(max(self.n_referents, 2))
+        rho = self.params.cue_weight * confidence  # a vague belief says little
+        g = g * self.n_referents
         return np.array(
             [
                 1.0 if o.referent is None else (1.0 - rho) + rho * g[o.referent.index]
@@ -191,27 +200,40 @@ class SkillLearner(Learner):
         )
 
     def option_probs(self, state: tuple, options: list[Option]) -> np.ndarray:
-        """``(len(options),)`` the distribution an option is drawn from in ``state``."""
+        """``(len(options),)`` the distribution an option is drawn from in ``state``.
+
+        Exploration (epsilon-greedy or softmax) acts on ``Q(s, o) + cue_scale * log c(o)``,
+        the values plus the cues' evidence for the option's referent (:meth:`_cue_factor`);
+        Advise then multiplies by the feedback's probability that ``o`` is right.
+        """
         p = self.params
-        q = self._q(state, options)
+        scores = self._q(state, options)
+        if self.cues_ is not None or self._binding_evidence.any():
+            scores = scores + p.cue_scale * np.log(self._cue_factor(options))
         probs = (
-            softmax_probs(q, p.temperature)
+            softmax_probs(scores, p.temperature)
             if p.exploration == "softmax"
-            else epsilon_greedy_probs(q, self.epsilon_)
+            else epsilon_greedy_probs(scores, self.epsilon_)
         )
         if p.feedback == "policy_shaping":
             delta = np.array(
                 [self.advice_.get((_key_state(state, o.key), o.key), 0.0) for o in options]
             )
             probs = probs / (1.0 + np.exp(-delta * self._log_odds))  # Advise, Griffith et al. 2013
-        if self.cues_ is not None or self._binding_evidence.any():
-            probs = probs * self._cue_factor(options)
         total = probs.sum()
         return probs / total if total > 0 else np.full(len(options), 1.0 / len(options))
 
-    def _choose(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> None:
+    def _choose(
+        self, state: tuple, refs: list[Referent], cell: tuple[int, int], explore: bool = True
+    ) -> None:
         options = self._available(state, refs, cell)
-        option = options[sample(self.option_probs(state, options), self.rng)]
+        epsilon = self.epsilon_
+        if not explore:  # a deliberate re-decision, not another draw of exploration
+            self.epsilon_ = 0.0
+        try:
+            option = options[sample(self.option_probs(state, options), self.rng)]
+        finally:
+            self.epsilon_ = epsilon
         self._run = _Running(option, state)
         self._ep["options"] += 1
 
@@ -246,7 +268,7 @@ class SkillLearner(Learner):
     def _rechoose(self) -> None:
         """Choose again in the middle of an option; keep it running if the choice is the same."""
         run = self._run
-        self._choose(self._state, self._refs, self._cell)
+        self._choose(self._state, self._refs, self._cell, explore=False)
         if self._run.option.key == run.option.key:
             self._run = run  # same option: nothing was interrupted
             self._ep["options"] -= 1
@@ -438,11 +460,10 @@ class SkillLearner(Learner):
                 counts[k] += c[k]
             all_segments.append((steps, segments))
         self.segment_counts_ = counts
-        if p.segmentation:
-            innate = [s for s in self.skills_ if not s.learned]
-            known = {s.name for s in innate}
-            learned = [s for s in learn_skills([seg for _, segs in all_segments for seg in segs])]
-            self.skills_ = innate + [s for s in learned if s.name not in known]
+        if p.segmentation:  # new kinds of segment add skills; known skills stay (lifelong)
+            known = {s.name for s in self.skills_}
+            learned = learn_skills([seg for _, segs in all_segments for seg in segs])
+            self.skills_ = self.skills_ + [s for s in learned if s.name not in known]
         by_sig = {(s.referent_kind, s.end_action, s.needs): s for s in self.skills_ if s.learned}
         for steps, segments in all_segments:
             pieces_by_demo.append(self._pieces(steps, segments, by_sig))
@@ -554,7 +575,7 @@ class SkillLearner(Learner):
                 "epsilon": float(self.epsilon_),
                 "n_values": float(len(self.q_)),
                 "n_skills": float(sum(s.learned for s in self.skills_)),
-                "n_demos": float(len(self.demos_)),
+                "n_demos": float(self.n_demos_loaded_ + len(self.demos_)),
                 "n_walls": float(self.walls_.n_walls()),
             }
         )
@@ -589,7 +610,7 @@ class SkillLearner(Learner):
                 "relations": sorted(self.relations_),
                 "carried": sorted(self.carried_),
                 "episodes": self.episode_ + 1,
-                "n_demos": len(self.demos_),
+                "n_demos": self.n_demos_loaded_ + len(self.demos_),
             },
         )
 
@@ -616,4 +637,5 @@ class SkillLearner(Learner):
         self.relations_ = {to_tuples(r) for r in doc["relations"]}
         self.carried_ = {to_tuples(c) for c in doc["carried"]}
         self.episode_ = int(doc["episodes"]) - 1
+        self.n_demos_loaded_ = int(doc.get("n_demos", 0))
         return self

@@ -1,0 +1,214 @@
+"""The generalising combined learner (agents.skills): skills that run in layouts never seen,
+bindings that follow the tutor's pointing, and a save file that restores the same robot."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from agents.skills import SkillLearner
+from agents.skills.library import segment_demo
+from agents.skills.navigation import WallMap
+from agents.skills.persist import LearnerFileError
+from hri.curriculum import curriculum_from_dict, run_curriculum
+from hri.make import scene_factory
+from hri.runner import run_scenario
+from hri.scenario import scenario_from_dict
+
+DEMONSTRATOR = {"id": "demonstrator", "when": "demo"}
+POINTER = {"id": "pointer", "when": "practice"}
+CUE_SCALE = 1.0
+
+
+def scenario(options, tutors, demos, practice, task="fetch"):
+    return scenario_from_dict(
+        {
+            "name": "skills",
+            "scene": {"id": f"grid/{task}-v0", "options": {"layout": "two_rooms", **options}},
+            "tutors": tutors,
+            "learner": {"id": "combined"},
+            "budget": {"demo_episodes": demos, "practice_episodes": practice, "max_steps": 100},
+        },
+        "test",
+    )
+
+
+def set_up(sc, seed=0, **params):
+    """A learner set up for ``sc``'s scene, with its own generator."""
+    options = {**sc.scene.options, "n_tutors": len(sc.tutors)}
+    scene = scene_factory(sc.scene.id)(**options)
+    learner = SkillLearner(**params)
+    learner.setup(
+        scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(seed)
+    )
+    return learner
+
+
+def taught_fetch(target="blue cup", **params):
+    """Three demonstrations of fetching ``target`` in one fixed layout."""
+    sc = scenario({"target": target}, [DEMONSTRATOR], demos=3, practice=0)
+    learner = set_up(sc, **params)
+    run_scenario(sc, 0, learner=learner)
+    return learner
+
+
+def test_params_are_stored_unchanged_and_validated():
+    learner = SkillLearner(feedback="reward_shaping", cue_weight=0.5)
+    assert learner.params.feedback == "reward_shaping" and learner.params.cue_weight == 0.5
+    with pytest.raises(ValueError, match="cue_weight"):
+        SkillLearner(cue_weight=2.0)
+
+
+def test_non_grid_observations_are_refused_with_the_keys_it_needs():
+    from gymnasium import spaces
+
+    with pytest.raises(ValueError, match="needs a grid observation"):
+        SkillLearner().setup(
+            spaces.Dict({"state": spaces.Discrete(3)}), spaces.Discrete(2), np.random.default_rng(0)
+        )
+
+
+def test_a_skill_learned_in_one_layout_succeeds_in_50_unseen_layouts():
+    learner = taught_fetch(epsilon=0.0)
+    assert sum(s.learned for s in learner.skills_) == 2  # reach an object + pick, carry + place
+    unseen = scenario(
+        {"target": "blue cup", "object_layout": "random", "random_start": True},
+        [],
+        demos=0,
+        practice=50,
+    )
+    rows = run_scenario(unseen, 7, learner=learner).rows
+    rate = np.mean([r["success"] for r in rows])
+    print("success over 50 unseen layouts, no tutor:", rate)
+    assert rate >= 0.9
+
+
+def test_pointing_at_another_object_rebinds_the_skill():
+    learner = taught_fetch(cue_scale=CUE_SCALE)
+    # the tutor now wants the red ball: the scene's target, where the pointer points
+    red = {"target": "red ball", "object_layout": "random", "random_start": True}
+    pointed = run_scenario(scenario(red, [POINTER], 0, 30), 3, learner=learner).rows
+    silent = run_scenario(
+        scenario(red, [], 0, 30), 3, learner=taught_fetch(cue_scale=CUE_SCALE)
+    ).rows
+    first = {
+        k: np.mean([r["success"] for r in rows[:10]])
+        for k, rows in (("pointed", pointed), ("silent", silent))
+    }
+    rate_pointed = np.mean([r["success"] for r in pointed])
+    print(f"red ball fetched: pointed {rate_pointed:.2f}; first 10 episodes {first}")
+    assert rate_pointed >= 0.8
+    # at first, without the cue it brings what it was shown; with it, what is pointed at
+    assert first["pointed"] >= 0.8 and first["silent"] <= first["pointed"] - 0.3
+    assert sum(r["rebinds"] for r in pointed) > 0
+
+
+def test_save_then_load_gives_the_same_actions(tmp_path):
+    learner = taught_fetch()
+    path = tmp_path / "robot.json"
+    learner.save(path)
+    assert json.loads(path.read_text())["format"] == "hri.skill-learner"
+    sc = scenario({"target": "blue cup", "object_layout": "random"}, [POINTER], 0, 8)
+    restored = set_up(sc, seed=1).load(path)
+    assert restored.q_ == learner.q_ and restored.skills_ == learner.skills_
+    learner.rng, restored.rng = np.random.default_rng(5), np.random.default_rng(5)
+    a = run_scenario(sc, 2, learner=learner).rows
+    b = run_scenario(sc, 2, learner=restored).rows
+    assert [r["steps"] for r in a] == [r["steps"] for r in b]
+    assert a == b
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"\x00\x01 not json", "not a learner file"),
+        (json.dumps({"format": "something-else"}).encode(), "format is 'something-else'"),
+        (json.dumps({"format": "hri.skill-learner", "version": 9}).encode(), "version 9"),
+        (
+            json.dumps({"format": "hri.skill-learner", "version": 1, "params": {}}).encode(),
+            "key 'skills' must be a list",
+        ),
+    ],
+)
+def test_a_corrupt_or_foreign_file_gets_a_clear_error(tmp_path, content, message):
+    path = tmp_path / "bad.json"
+    path.write_bytes(content)
+    sc = scenario({}, [], 0, 1)
+    with pytest.raises(LearnerFileError, match=message) as err:
+        set_up(sc).load(path)
+    assert str(path) in str(err.value)
+
+
+def test_a_malformed_table_entry_names_the_entry(tmp_path):
+    learner = taught_fetch()
+    path = tmp_path / "robot.json"
+    learner.save(path)
+    doc = json.loads(path.read_text())
+    doc["q"][0] = ["state", "option"]
+    path.write_text(json.dumps(doc))
+    with pytest.raises(LearnerFileError, match=r"q\[0\] must be \[state, option, number\]"):
+        set_up(scenario({}, [], 0, 1)).load(path)
+
+
+def test_wall_map_learns_a_wall_and_plans_around_it():
+    walls = WallMap(5)
+    assert walls.step_toward((1, 2), (3, 2)) == 4  # east, nothing known yet
+    walls.observe((1, 2), 4, (1, 2))  # east was blocked
+    assert walls.blocked[2, 1, 4] and walls.n_walls() == 1
+    assert walls.distances((3, 2))[2, 1] == 4  # around the wall: 2 + 2 detour steps
+    assert walls.step_toward((1, 2), (3, 2)) in (1, 2)
+
+
+def test_hmm_boundaries_are_snapped_to_hand_events_and_missed_events_added():
+    from agents.skills.library import DemoStep
+    from agents.skills.symbols import Referent
+
+    cup, home = ("object", 1, 0), ("place", 3)
+    refs = [Referent(cup, "object", 0, (2, 0)), Referent(home, "place", 1, (4, 0))]
+    held = [None, None, None, cup, cup, None]  # picked after step 2, placed after step 4
+    cells = [(0, 0), (1, 0), (2, 0), (3, 0), (4, 0)]
+    steps = [
+        DemoStep(cells[t], (held[t], (), ()), refs, 5 if t == 2 else 6 if t == 4 else 4, 0.0,
+                 (held[t + 1], (), ()), t == 4, refs, cells[min(t + 1, 4)])
+        for t in range(5)
+    ]  # fmt: skip
+    labels = np.array([0, 0, 0, 0, 0, 1])  # an HMM that found only the last change, 1 step late
+    segments, counts = segment_demo(steps, labels)
+    assert counts == {"hmm": 1, "snapped": 1, "dropped": 0, "added": 1}
+    assert [(s.referent, s.end_action, s.needs) for s in segments] == [
+        (cup, 5, "empty"),
+        (home, 6, "holding"),
+    ]
+
+
+def test_a_curriculum_carries_the_learner_from_stage_to_stage():
+    data = {
+        "name": "cur",
+        "scene": {"id": "grid/fetch-v0", "options": {"layout": "two_rooms", "object_layout": "random"}},
+        "tutors": [{"id": "human", "params": {"consistency": 0.8, "likelihood": 0.5}}],
+        "learner": {"id": "combined"},
+        "budget": {"demo_episodes": 2, "practice_episodes": 6, "max_steps": 100},
+        "curriculum": [
+            {"name": "fetch"},
+            {"name": "put", "scene": {"id": "grid/put-v0"}, "budget": {"demo_episodes": 0}},
+        ],
+    }  # fmt: skip
+    stages = curriculum_from_dict(data, "cur.toml")
+    assert [s.name for s in stages] == ["fetch", "put"]
+    results = run_curriculum(stages, 0)
+    assert [len(r.rows) for r in results] == [8, 6]
+    assert results[1].rows[0]["n_skills"] == 2  # the put stage starts with fetch's skills
+    again = run_curriculum(stages, 0)
+    assert [r.rows for r in again] == [r.rows for r in results]
+
+
+def test_a_malformed_curriculum_names_the_stage_and_key():
+    from hri.errors import ScenarioError
+
+    base = {"name": "c", "scene": {"id": "grid/fetch-v0"}, "learner": {"id": "combined"}}
+    with pytest.raises(ScenarioError, match=r"cur.toml: curriculum\[1\]: unknown key"):
+        curriculum_from_dict({**base, "curriculum": [{}, {"epsiodes": 3}]}, "cur.toml")
+    with pytest.raises(ScenarioError, match="non-empty array"):
+        curriculum_from_dict({**base, "curriculum": []}, "cur.toml")
