@@ -174,6 +174,9 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise HRIError(f"--fps {args.fps}: expected 1..100 frames per second")
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
+    from hri.scenario import load_scenario
+
+    _preflight(load_scenario(args.scenario))  # scene options the scene alone checks
 
     path = render_episode(
         args.scenario, Path(args.out), seed=args.seed, episode=args.episode, fps=args.fps

@@ -184,13 +184,22 @@ class Store:
         An advisory ``flock``: the kernel releases it when the holder dies, even
         by SIGKILL, so a killed study never leaves a stale lock behind.
         """
-        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if self.out_dir.exists() and not self.out_dir.is_dir():
+            raise ScenarioError(f"{self.out_dir}: is a file, not a study directory")
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            fh = (self.out_dir / "study.lock").open("w")
+        except OSError as err:
+            raise ScenarioError(
+                f"{self.out_dir}: cannot use it as the study directory ({err.strerror})"
+            ) from None
         try:
             import fcntl
         except ImportError:  # pragma: no cover - not on POSIX: no lock
-            yield
+            with fh:
+                yield
             return
-        with (self.out_dir / "study.lock").open("w") as fh:
+        with fh:
             try:
                 fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

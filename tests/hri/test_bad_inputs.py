@@ -395,11 +395,14 @@ def files(tmp_path):
     spec = _study(tmp_path, "seeds = { n = 1 }\n")
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
+    bad_target = tmp_path / "bad_target.toml"
+    bad_target.write_text(SCENE + '[scene.options]\ntarget = "purple unicorn"\n')
     return {
         "sc": str(sc),
         "demos": str(demos),
         "spec": str(spec),
         "file": str(blocker),
+        "bad_target": str(bad_target),
         "tmp": tmp_path,
     }
 
@@ -486,6 +489,23 @@ FLAGS = {
     "eval --address without ray": (
         ["eval", "{spec}", "--out", "{tmp}/o", "--address", "127.0.0.1:9"],
         r"only used with backend 'ray'",
+    ),
+    "eval --out is a file": (
+        ["eval", "{spec}", "--out", "{file}"],
+        r"a_file: is a file, not a study",
+    ),
+    "eval --out under a file": (
+        ["eval", "{spec}", "--out", "{file}/sub"],
+        r"a_file/sub: cannot use it as the study directory",
+    ),
+    "eval --out cannot be made": (
+        ["eval", "{spec}", "--out", "/proc/hri-no/x"],
+        r"/proc/hri-no/x: cannot use it as the study directory",
+    ),
+    "report of a file": (["report", "{file}"], r"a_file: no study store"),
+    "render target not an object": (
+        ["render", "{bad_target}", "--out", "{tmp}/o/x.gif"],
+        r"bad_target\.toml: scene\.options: .*purple unicorn",
     ),
     "eval --check without a store": (
         ["eval", "{spec}", "--out", "{tmp}/o", "--check"],
