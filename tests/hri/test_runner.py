@@ -4,15 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from hri import registry
 from hri.runner import episodes_to_criterion, run_scenario
 from hri.scenario import load_scenario, scenario_from_dict
+from hri.session import TutorSession
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = sorted(p for p in (ROOT / "scenarios").rglob("*.toml") if "studies" not in p.parts)
+SHIPPED = sorted(p for p in (ROOT / "scenarios").rglob("*.toml") if not {"studies", "curricula"} & set(p.parts))
 
 
 def tiny(**over):
@@ -111,28 +111,7 @@ def test_tutor_body_noise_reaches_the_scene():
             {"id": "pointer"},
         ]
     )
-    from hri.runner import run_scenario as run
-
-    captured = {}
-    import hri.runner as runner_mod
-
-    real = runner_mod.scene_factory
-
-    def spy(scene_id):
-        factory = real(scene_id)
-
-        def make(**opts):
-            captured.update(opts)
-            return factory(**opts)
-
-        make.presets = factory.presets
-        make.options_model = factory.options_model
-        return make
-
-    runner_mod.scene_factory = spy
-    try:
-        run(sc, 0)
-    finally:
-        runner_mod.scene_factory = real
-    assert captured["point_noise"] == [0.0, 0.05] and captured["gaze_noise"] == [0.0, 0.15]
-    assert np.isclose(captured["n_tutors"], 2)
+    # the run loop's scene comes from the session, so this is the scene `hri run` steps
+    options = TutorSession.from_scenario(sc).scene.options
+    assert options.point_noise == [0.0, 0.05] and options.gaze_noise == [0.0, 0.15]
+    assert options.n_tutors == 2
