@@ -6,6 +6,7 @@ Exit codes: 0 every run done, 1 some runs failed (or were interrupted),
 
 from __future__ import annotations
 
+import sqlite3
 import sys
 from pathlib import Path
 
@@ -68,6 +69,9 @@ def cli_eval(
     except HRIError as err:
         print(f"hri eval: error: {err}", file=sys.stderr)
         return err.exit_code
+    except sqlite3.DatabaseError as err:  # a store of another schema, damaged mid-way
+        print(f"hri eval: error: {_store_error(out_dir, err)}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt as exc:
         print(
             f"hri eval: interrupted; finished runs are saved in {out_dir}; "
@@ -88,5 +92,17 @@ def cli_report(out_dir: str | Path) -> int:
     except HRIError as err:
         print(f"hri report: error: {err}", file=sys.stderr)
         return err.exit_code
+    except sqlite3.DatabaseError as err:
+        print(f"hri report: error: {_store_error(out_dir, err)}", file=sys.stderr)
+        return 2
     print(f"wrote {paths[0]} and {paths[1]}")
     return 0
+
+
+def _store_error(out_dir: str | Path | None, err: sqlite3.DatabaseError) -> str:
+    from hri.eval.store import DB_NAME
+
+    return (
+        f"{Path(out_dir or '.') / DB_NAME}: cannot be read as a study store ({err}); move it "
+        "away (or choose another --out) to start the study over"
+    )

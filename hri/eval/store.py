@@ -97,6 +97,13 @@ CREATE TABLE IF NOT EXISTS episodes (
 """
 
 _COLUMN_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: what an existing database must have to be opened as a study store
+_REQUIRED = {
+    "study": {"name", "spec_path", "spec_text", "spec_json", "spec_hash", "created"},
+    "runs": {"run_id", "status", "n_episodes"},
+    "plan": {"run_id", "position", "cell", "seed", "scenario_json"},
+    "episodes": {"run_id", "episode"},
+}
 
 
 def _json(value: Any) -> str:
@@ -133,6 +140,22 @@ class Store:
             "another --out) to start the study over"
         )
 
+    def _check_schema(self, conn: sqlite3.Connection) -> None:
+        """An existing database must be a study store (or empty) before anything writes to it."""
+        tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not tables:
+            return
+        for table, need in _REQUIRED.items():
+            # a table may be missing only if a kill interrupted the schema's creation
+            # (``study`` comes first); a table that exists must have our columns
+            cols = {r[1] for r in conn.execute(f"PRAGMA table_info({table})")}
+            if (cols or table == "study") and not need <= cols:
+                conn.close()
+                raise self._unusable(
+                    f"is an SQLite database but not a study store (table {table!r} "
+                    f"{'lacks ' + ', '.join(sorted(need - cols)) if cols else 'is missing'})"
+                )
+
     def connect(self) -> sqlite3.Connection:
         """A connection in autocommit mode (transactions are explicit), WAL journal.
 
@@ -160,6 +183,7 @@ class Store:
                 if check is None or check[0] != "ok":
                     conn.close()
                     raise self._unusable(f"fails SQLite's integrity check ({check and check[0]})")
+                self._check_schema(conn)
             conn.execute("PRAGMA journal_mode=WAL")
             conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across a kill
             conn.executescript(_SCHEMA)

@@ -677,7 +677,24 @@ def test_hri_run_refuses_a_directory_another_run_holds(tmp_path, capsys):
     assert sorted(p.name for p in out.iterdir()) == [".hri-run.lock"]
 
 
-@pytest.mark.parametrize("content", [b"", b"garbage" * 1000], ids=["empty store", "garbage store"])
+def _foreign_sqlite() -> bytes:
+    import sqlite3
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        conn = sqlite3.connect(Path(d) / "x.sqlite")
+        conn.execute("CREATE TABLE study (other TEXT)")
+        conn.execute("INSERT INTO study VALUES ('x')")
+        conn.commit()
+        conn.close()
+        return (Path(d) / "x.sqlite").read_bytes()
+
+
+@pytest.mark.parametrize(
+    "content",
+    [b"", b"garbage" * 1000, _foreign_sqlite()],
+    ids=["empty store", "garbage store", "store of another schema"],
+)
 @pytest.mark.parametrize("command", ["eval", "report"])
 def test_unusable_stores_are_one_line_and_kept(content, command, tmp_path, capsys):
     spec = _study(tmp_path, "seeds = { n = 1 }\n")
