@@ -17,6 +17,7 @@ _EXPORTS = {
     "TDPredictionLearner": "agents.rl.learner",
     "DQNLearner": "agents.rl.dqn",
     "CombinedLearner": "agents.combined",
+    "SkillLearner": "agents.skills",
     "RandomLearner": "agents.baselines",
     "ValueIterationLearner": "agents.model_based",
 }
