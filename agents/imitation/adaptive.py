@@ -41,12 +41,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.special import ndtr
 from sklearn.mixture import GaussianMixture
 
 __all__ = ["SPEED_FLOOR", "AdaptiveFeatures", "hf_noise_var", "on_lattice"]
 
 #: two modes of log speed (or log rate) count as "still" and "active" only this far apart (d')
 MODE_SEPARATION = 3.0
+
+#: a sample is active when it is this many standard deviations above the rest mode
+REST_SIGMAS = 2.0
 
 #: variance floor of the log speed, standardised units: within a movement the
 #: log speed sweeps a bell (up and down by ~1 in log units), not a new phase
@@ -76,11 +80,19 @@ def central_rate(x: np.ndarray, h: int) -> np.ndarray:
 
 
 class _TwoModes:
-    """Probability of the upper of two modes of a 1-D quantity (a fitted 2-GMM)."""
+    """Probability that a 1-D quantity is above its rest mode (a fitted 2-GMM).
+
+    The lower mode of ``log speed`` is the hand at rest (tremor and sensor
+    noise); a sample is *active* once it is distinguishable from rest:
+    ``Phi((v - mu_rest) / sd_rest - REST_SIGMAS)``. A movement therefore lasts
+    until the hand is at rest again, its slow minimum-jerk tail included
+    (the posterior of the upper mode would end it half-way down the tail).
+    """
 
     def __init__(self, values: np.ndarray, seed: int) -> None:
         values = values[np.isfinite(values)]
         self.degenerate = values.std() < 1e-9
+        self.separation = 0.0
         if not self.degenerate:
             self.gmm = GaussianMixture(2, random_state=seed, reg_covar=1e-4).fit(values[:, None])
             self.high = int(np.argmax(self.gmm.means_[:, 0]))
@@ -89,12 +101,15 @@ class _TwoModes:
             # two modes only if they are apart (d' >= 3) and both hold >= 5 % of the samples;
             # otherwise the quantity is one regime (e.g. a hand that never stops)
             separation = abs(mu[0] - mu[1]) / np.sqrt(0.5 * (sd[0] ** 2 + sd[1] ** 2))
+            self.separation = float(separation)
             self.degenerate = bool(separation < MODE_SEPARATION or self.gmm.weights_.min() < 0.05)
+            self.rest = (float(mu[1 - self.high]), float(sd[1 - self.high]))
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         if self.degenerate:
             return np.ones(len(values))  # one regime: always active
-        return self.gmm.predict_proba(values[:, None])[:, self.high]
+        mu, sd = self.rest
+        return ndtr((values - mu) / sd - REST_SIGMAS)
 
 
 class AdaptiveFeatures:

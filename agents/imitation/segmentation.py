@@ -71,6 +71,7 @@ from sklearn.exceptions import NotFittedError
 
 from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
 from agents.imitation.adaptive import AdaptiveFeatures, on_lattice
+from agents.imitation.events import event_phases
 from agents.imitation.features import (
     FeatureKind,
     change_point_order,
@@ -170,11 +171,13 @@ class HMMSegmenter(BaseEstimator):
     init
         First EM run's start: ``"change_points"`` (default) or ``"slices"``
         (``n`` equal time slices of every demonstration).
-    merge_pauses
-        With ``features="auto"`` off a lattice and ``n_states=None``: dissolve
-        short pause states into their neighbours after selection (see
-        ``_merge_pauses``); the count is then ``n_states_`` and the selected
-        number of HMM states ``n_regimes_``.
+    order
+        With ``features="auto"`` off a lattice (continuous data) and
+        ``n_states=None``: ``"events"`` (default) takes the number of phases
+        from movement events (:mod:`agents.imitation.events`); ``"criterion"``
+        searches ``min_states .. max_states`` by ``criterion`` as on the grid.
+        Either way, demonstrations whose event count equals the number of
+        states seed the first EM run with their event boundaries.
     random_state
         Seed or ``numpy.random.Generator`` for the random restarts and
         hmmlearn's own draws.
@@ -185,8 +188,8 @@ class HMMSegmenter(BaseEstimator):
     n_states_ : int
     scores_ : dict ``{n_states: criterion value}`` (lower is better), for every ``n`` tried
     durations_ : dict ``{n_states: (n,) expected state durations}``
-    n_regimes_ : int, states selected before pauses were merged (= ``n_states_`` without merging)
-    pauses_ : ``(k,)`` int, the selected states dissolved as pauses
+    events_ : :class:`~agents.imitation.events.EventSegmentation` of the training
+        demonstrations (continuous data), or None
     features_ : the fitted :class:`~agents.imitation.adaptive.AdaptiveFeatures`, or None
     floor_ : ``(n_derived,)`` variance floor used
     feature_mean_, feature_scale_ : ``(n_derived,)`` standardisation
@@ -215,7 +218,7 @@ class HMMSegmenter(BaseEstimator):
         velocity_window: int = 1,
         patience: int | None = 3,
         init: Literal["change_points", "slices"] = "change_points",
-        merge_pauses: bool = True,
+        order: Literal["events", "criterion"] = "events",
     ) -> None:
         self.n_states = n_states
         self.topology = topology
@@ -235,7 +238,7 @@ class HMMSegmenter(BaseEstimator):
         self.velocity_window = velocity_window
         self.patience = patience
         self.init = init
-        self.merge_pauses = merge_pauses
+        self.order = order
 
     # -- sklearn plumbing ------------------------------------------------------------
     def _check_params(self) -> None:
@@ -327,8 +330,11 @@ class HMMSegmenter(BaseEstimator):
             self.floor_ = self._floor(stacked.shape[1])
         stacked = np.concatenate(Z)
         shortest = min(len(z) for z in Z)
+        self.events_ = event_phases(self.features_, seqs) if self._auto() else None
         if self.n_states is not None:
             candidates = [self.n_states]
+        elif self.events_ is not None and self.order == "events":
+            candidates = [int(np.clip(self.events_.n_phases, 1, shortest))]
         else:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
             # a model with more free parameters than data points is degenerate: not a candidate
@@ -357,15 +363,6 @@ class HMMSegmenter(BaseEstimator):
             elif best is not None:
                 since_best += 1
         _, self.n_states_, self.model_ = best if best is not None else fallback
-        self.n_regimes_ = self.n_states_
-        self.pauses_ = np.zeros(0, dtype=int)
-        if (
-            self.n_states is None
-            and self._auto()
-            and self.merge_pauses
-            and self.topology == "left-right"
-        ):
-            self._merge_pauses(Z)
         return self
 
     def _check_demos(self, seqs: list[np.ndarray]) -> None:
@@ -382,68 +379,6 @@ class HMMSegmenter(BaseEstimator):
                     f"demonstration {i} is constant (every column keeps one value over its "
                     f"{len(s)} steps): there is nothing to segment"
                 )
-
-    def _merge_pauses(self, Z: list[np.ndarray]) -> None:
-        """Dissolve short pause states into their neighbours and refit with fewer states.
-
-        A *pause* is a state in which nothing is active (every activity feature
-        of :class:`~agents.imitation.adaptive.AdaptiveFeatures` below one half:
-        the hand is still and no state column changes). A pause state whose
-        mean run is shorter than half the median run of the active states is a
-        stop between two phases, not a phase: its first half goes to the
-        phase before, its second half to the phase after. Long pauses (an
-        alignment before an insertion) stay phases.
-        """
-        kinds = np.array(self.features_.kinds_)
-        act = kinds == "activity"
-        if not act.any():
-            return
-        raw_means = self.model_.means_ * self.features_.scale_ + self.features_.mean_
-        pause = np.all(raw_means[:, act] < 0.5, axis=1)
-        paths = [self.model_.decode(z)[1] for z in Z]
-        n = self.n_states_
-        runs: list[list[int]] = [[] for _ in range(n)]
-        for path in paths:
-            starts = np.r_[0, np.flatnonzero(np.diff(path)) + 1]
-            ends = np.r_[starts[1:], len(path)]
-            for a, b in zip(starts, ends, strict=True):
-                runs[path[a]].append(b - a)
-        mean_run = np.array([np.mean(r) if r else 0.0 for r in runs])
-        if (~pause).sum() == 0:
-            return
-        cut = 0.5 * float(np.median(mean_run[~pause]))
-        dissolve = pause & (mean_run < cut)
-        if not dissolve.any() or dissolve.all():
-            return
-        keep = np.flatnonzero(~dissolve)
-        labels = [self._dissolve(path, dissolve, keep) for path in paths]
-        self.pauses_ = np.flatnonzero(dissolve)
-        self.n_states_ = len(keep)
-        self.model_ = self._fit_n(Z, self.n_states_, labels=labels)
-        self.durations_[self.n_states_] = expected_durations(self.model_.transmat_)
-
-    @staticmethod
-    def _dissolve(path: np.ndarray, dissolve: np.ndarray, keep: np.ndarray) -> np.ndarray:
-        """Labels over the kept states: each dissolved run split between its neighbours."""
-        new_index = np.full(len(dissolve), -1)
-        new_index[keep] = np.arange(len(keep))
-        out = new_index[path].astype(float)
-        starts = np.r_[0, np.flatnonzero(np.diff(path)) + 1]
-        ends = np.r_[starts[1:], len(path)]
-        for a, b in zip(starts, ends, strict=True):
-            if not dissolve[path[a]]:
-                continue
-            before = out[a - 1] if a > 0 else np.nan
-            after = new_index[path[b]] if b < len(path) else np.nan
-            if np.isnan(before):
-                before = after
-            if np.isnan(after):
-                after = before
-            mid = (a + b) // 2
-            out[a:mid], out[mid:b] = before, after
-        if np.isnan(out).any():  # a demonstration that is one dissolved run
-            out[np.isnan(out)] = 0
-        return np.maximum.accumulate(out.astype(int))
 
     def _floor(self, d: int) -> np.ndarray:
         """``(d,)`` variance floor of each derived feature, in standardised units."""
@@ -464,6 +399,14 @@ class HMMSegmenter(BaseEstimator):
         if self.topology == "ergodic":
             return np.ones((n, n), dtype=bool)
         return np.eye(n, dtype=bool) | np.eye(n, k=1, dtype=bool)
+
+    def _seeded(self, i: int, n: int) -> bool:
+        """Whether demonstration ``i``'s event boundaries seed an ``n``-state fit."""
+        return self.events_ is not None and int(self.events_.counts[i]) == n
+
+    def _seed_labels(self, i: int, length: int, n: int) -> np.ndarray:
+        edges = np.array([0, *self.events_.boundaries[i], length])
+        return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
 
     def _starts(self) -> list[str]:
         """How each EM run starts: ``init`` first, then random cuts up to ``n_init`` runs.
@@ -493,23 +436,21 @@ class HMMSegmenter(BaseEstimator):
         edges = np.concatenate([[0], np.clip(cuts, 0, length), [length]])
         return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
 
-    def _fit_n(
-        self, Z: list[np.ndarray], n: int, labels: list[np.ndarray] | None = None
-    ) -> MaskedGaussianHMM:
+    def _fit_n(self, Z: list[np.ndarray], n: int) -> MaskedGaussianHMM:
         best = None
         X = np.concatenate(Z)
         lengths = [len(z) for z in Z]
         d = X.shape[1]
         mask = self._mask(n)
         orders = [change_point_order(z, self.floor_) for z in Z]
-        given = np.concatenate(labels) if labels is not None else None
-        for how in ["given"] if given is not None else self._starts():
-            labels = (
-                given
-                if given is not None
-                else np.concatenate(
-                    [self._initial_labels(z, o, n, how) for z, o in zip(Z, orders, strict=True)]
-                )
+        for run, how in enumerate(self._starts()):
+            labels = np.concatenate(
+                [
+                    self._seed_labels(i, len(z), n)
+                    if run == 0 and self._seeded(i, n)
+                    else self._initial_labels(z, o, n, how)
+                    for i, (z, o) in enumerate(zip(Z, orders, strict=True))
+                ]
             )
             means = np.zeros((n, d))
             var = np.ones((n, d))
@@ -587,8 +528,23 @@ class HMMSegmenter(BaseEstimator):
         return self.model_.transmat_
 
     def predict(self, demo: np.ndarray) -> np.ndarray:
-        """``(n_steps,)`` int: the segment (state) of every step, by Viterbi decoding."""
+        """``(n_steps,)`` int: the segment (state) of every step.
+
+        On continuous data (``features="auto"`` off a lattice, left-right), a
+        demonstration whose movement events give ``n_states_`` phases is
+        labelled by them (state ``k`` = its ``k``-th phase); any other by the
+        HMM's Viterbi path. The HMM alone misplaces boundaries that fall in
+        the middle of a rest (measured: pick-and-place F1 0.63 against 0.94 for
+        the events), because it gives the whole rest to one neighbour.
+        """
         z = self.transform(demo)
+        if self.events_ is not None and self.topology == "left-right":
+            cuts = self.events_.apply(demo)
+            if len(cuts) + 1 == self.n_states_:
+                edges = np.array([0, *cuts, len(z)])
+                return (np.searchsorted(edges, np.arange(len(z)), side="right") - 1).astype(
+                    np.int64
+                )
         return self.model_.decode(z)[1].astype(np.int64)
 
     def boundaries(self, demo: np.ndarray) -> list[int]:

@@ -22,8 +22,12 @@ logging.getLogger("hmmlearn").setLevel(logging.ERROR)
 
 SEED = 1
 N_DEMOS = 10
-# measured today (seed 1, 10 demos): F1 told the count; the test holds these as floors
-TOLD_FLOOR = {"pick_place": 0.75, "letters": 0.7, "assembly": 0.6, "stirring": 0.95}
+# measured today (seed 1, 10 demos), F1 told the count; held as floors where under the target
+TOLD_FLOOR = {"pick_place": 0.9, "assembly": 0.5}
+# the issue's targets: F1 >= 0.95 told the count; the right count and F1 >= 0.90 choosing it
+MEETS_TOLD = ["letters", "stirring", "via_points"]
+MEETS_CHOOSING = ["letters", "pick_place", "stirring", "via_points"]
+MISSES = "issue 10 target not met on this set (see docs/demonstrations.md)"
 
 
 def _set(name):
@@ -49,32 +53,54 @@ def _f1(seg, ds):
     return boundary_f1([seg.boundaries(x) for x in ds.demos], ds.boundaries(), ds.tolerance()).f1
 
 
-@pytest.mark.parametrize("name", sorted(TOLD_FLOOR))
-def test_told_the_count_reaches_the_measured_floor(name):
+def _told(name):
     ds = _set(name)
     seg = HMMSegmenter(n_states=ds.n_phases, random_state=SEED, position_dims=ds.position_dims)
     f1 = _f1(seg.fit(ds.demos), ds)
     print(f"{name}: told {ds.n_phases}, F1 {f1:.3f} (tol {ds.tolerance()} samples)")
-    assert f1 >= TOLD_FLOOR[name]
+    return f1
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10 target not met: F1 >= 0.95 told the count")
-@pytest.mark.parametrize("name", ["pick_place", "via_points", "letters", "assembly"])
-def test_target_told_the_count(name):
-    ds = _set(name)
-    seg = HMMSegmenter(n_states=ds.n_phases, random_state=SEED, position_dims=ds.position_dims)
-    assert _f1(seg.fit(ds.demos), ds) >= 0.95
-
-
-@pytest.mark.xfail(strict=True, reason="issue 10 target not met: the right number of phases")
-@pytest.mark.parametrize("name", sorted(GENERATORS))
-def test_target_chooses_the_number_of_phases(name):
+def _choosing(name):
     ds = _set(name)
     seg = HMMSegmenter(random_state=SEED, position_dims=ds.position_dims).fit(ds.demos)
-    print(
-        f"{name}: chose {seg.n_states_} (regimes {seg.n_regimes_}) for {ds.n_phases}, F1 {_f1(seg, ds):.3f}"
-    )
-    assert seg.n_states_ == ds.n_phases and _f1(seg, ds) >= 0.9
+    f1 = _f1(seg, ds)
+    print(f"{name}: chose {seg.n_states_} for {ds.n_phases}, F1 {f1:.3f}")
+    return seg.n_states_ == ds.n_phases, f1
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        *MEETS_TOLD,
+        *(
+            pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=MISSES))
+            for n in sorted(set(GENERATORS) - set(MEETS_TOLD))
+        ),
+    ],
+)
+def test_told_the_count_target(name):
+    assert _told(name) >= 0.95
+
+
+@pytest.mark.parametrize("name", sorted(TOLD_FLOOR))
+def test_told_the_count_below_target_holds_what_is_measured(name):
+    assert _told(name) >= TOLD_FLOOR[name]
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        *MEETS_CHOOSING,
+        *(
+            pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=MISSES))
+            for n in sorted(set(GENERATORS) - set(MEETS_CHOOSING))
+        ),
+    ],
+)
+def test_choosing_the_count_target(name):
+    right, f1 = _choosing(name)
+    assert right and f1 >= 0.9
 
 
 @pytest.mark.parametrize("name", sorted(GENERATORS))

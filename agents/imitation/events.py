@@ -1,0 +1,151 @@
+"""Phases from movement events: how many, and where to start the HMM (continuous data).
+
+On continuous kinematics a likelihood criterion (BIC, ICL) keeps adding
+states: the bell-shaped speed of a reach, the turn of a curved path and the
+slow tail of a minimum-jerk motion are real structure that a
+piecewise-constant Gaussian model pays states for. What a person calls a
+*phase* is coarser, and can be read from events:
+
+1. Every sample is **moving** (the hand is distinguishable from rest, see
+   :class:`~agents.imitation.adaptive.AdaptiveFeatures`), **changing** (the
+   hand at rest while a continuous state column -- a gripper, a pen -- changes)
+   or **at rest**. Runs shorter than 2 samples take the kind of the run before
+   (flicker).
+2. A moving run is one movement per speed peak: it is cut at speed minima at
+   least ``prominence`` deep in log speed (``log 2``: the speed halves), the
+   overlap of two submovements in Flash & Hogan's sense.
+3. A changing run that touches a movement is part of it (a pen landing as a
+   stroke starts); one between rests is a phase (a grasp) if it lasts at
+   least ``change_fraction`` of the median movement.
+4. A rest is a phase when it lasts more than ``rest_factor`` times the median
+   rest (an alignment pause); otherwise it is the gap between two phases, and
+   the boundary is its middle.
+
+Discrete state columns (a holding flag) start a new phase wherever they
+change. The number of phases is the most common count over the
+demonstrations (the smaller on a tie); demonstrations with that count seed
+the HMM's first EM run with their event boundaries.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from agents.imitation.adaptive import AdaptiveFeatures
+
+__all__ = ["EventSegmentation", "event_phases"]
+
+PROMINENCE = float(np.log(2.0))
+CHANGE_FRACTION = 0.25
+REST_FACTOR = 3.0
+
+
+class EventSegmentation:
+    """Per demonstration: ``units`` ``[(start, end, kind)]`` and the phase ``boundaries``.
+
+    ``counts``: ``(n_demos,)`` number of phases; ``n_phases``: their mode;
+    ``change_min``, ``rest_min``: the thresholds of rules 3 and 4 (samples),
+    from the training demonstrations, used again by :meth:`apply`.
+    """
+
+    def __init__(self, features, units, boundaries, change_min, rest_min, prominence):
+        self.features = features
+        self.units = units
+        self.boundaries = boundaries
+        self.change_min, self.rest_min, self.prominence = change_min, rest_min, prominence
+        self.counts = np.array([len(b) + 1 for b in boundaries])
+        values, freq = np.unique(self.counts, return_counts=True)
+        self.n_phases = int(values[np.argmax(freq)])  # np.unique sorts: ties go to the smaller
+
+    def apply(self, demo: np.ndarray) -> list[int]:
+        """Phase boundaries of a new demonstration with the training thresholds."""
+        raw = self.features._raw(np.asarray(demo, dtype=float))
+        units = _units(raw, self.features.names_, self.prominence)
+        return _boundaries(self.features, units, raw, self.change_min, self.rest_min)
+
+
+def _runs(kind: np.ndarray) -> list[tuple[int, int]]:
+    starts = np.r_[0, np.flatnonzero(np.diff(kind)) + 1]
+    ends = np.r_[starts[1:], len(kind)]
+    return list(zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def _units(raw: np.ndarray, names: list[str], prominence: float) -> list[list]:
+    """``[[start, end, kind]]`` of one demonstration, kinds ``move``, ``change``, ``rest``."""
+    n = len(raw)
+    moving = raw[:, names.index("moving")] > 0.5 if "moving" in names else np.zeros(n, bool)
+    changing = np.zeros(n, dtype=bool)
+    for j, name in enumerate(names):
+        if name.startswith("changing_"):
+            changing |= raw[:, j] > 0.5
+    kind = np.where(moving, 0, np.where(changing, 1, 2))
+    for _ in range(2):  # flicker: a run under 2 samples takes the kind before it
+        for a, b in _runs(kind):
+            if b - a < 2:
+                kind[a:b] = kind[a - 1] if a > 0 else kind[min(b, n - 1)]
+    log_speed = raw[:, names.index("log_speed")] if "log_speed" in names else None
+    units: list[list] = []
+    for a, b in _runs(kind):
+        label = ("move", "change", "rest")[kind[a]]
+        if label == "move" and log_speed is not None:
+            dips, _ = find_peaks(-log_speed[a:b], prominence=prominence)
+            cuts = [a, *(a + int(p) for p in dips), b]
+            units += [[c0, c1, "move"] for c0, c1 in zip(cuts[:-1], cuts[1:], strict=True)]
+        else:
+            units.append([a, b, label])
+    merged: list[list] = []
+    for u in units:  # a change touching a movement belongs to it
+        if merged and {u[2], merged[-1][2]} == {"move", "change"}:
+            merged[-1] = [merged[-1][0], u[1], "move"]
+        else:
+            merged.append(u)
+    return merged
+
+
+def _boundaries(features, units, raw, change_min: float, rest_min: float) -> list[int]:
+    names = list(features.names_)
+    discrete = [
+        names.index(f"level_{c}")
+        for c, cont in zip(features.state_, features.continuous_, strict=True)
+        if not cont
+    ]
+    phases = [
+        u
+        for u in units
+        if u[2] == "move"
+        or (u[2] == "change" and u[1] - u[0] >= change_min)
+        or (u[2] == "rest" and u[1] - u[0] > rest_min)
+    ]
+    cuts = {(u[1] + v[0]) // 2 for u, v in zip(phases[:-1], phases[1:], strict=True)}
+    for j in discrete:
+        cuts |= set((np.flatnonzero(np.diff(raw[:, j]) != 0) + 1).tolist())
+    kept: list[int] = []
+    for c in sorted(c for c in cuts if 0 < c < len(raw)):
+        if not kept or c - kept[-1] > 2:  # one boundary per event
+            kept.append(c)
+    return kept
+
+
+def event_phases(
+    features: AdaptiveFeatures,
+    demos: Sequence[np.ndarray],
+    *,
+    prominence: float = PROMINENCE,
+    change_fraction: float = CHANGE_FRACTION,
+    rest_factor: float = REST_FACTOR,
+) -> EventSegmentation:
+    """Phases of every demonstration from its movement events (see the module docstring)."""
+    raws = [features._raw(np.asarray(d, dtype=float)) for d in demos]
+    units = [_units(r, features.names_, prominence) for r in raws]
+    moves = [b - a for us in units for a, b, k in us if k == "move"]
+    rests = [b - a for us in units for a, b, k in us if k == "rest"]
+    change_min = change_fraction * float(np.median(moves)) if moves else 0.0
+    rest_min = rest_factor * float(np.median(rests)) if rests else np.inf
+    boundaries = [
+        _boundaries(features, us, raw, change_min, rest_min)
+        for us, raw in zip(units, raws, strict=True)
+    ]
+    return EventSegmentation(features, units, boundaries, change_min, rest_min, prominence)

@@ -1,0 +1,106 @@
+"""Imitation benchmark (issue 10): segmentation of outside-style demonstrations, each figure beside its target.
+
+For every generator of :mod:`agents.imitation.synthetic`, every number of
+demonstrations and every seed, one :class:`~agents.imitation.HMMSegmenter`
+is fitted told the number of phases and one choosing it; ruptures'
+``KernelCPD`` (linear kernel: exact dynamic programming with the L2 cost, as
+``Dynp`` with ``model="l2"``) told the true count on three hand-made features
+(log speed, the other columns and their rates) is the baseline. Boundary F1
+within 0.15 s.
+
+Targets (issue 10): F1 >= 0.95 told the count, >= 0.90 choosing it, and >=
+ruptures told the count, on every set; the right number of phases on >= 90 %
+of the sets; segmentation fit <= 2 s on 20 demonstrations. Not measured here
+(not built): TP-GMM fit time, tabletop reproduction from cues.
+
+    python benchmarks/imitation.py                      # seeds 0 1 2, 5/10/20 demos
+    python benchmarks/imitation.py --seeds 0 --demos 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import time
+
+import numpy as np
+
+from agents.imitation.metrics import boundary_f1
+from agents.imitation.segmentation import HMMSegmenter
+from agents.imitation.synthetic import GENERATORS, baseline_features, make_set
+
+TARGET_TOLD, TARGET_CHOOSE, TARGET_COUNT, TARGET_FIT_S = 0.95, 0.90, 0.90, 2.0
+
+
+def _ruptures_f1(ds) -> float | None:
+    try:
+        import ruptures as rpt
+    except ImportError:
+        return None
+    pred = [
+        rpt.KernelCPD(kernel="linear", min_size=2)
+        .fit(baseline_features(x, ds.position_dims))
+        .predict(n_bkps=ds.n_phases - 1)[:-1]
+        for x in ds.demos
+    ]
+    return boundary_f1(pred, ds.boundaries(), ds.tolerance()).f1
+
+
+def run(name: str, n_demos: int, seed: int) -> dict:
+    ds = make_set(name, n_demos, seed)
+    row = {"set": name, "demos": n_demos, "seed": seed, "phases": ds.n_phases}
+    for key, told in (("told", ds.n_phases), ("choose", None)):
+        t0 = time.process_time()
+        seg = HMMSegmenter(n_states=told, random_state=seed, position_dims=ds.position_dims)
+        seg.fit(ds.demos)
+        row[f"{key}_s"] = time.process_time() - t0
+        pred = [seg.boundaries(x) for x in ds.demos]
+        row[f"{key}_f1"] = boundary_f1(pred, ds.boundaries(), ds.tolerance()).f1
+        row[f"{key}_n"] = seg.n_states_
+    row["ruptures_f1"] = _ruptures_f1(ds)
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--demos", type=int, nargs="+", default=[5, 10, 20])
+    parser.add_argument("--sets", nargs="+", default=sorted(GENERATORS))
+    args = parser.parse_args(argv)
+    logging.getLogger("hmmlearn").setLevel(logging.ERROR)
+    rows = [run(s, n, seed) for s in args.sets for n in args.demos for seed in args.seeds]
+    print(
+        f"{'set':11s} {'demos':>5s} {'seed':>4s} {'phases':>6s} | {'F1 told':>7s} "
+        f"{'F1 choose':>9s} {'chosen':>6s} {'ruptures':>8s} | {'fit told s':>10s} {'fit choose s':>12s}"
+    )
+    for r in rows:
+        rup = "n/a" if r["ruptures_f1"] is None else f"{r['ruptures_f1']:.3f}"
+        print(
+            f"{r['set']:11s} {r['demos']:5d} {r['seed']:4d} {r['phases']:6d} | {r['told_f1']:7.3f} "
+            f"{r['choose_f1']:9.3f} {r['choose_n']:6d} {rup:>8s} | {r['told_s']:10.2f} {r['choose_s']:12.2f}"
+        )
+    print("\nper set (mean over rows)              measured   target")
+    for s in args.sets:
+        mine = [r for r in rows if r["set"] == s]
+        told = statistics.mean(r["told_f1"] for r in mine)
+        choose = statistics.mean(r["choose_f1"] for r in mine)
+        rups = [r["ruptures_f1"] for r in mine if r["ruptures_f1"] is not None]
+        print(f"  {s:11s} F1 told the count       {told:8.3f}   >= {TARGET_TOLD}")
+        print(f"  {s:11s} F1 choosing the count   {choose:8.3f}   >= {TARGET_CHOOSE}")
+        if rups:
+            rup = statistics.mean(rups)
+            print(f"  {s:11s} ruptures told the count {rup:8.3f}   ours told >= it: {told >= rup}")
+    right = np.mean([r["choose_n"] == r["phases"] for r in rows])
+    print(f"  right number of phases chosen     {right:8.1%}   >= {TARGET_COUNT:.0%}")
+    twenty = [r for r in rows if r["demos"] == 20]
+    if twenty:
+        fit = statistics.median(r["choose_s"] for r in twenty)
+        told_fit = statistics.median(r["told_s"] for r in twenty)
+        print(f"  median fit, 20 demos, choosing    {fit:8.2f} s <= {TARGET_FIT_S} s (CPU time)")
+        print(f"  median fit, 20 demos, told        {told_fit:8.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
