@@ -26,10 +26,10 @@ __all__ = [
     "noisy_ray_2d",
     "ray_to",
     "referent_angles",
-    "tutor_action_space",
 ]
 
-#: feedback action index -> evaluative value (index 1 is "no feedback")
+#: feedback action index -> evaluative value (index 1 is "no feedback"); the tutor action
+#: space is declared by the channels (:mod:`hri.scenes.channels`)
 FEEDBACK_VALUES = (-1, 0, +1)
 #: point/gaze action 0 means "at nothing"; referent k is action k + 1
 NO_REFERENT = 0
@@ -38,23 +38,6 @@ NO_REFERENT = 0
 def feedback_index(value: int) -> int:
     """The tutor-action index of an evaluative value in {-1, 0, +1}."""
     return FEEDBACK_VALUES.index(int(np.sign(value)))
-
-
-def tutor_action_space(n_referents: int, n_robot_actions: int) -> spaces.Dict:
-    """The one structured cue action every tutor takes each step.
-
-    ``point``/``gaze``: 0 = nothing, ``k + 1`` = referent ``k``.
-    ``feedback``: index into :data:`FEEDBACK_VALUES` (0 = -1, 1 = none, 2 = +1).
-    ``demo``: 0 = not demonstrating, ``a + 1`` = drive the robot with action ``a``.
-    """
-    return spaces.Dict(
-        {
-            "point": spaces.Discrete(n_referents + 1),
-            "gaze": spaces.Discrete(n_referents + 1),
-            "feedback": spaces.Discrete(3),
-            "demo": spaces.Discrete(n_robot_actions + 1),
-        }
-    )
 
 
 def cue_space(n_tutors: int, dim: int, extent: float) -> spaces.Box:

@@ -4,9 +4,16 @@
 ``hri.as_gymnasium("scenarios/default.toml")``: every step, the tutors act on
 their privileged observations through their policies and the scene turns that
 into what the robot perceives; the env returns the robot's observation, the
-task reward and the robot's info. Any single-agent RL library can train a robot
-against simulated tutors this way. By default the tutors may use every channel
-but demonstration (a demonstrated step would override the agent's action); pass
+task reward and the robot's info (the executed action and the step: no ground
+truth). Any single-agent RL library can train a robot against simulated tutors
+this way.
+
+The tutors come from a :class:`~hri.session.TutorSession`, the one ``hri run``
+uses: the same bodies (each tutor's own noise), schedules, channel masks and
+seeding. From a scenario file, episode ``k`` after ``reset(seed=s)`` is the
+scenario's practice episode ``k`` of ``hri run`` with seed ``s`` (same scene
+seed, same tutor generators). By default the tutors may use every channel but
+demonstration (a demonstrated step would override the agent's action); pass
 ``demonstrations=True`` to let them drive.
 """
 
@@ -16,71 +23,52 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium
-import numpy as np
 
-from hri import registry
-from hri.make import make
-from hri.scenes.base import tutor_id
-from hri.tutor_api import NO_CUE
+from hri.session import TutorSession
 
 __all__ = ["RobotView", "as_gymnasium"]
 
 
 class RobotView(gymnasium.Env):
-    """A PettingZoo social scene seen from its robot, with tutor policies inside."""
+    """A PettingZoo social scene seen from its robot, with tutor policies inside.
+
+    ``first_episode``: the session episode the first reset plays (a scenario's
+    first practice episode), so schedules and seeds line up with ``hri run``.
+    """
 
     metadata = {"render_modes": ["rgb_array", "ansi"]}
 
-    def __init__(
-        self,
-        scene_id: str,
-        scene_options: dict[str, Any],
-        tutors: list[Any],
-        channels: list[set[str]],
-    ) -> None:
-        self.scene = make(scene_id, **{**scene_options, "n_tutors": len(tutors)})
+    def __init__(self, session: TutorSession, *, first_episode: int = 0) -> None:
+        self.session = session
+        self.scene = session.scene
         self.render_mode = self.scene.render_mode
-        self.tutors = tutors
-        self.channels = channels
+        self.first_episode = first_episode
         self.observation_space = self.scene.observation_space("robot")
         self.action_space = self.scene.action_space("robot")
-        self._obs: dict[str, Any] = {}
-        self._tutor_seeds: np.random.SeedSequence | None = None
+        self._episode: int | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        # the scene's seed and the tutors' generators both come from this env's np_random
-        scene_seed = int(self.np_random.integers(2**31))
-        if self._tutor_seeds is None or seed is not None:
-            self._tutor_seeds = np.random.SeedSequence(int(self.np_random.integers(2**31)))
-        self._obs, infos = self.scene.reset(seed=scene_seed)
-        for tutor, ss in zip(self.tutors, self._tutor_seeds.spawn(len(self.tutors)), strict=True):
-            tutor.reset(np.random.default_rng(ss))
-        return self._obs["robot"], infos["robot"]
+        if seed is not None or self._episode is None:
+            # a seed roots the run as `hri run --seed` does; without one, draw it from np_random
+            root = seed if seed is not None else int(self.np_random.integers(2**63))
+            self.session.seed(root)
+            self._episode = self.first_episode
+        else:
+            self._episode += 1
+        return self.session.start_episode(self._episode)
 
-    def step(self, action):
-        actions: dict[str, Any] = {"robot": int(action)}
-        for i, (tutor, allowed) in enumerate(zip(self.tutors, self.channels, strict=True)):
-            proposed = tutor.act(self._obs[tutor_id(i)])
-            actions[tutor_id(i)] = {**NO_CUE, **{c: int(proposed[c]) for c in allowed}}
-        obs, rewards, terms, truncs, infos = self.scene.step(actions)
-        self._obs = obs
-        if terms["robot"] or truncs["robot"]:
-            for tutor in self.tutors:
-                tutor.end_episode()
-        return (
-            obs["robot"],
-            float(rewards["robot"]),
-            bool(terms["robot"]),
-            bool(truncs["robot"]),
-            infos["robot"],
-        )
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.session.step(action)
+        if terminated or truncated:
+            self.session.end_episode()
+        return obs, reward, terminated, truncated, info
 
     def render(self):
         return self.scene.render()
 
     def close(self) -> None:
-        self.scene.close()
+        self.session.close()
 
 
 def as_gymnasium(
@@ -94,24 +82,21 @@ def as_gymnasium(
 
     ``scene_id_or_scenario``: a scene id (then ``tutors`` names tutor ids, or
     ``(id, params)`` pairs, and keyword arguments are scene options) or a
-    scenario TOML file (its scene, options and tutors are used).
+    scenario TOML file (its scene, options, tutors and their schedules are used;
+    keyword arguments override its scene options).
     """
     text = str(scene_id_or_scenario)
+    first = 0
     if text.endswith(".toml"):
         from hri.scenario import load_scenario
 
-        sc = load_scenario(text)
-        specs = [(t.id, dict(t.params)) for t in sc.tutors]
-        scene_id, options = sc.scene.id, {**sc.scene.options, **scene_options}
-        if sc.budget.max_steps is not None:
-            options.setdefault("max_cycles", sc.budget.max_steps)
+        scenario = load_scenario(text)
+        session = TutorSession.from_scenario(scenario, **scene_options)
+        first = scenario.budget.demo_episodes
     else:
-        scene_id, options = text, dict(scene_options)
-        specs = [(t, {}) if isinstance(t, str) else (t[0], dict(t[1])) for t in (tutors or [])]
-    objs, channels = [], []
-    for tid, params in specs:
-        cls = registry.load("hri.tutors", tid)
-        objs.append(cls(**params))
-        allowed = set(cls.channels) if demonstrations else set(cls.channels) - {"demo"}
-        channels.append(allowed)
-    return RobotView(scene_id, options, objs, channels)
+        session = TutorSession.make(text, tutors or [], **scene_options)
+    if demonstrations:
+        for seat in session.seats:
+            practice = seat.allowed("practice", session.scene.channels)
+            seat.practice_channels = sorted(practice | {"demo"})
+    return RobotView(session, first_episode=first)

@@ -14,20 +14,32 @@ The run loop calls, per run::
 The learner sees only the robot's observation: its own state, the objects it
 can see, the perceived rays, feedback values, and whether the step was
 demonstrated (``obs["demonstrated"] == 1``; the executed action is
-``obs["last_action"] - 1``). ``info`` carries the executed action too, never
-the task or the phase (those are for scoring only and are removed by the run
-loop).
+``obs["last_action"] - 1``). ``info`` carries the executed action and the step,
+never the task or the phase (those are for scoring only; the tutor session
+removes them, see :data:`ROBOT_INFO_KEYS`).
+
+Optional hooks, declared here with their defaults (pluggy's "declare the
+contract once"): :attr:`Learner.requires_model` with :meth:`Learner.set_model`
+(planners handed a scene's exact model), :meth:`Learner.demo_segmentation`
+(scored against the ground-truth phases), :meth:`Learner.stats` (extra result
+columns), :meth:`Learner.save` / :meth:`Learner.load` (lifelong learning).
+Check a learner with :func:`hri.testing.check_learner`.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 from pydantic import BaseModel, ConfigDict
 
-__all__ = ["Learner", "LearnerParams", "demo_features"]
+__all__ = ["ROBOT_INFO_KEYS", "Learner", "LearnerParams", "demo_features"]
+
+#: what a learner's ``info`` holds: the action the scene executed (a demonstration
+#: may override the learner's) and the step count; nothing a robot could not perceive
+ROBOT_INFO_KEYS = ("executed_action", "step")
 
 
 def demo_features(observation: dict[str, Any]) -> np.ndarray | None:
@@ -53,6 +65,8 @@ class Learner:
 
     description: ClassVar[str] = ""
     Params: ClassVar[type[LearnerParams]] = LearnerParams
+    #: planners set this True: the run loop then calls :meth:`set_model` after :meth:`setup`
+    requires_model: ClassVar[bool] = False
 
     def __init__(self, **params: Any) -> None:
         self.params = self.Params(**params)
@@ -70,7 +84,9 @@ class Learner:
     def start_episode(self, observation: dict[str, Any]) -> None:
         pass
 
-    def act(self, observation: dict[str, Any]) -> int:
+    def act(self, observation: dict[str, Any]) -> Any:
+        """The robot's action, an element of ``action_space`` (an int for ``Discrete``,
+        a float array for ``Box``)."""
         raise NotImplementedError
 
     def observe(
@@ -87,5 +103,28 @@ class Learner:
         pass
 
     def stats(self) -> dict[str, float]:
-        """Per-episode figures for the results table (e.g. segmentation F1)."""
+        """Per-episode figures for the results table (e.g. segmentation F1); default none."""
         return {}
+
+    # -- optional hooks ---------------------------------------------------------
+    def set_model(self, transitions: np.ndarray, rewards: np.ndarray, discount: float) -> None:
+        """The scene's exact model, given when :attr:`requires_model` is True.
+
+        ``transitions``: ``(S, A, S)`` probabilities; ``rewards``: ``(S, A)`` expected reward.
+        """
+        raise NotImplementedError(
+            f"{type(self).__name__} sets requires_model = True but does not implement set_model()"
+        )
+
+    def demo_segmentation(self) -> list[np.ndarray]:
+        """Skill labels ``(n_steps + 1,)`` per recorded demonstration, in the order they were
+        shown, scored against the scene's ground-truth phases; default ``[]`` (nothing to score)."""
+        return []
+
+    def save(self, path: str | Path) -> None:
+        """Write what this learner has learned to ``path`` (lifelong learning)."""
+        raise NotImplementedError(f"{type(self).__name__} does not implement save()")
+
+    def load(self, path: str | Path) -> Learner:
+        """Restore what :meth:`save` wrote into this learner; return ``self``."""
+        raise NotImplementedError(f"{type(self).__name__} does not implement load()")

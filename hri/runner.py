@@ -23,15 +23,15 @@ import numpy as np
 
 from hri import registry
 from hri.errors import HRIError
-from hri.learner_api import demo_features
-from hri.make import scene_factory
-from hri.scenario import Scenario, TutorSpec
-from hri.scenes.base import CHANNELS, tutor_id
-from hri.tutor_api import NO_CUE, body_options_of
+from hri.learner_api import Learner, demo_features
+from hri.scenario import Scenario
+from hri.scenes.bodies import CHANNELS
+from hri.session import TutorSession
 
 __all__ = ["COLUMNS", "RunResult", "episodes_to_criterion", "run_scenario"]
 
-#: the columns every episode row has, in order (learner stats may add more)
+#: the columns every episode row has, in order (plugin channels' effort and learner
+#: stats may add more)
 COLUMNS = (
     "run_id",
     "scenario",
@@ -46,7 +46,6 @@ COLUMNS = (
     "steps",
     *CHANNELS,
 )
-CHANNEL_KEYS = {"demo": "demo", "point": "point", "gaze": "gaze", "feedback": "feedback"}
 
 
 @dataclass
@@ -76,37 +75,6 @@ def reached_criterion(rows: list[dict[str, Any]], window: int = 20, rate: float 
     return sum(r["success"] for r in rows[-window:]) / window >= rate - 1e-12
 
 
-def _active(spec: TutorSpec, kind: str, episode: int) -> bool:
-    if spec.when not in ("always", kind):
-        return False
-    if episode < spec.from_episode:
-        return False
-    return spec.until_episode is None or episode < spec.until_episode
-
-
-def _allowed_channels(spec: TutorSpec, declared: frozenset[str], kind: str) -> set[str]:
-    if kind == "demo":
-        chosen = (
-            spec.demo_channels
-            if spec.demo_channels is not None
-            else sorted(declared - {"feedback"})
-        )
-    else:
-        chosen = (
-            spec.practice_channels
-            if spec.practice_channels is not None
-            else sorted(declared - {"demo"})
-        )
-    return set(chosen) & set(declared)
-
-
-def _mask(action: dict[str, Any], allowed: set[str]) -> dict[str, int]:
-    out = dict(NO_CUE)
-    for ch in allowed:
-        out[ch] = int(action[ch])
-    return out
-
-
 def run_scenario(
     scenario: Scenario,
     seed: int,
@@ -115,7 +83,7 @@ def run_scenario(
     on_episode: Callable[[dict[str, Any]], None] | None = None,
     frame_sink: list[np.ndarray] | None = None,
     film_episode: int | None = None,
-    learner: Any = None,
+    learner: Learner | None = None,
 ) -> RunResult:
     """Run every episode of ``scenario`` with ``seed``; deterministic in both.
 
@@ -125,124 +93,27 @@ def run_scenario(
     :mod:`hri.curriculum`); None builds and sets up the scenario's own.
     """
     run_id = run_id or f"{scenario.name}-s{seed}"
-    root = np.random.SeedSequence(seed)
-    scene_ss, tutor_ss, learner_ss = root.spawn(3)
-    budget = scenario.budget
-    n_episodes = budget.demo_episodes + budget.practice_episodes
-    scene_seeds = scene_ss.generate_state(n_episodes, dtype=np.uint32)
-
-    tutor_classes = [registry.load("hri.tutors", t.id) for t in scenario.tutors]
-    tutors = [cls(**t.params) for cls, t in zip(tutor_classes, scenario.tutors, strict=True)]
-    tutor_streams = tutor_ss.spawn(len(tutors))
-
-    options = dict(scenario.scene.options)
-    options["n_tutors"] = len(tutors)
-    if budget.max_steps is not None:
-        options["max_cycles"] = budget.max_steps
-    if frame_sink is not None:
-        options["render_mode"] = "rgb_array"
-    factory = scene_factory(scenario.scene.id)
-    if tutors:
-        bodies = [
-            body_options_of(t, spec.id) for t, spec in zip(tutors, scenario.tutors, strict=True)
-        ]
-        defaults = {**getattr(factory, "presets", {}), **options}
-        for key in ("point_noise", "gaze_noise"):
-            if any(key in b for b in bodies):
-                base = defaults.get(key, factory.options_model().model_fields[key].default)
-                per = base if isinstance(base, list) else [base] * len(tutors)
-                options[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]
-    scene = factory(**options)
-
+    render = {"render_mode": "rgb_array"} if frame_sink is not None else {}
+    session = TutorSession.from_scenario(scenario, **render)
+    learner_seed = session.seed(seed)
     if learner is None:
-        learner_cls = registry.load("hri.learners", scenario.learner.id)
-        learner = learner_cls(**scenario.learner.params)
-        learner.setup(
-            scene.observation_space("robot"),
-            scene.action_space("robot"),
-            np.random.default_rng(learner_ss),
-        )
-    if getattr(
-        learner, "requires_model", False
-    ):  # planners for textbook checks, given the exact model
-        if not hasattr(scene, "model_arrays"):
-            raise HRIError(
-                f"learner {scenario.learner.id!r} needs a scene with an exact model; {scenario.scene.id!r} has none"
-            )
-        learner.set_model(*scene.model_arrays(), scene.discount)
-
+        learner = _make_learner(scenario, session.scene, learner_seed)
+    _give_model(learner, scenario, session.scene)
+    budget = scenario.budget
     rows: list[dict[str, Any]] = []
     demos: list[dict[str, np.ndarray]] = []
-    for episode in range(n_episodes):
-        kind = "demo" if episode < budget.demo_episodes else "practice"
-        obs, infos = scene.reset(seed=int(scene_seeds[episode]))
-        live = []
-        for i, (tutor, spec, stream) in enumerate(
-            zip(tutors, scenario.tutors, tutor_streams, strict=True)
-        ):
-            if _active(spec, kind, episode):
-                tutor.reset(np.random.default_rng(stream.spawn(1)[0]))
-                live.append((i, tutor, _allowed_channels(spec, frozenset(tutor.channels), kind)))
-        learner.start_episode(obs["robot"])
-        filming = frame_sink is not None and episode == film_episode
-        if filming:
-            frame_sink.append(scene.render())
-        # a demonstration episode records what the robot did, to score segmentations
-        recording = kind == "demo" and "position" in obs["robot"]
-        feats = [demo_features(obs["robot"])] if recording else []
-        phases = [infos["robot"]["phase"]] if recording else []
-        ret, steps, success = 0.0, 0, False
-        while scene.agents:
-            actions: dict[str, Any] = {"robot": int(learner.act(obs["robot"]))}
-            for i, tutor, allowed in live:
-                actions[tutor_id(i)] = _mask(tutor.act(obs[tutor_id(i)]), allowed)
-            for i in range(len(tutors)):
-                actions.setdefault(tutor_id(i), dict(NO_CUE))
-            obs, rewards, terms, truncs, infos = scene.step(actions)
-            info = infos["robot"]
-            ret += rewards["robot"]
-            steps += 1
-            success = bool(info["success"])
-            learner.observe(
-                obs["robot"],
-                rewards["robot"],
-                terms["robot"],
-                truncs["robot"],
-                {"executed_action": info["executed_action"], "step": info["step"]},
-            )
-            if filming:
-                frame_sink.append(scene.render())
-            if recording:
-                feats.append(demo_features(obs["robot"]))
-                phases.append(info["phase"])
-        learner.end_episode()
-        for _, tutor, _ in live:
-            tutor.end_episode()
-        if recording:
-            demos.append({"features": np.array(feats), "phases": np.array(phases)})
-        row = {
-            "run_id": run_id,
-            "scenario": scenario.name,
-            "scene": scenario.scene.id,
-            "tutor": scenario.tutor_label(),
-            "learner": scenario.learner.id,
-            "seed": seed,
-            "episode": episode,
-            "kind": kind,
-            "return": round(ret, 10),
-            "success": int(success),
-            "steps": steps,
-            **info["effort"],
-        }
-        for key, value in learner.stats().items():  # never let a stat overwrite a standard column
-            row[key if key not in row else f"learner_{key}"] = value
-        rows.append(row)
+    for episode in range(budget.demo_episodes + budget.practice_episodes):
+        film = frame_sink if episode == film_episode else None
+        row, demo = _run_episode(session, learner, episode, film)
+        rows.append(_row(scenario, run_id, seed, episode, session.kind(episode), row, learner))
+        if demo is not None:
+            demos.append(demo)
         if on_episode is not None:
-            on_episode(row)
+            on_episode(rows[-1])
         # the first window to reach the criterion is the last one: checking it suffices
         if budget.stop_at_criterion and reached_criterion(rows):
             break
-    scene.close()
+    session.close()
     seg = _score_segmentation(learner, demos)
     for row in rows:
         row.update(seg)
@@ -251,14 +122,90 @@ def run_scenario(
     return RunResult(rows, summary, demos)
 
 
-def _score_segmentation(learner: Any, demos: list[dict[str, np.ndarray]]) -> dict[str, float]:
+def _make_learner(scenario: Scenario, scene: Any, seed: np.random.SeedSequence) -> Learner:
+    """The scenario's learner, set up on the robot's spaces."""
+    learner = registry.load("hri.learners", scenario.learner.id)(**scenario.learner.params)
+    learner.setup(
+        scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(seed)
+    )
+    return learner
+
+
+def _give_model(learner: Learner, scenario: Scenario, scene: Any) -> None:
+    """Hand a planner (``requires_model``) the scene's exact model."""
+    if learner.requires_model:  # planners for textbook checks, given the exact model
+        if not hasattr(scene, "model_arrays"):
+            raise HRIError(
+                f"learner {scenario.learner.id!r} needs a scene with an exact model; "
+                f"{scenario.scene.id!r} has none"
+            )
+        learner.set_model(*scene.model_arrays(), scene.discount)
+
+
+def _run_episode(
+    session: TutorSession, learner: Learner, episode: int, film: list[np.ndarray] | None
+) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """One episode: the episode's figures, and what a demonstration episode recorded."""
+    obs, _ = session.start_episode(episode)
+    learner.start_episode(obs)
+    if film is not None:
+        film.append(session.scene.render())
+    # a demonstration episode records what the robot did, to score segmentations
+    recording = session.kind(episode) == "demo" and "position" in obs
+    feats = [demo_features(obs)] if recording else []
+    phases = [session.infos["robot"]["phase"]] if recording else []
+    ret, steps = 0.0, 0
+    while not session.done:
+        obs, reward, terminated, truncated, info = session.step(learner.act(obs))
+        ret += reward
+        steps += 1
+        learner.observe(obs, reward, terminated, truncated, info)
+        if film is not None:
+            film.append(session.scene.render())
+        if recording:
+            feats.append(demo_features(obs))
+            phases.append(session.infos["robot"]["phase"])
+    learner.end_episode()
+    session.end_episode()
+    full = session.infos["robot"]
+    row = {"return": round(ret, 10), "success": int(bool(full["success"])), "steps": steps}
+    row.update(full["effort"])
+    demo = {"features": np.array(feats), "phases": np.array(phases)} if recording else None
+    return row, demo
+
+
+def _row(
+    scenario: Scenario,
+    run_id: str,
+    seed: int,
+    episode: int,
+    kind: str,
+    figures: dict[str, Any],
+    learner: Learner,
+) -> dict[str, Any]:
+    row = {
+        "run_id": run_id,
+        "scenario": scenario.name,
+        "scene": scenario.scene.id,
+        "tutor": scenario.tutor_label(),
+        "learner": scenario.learner.id,
+        "seed": seed,
+        "episode": episode,
+        "kind": kind,
+        **figures,
+    }
+    for key, value in learner.stats().items():  # never let a stat overwrite a standard column
+        row[key if key not in row else f"learner_{key}"] = value
+    return row
+
+
+def _score_segmentation(learner: Learner, demos: list[dict[str, np.ndarray]]) -> dict[str, float]:
     """Score the learner's segmentation of its demonstrations against the scene's
     ground-truth phases (the learner never sees them): boundary F1 within 2 steps
     and the adjusted Rand index, pooled over demonstrations."""
-    segment = getattr(learner, "demo_segmentation", None)
-    if segment is None or not demos:
+    if not demos:
         return {}
-    labels = segment()
+    labels = learner.demo_segmentation()
     if not labels or len(labels) != len(demos):
         return {}
     from hri.metrics import segmentation_report

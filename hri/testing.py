@@ -1,12 +1,16 @@
-"""Checks for plugin authors: run a tutor in a real scene and test the protocol.
+"""Checks for plugin authors: run a tutor or a learner in a real scene and test the protocol.
 
->>> from hri.testing import check_tutor
+>>> from hri.testing import check_learner, check_tutor
 >>> from tutors.pointer import Pointer
 >>> check_tutor(Pointer)           # raises TutorCheckError naming what is wrong
+>>> from agents.baselines import RandomLearner
+>>> check_learner(RandomLearner)   # raises LearnerCheckError naming what is wrong
 
 :func:`rollout` is the small driver loop the checks (and the tests) use: reset
 the scene with a seed, reset the tutor with a generator made from the same
 seed, and step with the robot acting by a given policy (random by default).
+It drives the tutor through a :class:`~hri.session.TutorSession`, the same
+session ``hri run`` and :func:`hri.as_gymnasium` use.
 """
 
 from __future__ import annotations
@@ -21,15 +25,21 @@ from gymnasium import spaces
 from pydantic import ValidationError
 
 from hri.checks import DeterminismError, check_determinism
+from hri.cues import FEEDBACK_VALUES
 from hri.errors import PluginLoadError
+from hri.learner_checks import LearnerCheckError, check_learner
 from hri.make import make
-from hri.tutor_api import CHANNEL_NAMES, NO_CUE, body_options_of, validate_tutor_class
+from hri.scenes.actions import ActionError
+from hri.session import Seat, TutorSession
+from hri.tutor_api import body_options_of, validate_tutor_class
 
 __all__ = [
     "DeterminismError",
+    "LearnerCheckError",
     "Step",
     "TutorCheckError",
     "check_determinism",
+    "check_learner",
     "check_tutor",
     "random_robot",
     "rollout",
@@ -85,6 +95,38 @@ def tutor_generator(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
 
 
+class _Watched:
+    """A tutor seen by :func:`rollout`: every call reported, every proposed action kept."""
+
+    def __init__(self, tutor: Any, on_act: Any, check_action: Any) -> None:
+        self.tutor, self.on_act, self.check_action = tutor, on_act, check_action
+        self.channels = tutor.channels
+        self.episode, self.t, self.proposed = 0, 0, None
+
+    def reset(self, generator: np.random.Generator) -> None:
+        self.tutor.reset(generator)
+        self.t = 0
+        if self.on_act:
+            self.on_act("reset")
+
+    def act(self, observation: dict[str, Any]) -> Any:
+        action = self.tutor.act(observation)
+        if self.on_act:
+            self.on_act("act")
+        if self.check_action:
+            self.check_action(action, self.episode, self.t)
+        self.proposed, self.t = action, self.t + 1
+        return action
+
+    def end_episode(self) -> None:
+        self.tutor.end_episode()
+        if self.on_act:
+            self.on_act("end_episode")
+
+    def body_options(self) -> dict[str, float]:
+        return body_options_of(self.tutor)
+
+
 def rollout(
     tutor: Any,
     scene: Any,
@@ -98,47 +140,42 @@ def rollout(
 ) -> list[Step]:
     """Run ``tutor`` as ``tutor_0`` of ``scene`` for one episode per seed.
 
-    ``scene``: a ParallelEnv with at least one tutor. ``robot(obs, rng) -> action``
-    acts for the robot (default uniform random, from a generator seeded by the
-    episode's seed). The tutor object persists across episodes:
-    ``tutor.reset(tutor_generator(seed))`` before and ``tutor.end_episode()``
-    after each. ``max_steps`` caps each episode. ``on_act(method)``, if given,
-    is called after every call into the tutor (the checker uses it to watch
-    the global random state); ``check_action(action, episode, t)``, if given,
-    sees every tutor action before the scene does. ``allowed_channels``, if
-    given, masks every other channel to "no cue" before the scene sees the
-    action, as the run loop does by protocol (e.g. ``{"point", "gaze",
-    "feedback"}`` for a practice episode without demonstrations); ``Step.action``
-    keeps what the tutor proposed. Returns every step, in order.
+    ``scene``: a ParallelEnv with at least one tutor (the others stay at rest).
+    ``robot(obs, rng) -> action`` acts for the robot (default uniform random, from
+    a generator seeded by the episode's seed). The tutor object persists across
+    episodes: ``tutor.reset(tutor_generator(seed))`` before and
+    ``tutor.end_episode()`` after each. ``max_steps`` caps each episode.
+    ``on_act(method)``, if given, is called after every call into the tutor (the
+    checker uses it to watch the global random state); ``check_action(action,
+    episode, t)``, if given, sees every tutor action before the session does.
+    ``allowed_channels``, if given, masks every other channel to "no cue" before
+    the scene sees the action, as the run loop does by protocol (e.g. ``{"point",
+    "gaze", "feedback"}`` for a practice episode without demonstrations);
+    ``Step.action`` keeps what the tutor proposed. Returns every step, in order.
     """
     robot = robot or random_robot(scene.action_space(ROBOT))
+    watched = _Watched(tutor, on_act, check_action)
+    allowed = sorted(allowed_channels if allowed_channels is not None else scene.no_cue())
+    name = type(tutor).__name__
+    seat = Seat(watched, name, demo_channels=allowed, practice_channels=allowed)
+    session = TutorSession(scene, [seat])
     steps: list[Step] = []
     for episode, seed in enumerate(seeds):
-        obs, _ = scene.reset(seed=seed)
+        watched.episode = episode
+        session.start_episode(scene_seed=seed, tutor_generators={0: tutor_generator(seed)})
         robot_rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2,)))
-        tutor.reset(tutor_generator(seed))
-        if on_act:
-            on_act("reset")
         t = 0
-        while scene.agents and (max_steps is None or t < max_steps):
-            action = tutor.act(obs[TUTOR])
-            if on_act:
-                on_act("act")
-            if check_action:
-                check_action(action, episode, t)
-            robot_action = robot(obs[ROBOT], robot_rng)
-            sent = action
-            if allowed_channels is not None:
-                sent = {k: (v if k in allowed_channels else NO_CUE[k]) for k, v in action.items()}
-            new_obs, rewards, _, _, infos = scene.step({ROBOT: robot_action, TUTOR: sent})
+        while not session.done and (max_steps is None or t < max_steps):
+            tutor_obs = session.observations[TUTOR]
+            robot_action = robot(session.observations[ROBOT], robot_rng)
+            robot_obs, reward, *_ = session.step(robot_action)
             steps.append(
-                Step(episode, t, obs[TUTOR], action, robot_action, new_obs[ROBOT],
-                     new_obs[TUTOR], float(rewards[ROBOT]), infos[ROBOT])
+                Step(episode, t, tutor_obs, watched.proposed, robot_action,
+                     session.observations[ROBOT], session.observations[TUTOR], reward,
+                     session.infos[ROBOT])
             )  # fmt: skip
-            obs, t = new_obs, t + 1
-        tutor.end_episode()
-        if on_act:
-            on_act("end_episode")
+            t += 1
+        session.end_episode()
     return steps
 
 
@@ -146,17 +183,19 @@ def _fail(name: str, problem: str) -> TutorCheckError:
     return TutorCheckError(f"tutor {name!r} failed check_tutor: {problem}")
 
 
-def _check_action(name: str, action: Any, space: Any, channels: frozenset[str], where: str) -> None:
+def _check_action(
+    name: str, action: Any, space: Any, rest: dict[str, int], channels: frozenset[str], where: str
+) -> None:
     if not isinstance(action, Mapping):
         raise _fail(
             name, f"act() must return a dict of channel -> int, got {type(action).__name__} {where}"
         )
-    keys = set(action)
-    if keys != CHANNEL_NAMES:
-        missing, extra = sorted(CHANNEL_NAMES - keys), sorted(keys - CHANNEL_NAMES)
+    keys, names = set(action), set(rest)
+    if keys != names:
+        missing, extra = sorted(names - keys), sorted(keys - names)
         raise _fail(
             name,
-            f"act() must return exactly the keys {sorted(CHANNEL_NAMES)} "
+            f"act() must return exactly the keys {sorted(names)} "
             f"(missing {missing}, unknown {extra}) {where}; start from hri.tutor_api.no_cue()",
         )
     for key in sorted(keys):
@@ -172,12 +211,37 @@ def _check_action(name: str, action: Any, space: Any, channels: frozenset[str], 
                 f"action[{key!r}]={int(value)} is outside the scene's tutor action space "
                 f"{space[key]} {where}",
             )
-        if int(value) != NO_CUE[key] and key not in channels:
+        if int(value) != rest[key] and key not in channels:
+            hint = _FEEDBACK_HINT if key == "feedback" and int(value) == 0 else ""
             raise _fail(
                 name,
                 f"uses channel {key!r} (action[{key!r}]={int(value)}) {where} but declares "
-                f"channels={sorted(channels)}; undeclared channels must stay at {NO_CUE[key]}",
+                f"channels={sorted(channels)}; undeclared channels must stay at {rest[key]}{hint}",
             )
+
+
+#: the one encoding that differs from the others' "0 = nothing" (see docs/conventions.md)
+_FEEDBACK_HINT = (
+    f" (feedback is an index into FEEDBACK_VALUES={FEEDBACK_VALUES}: 0 is negative "
+    "feedback, 1 is none; use hri.cues.feedback_index(value))"
+)
+
+
+def _check_feedback_encoding(name: str, steps: list[Step], channels: frozenset[str]) -> None:
+    """Catch the feedback trap: ``feedback=0`` meant as "none" is negative feedback.
+
+    A tutor that gives negative feedback at the first step of every episode,
+    before the robot has done anything it could judge, has almost surely
+    mistaken index 0 for "no feedback"."""
+    if "feedback" not in channels:
+        return
+    first = [s for s in steps if s.t == 0]
+    if first and all(int(s.action["feedback"]) == 0 for s in first):
+        raise _fail(
+            name,
+            "gives negative feedback (feedback=0) at the first step of every episode, before "
+            "the robot has acted" + _FEEDBACK_HINT,
+        )
 
 
 def check_tutor(
@@ -199,8 +263,10 @@ def check_tutor(
     instantiates with ``params`` (default: all defaults); ``body_options()`` is
     valid; over ``n_episodes`` episodes of at most ``n_steps`` steps in
     ``scene_id`` with a random robot, every action is a dict with the four
-    channel keys, each value in the scene's tutor action space and only
-    declared channels used; the run leaves ``numpy.random``'s and ``random``'s
+    channel keys of the scene, each value an int in the scene's tutor action
+    space (the scene's own :class:`~hri.scenes.actions.ActionError` check
+    included) and only declared channels used; a feedback tutor does not
+    mistake ``feedback=0`` (negative) for "no feedback"; the run leaves ``numpy.random``'s and ``random``'s
     global state untouched; and a second fresh instance run with the same
     seeds returns the same actions (determinism).
     """
@@ -233,6 +299,7 @@ def check_tutor(
     # building a physics scene costs more than stepping it
     scene = make(scene_id, **scene_options)
     space = scene.action_space(TUTOR)
+    rest = scene.no_cue()
 
     def run() -> list[dict[str, int]]:
         try:
@@ -256,9 +323,15 @@ def check_tutor(
         channels = frozenset(cls.channels)
 
         def check(action: Any, episode: int, t: int) -> None:
-            _check_action(name, action, space, channels, f"(episode {episode}, step {t})")
+            _check_action(name, action, space, rest, channels, f"(episode {episode}, step {t})")
 
-        steps = rollout(tutor, scene, seeds, max_steps=n_steps, on_act=watch, check_action=check)
+        try:
+            steps = rollout(
+                tutor, scene, seeds, max_steps=n_steps, on_act=watch, check_action=check
+            )
+        except ActionError as exc:  # what the checks above let through, the scene refuses
+            raise _fail(name, f"the scene refused its action: {exc}") from None
+        _check_feedback_encoding(name, steps, channels)
         return [dict(s.action) for s in steps]
 
     first, second = run(), run()

@@ -6,7 +6,23 @@ into what the robot perceives -- a ray with angular motor noise, a gaze
 direction with jitter, a feedback value -- after a configured delay, executes a
 demonstrated action for the robot (kinesthetic teaching), and counts every cue
 given (tutor effort). It never decides what a tutor says: that is the tutor
-policy in ``tutors/``.
+policy in ``tutors/``. What the channels are comes from
+:mod:`hri.scenes.channels`; what a tutor's body does, from
+:class:`~hri.scenes.bodies.TutorBody`.
+
+:meth:`SocialScene.step` is one fixed pipeline (no scene overrides it), as
+hmmlearn's ``fit`` calls ``_init``, ``_do_estep`` and ``_do_mstep``::
+
+    check the actions            ActionError naming the agent, key, value and space
+    aim the bodies               body.aim(part, referent), in the world the tutors saw
+    decode the robot's action    _decode_robot_action(action) -> (action index, command)
+    take the demonstration       the first demonstrating tutor drives the robot
+    the world moves              _robot_act(command) or _demonstrate(action index)
+    emit the cues                channel.emit per tutor: body.show, noise, effort
+    rest the bodies              body.rest()
+    perceive what arrives        channel.perceive, after each channel's delay
+    after the step               _after_step() (e.g. draw the perceived rays)
+    bookkeeping                  done, success, oracle, observations, infos
 
 A subclass supplies the world: the robot's dynamics, the referents (objects and
 places a cue can refer to), the tutors' bodies, and an oracle that gives the
@@ -23,7 +39,6 @@ A demonstration at step t is executed at step t, in the state the tutor saw.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -32,19 +47,22 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from hri.cues import (
-    FEEDBACK_VALUES,
-    NormalStream,
-    cue_space,
-    noisy_direction,
-    noisy_ray_2d,
-    ray_to,
-    tutor_action_space,
-)
+from hri.cues import NormalStream, noisy_direction, noisy_ray_2d, ray_to
+from hri.scenes import channels as channel_registry
+from hri.scenes.actions import ActionError, check_discrete, check_tutor_action
 from hri.scenes.bodies import CHANNELS, TutorBody
+from hri.scenes.channels import CueChannel, RayChannel
 from hri.scenes.options import SceneOptions
 
-__all__ = ["CHANNELS", "Oracle", "SceneOptions", "SocialScene", "robot_id", "tutor_id"]
+__all__ = [
+    "CHANNELS",
+    "ActionError",
+    "Oracle",
+    "SceneOptions",
+    "SocialScene",
+    "robot_id",
+    "tutor_id",
+]
 
 ROBOT = "robot"
 
@@ -76,7 +94,7 @@ class Oracle:
 
 
 class SocialScene(ParallelEnv):
-    """Base class of every scene. Subclasses set the class attributes and hooks.
+    """Base class of every scene. Subclasses set the class attributes and fill in the hooks.
 
     Cue noise: one standard normal per ray from :attr:`np_random`, whatever the
     noise setting. In 2-D they are fetched 256 at a time (:class:`~hri.cues.NormalStream`,
@@ -103,9 +121,28 @@ class SocialScene(ParallelEnv):
     def _make_world(self, rng: np.random.Generator) -> None:
         raise NotImplementedError
 
-    def _robot_act(self, action: int) -> float:
-        """Execute one robot action; return the task reward."""
+    def _robot_action_space(self) -> spaces.Space:
+        """The robot's action space (default ``Discrete(n_robot_actions)``)."""
+        return spaces.Discrete(self.n_robot_actions)
+
+    def _decode_robot_action(self, action: Any) -> tuple[int, Any]:
+        """``(action index, command)`` of a robot action: the index is what the tutors see
+        as executed (``last_action``, judged by the oracle), the command what
+        :meth:`_robot_act` executes. Default: a checked ``Discrete`` index, both the same;
+        None (no action) is action 0. Raise :class:`ActionError` for a wrong action."""
+        if action is None:
+            return 0, 0
+        a = check_discrete(ROBOT, None, action, self.action_space(ROBOT))
+        return a, a
+
+    def _robot_act(self, command: Any) -> float:
+        """Execute one robot command (see :meth:`_decode_robot_action`); return the task reward."""
         raise NotImplementedError
+
+    def _demonstrate(self, action: int) -> float:
+        """Execute action ``action`` as a tutor guides the robot through it; return the reward.
+        Default: as if the robot did it (a scene with a real arm lets the tutor move it)."""
+        return self._robot_act(action)
 
     def _task_done(self) -> bool:
         raise NotImplementedError
@@ -122,8 +159,8 @@ class SocialScene(ParallelEnv):
     def referent_names(self) -> list[str]:
         raise NotImplementedError
 
-    def _tutor_body(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Initial (hand, head, heading) of tutor ``i`` after a reset."""
+    def _tutor_body(self, i: int) -> TutorBody | tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tutor ``i``'s body after a reset: a :class:`TutorBody` or its (hand, head, heading)."""
         raise NotImplementedError
 
     def _oracle(self) -> Oracle:
@@ -138,6 +175,9 @@ class SocialScene(ParallelEnv):
 
     def _robot_world_obs(self) -> dict[str, Any]:
         return {}
+
+    def _after_step(self) -> None:
+        """Called once the step's cues are perceived, before the observations (default: nothing)."""
 
     def _render_rgb(self) -> np.ndarray:
         raise NotImplementedError
@@ -156,29 +196,53 @@ class SocialScene(ParallelEnv):
         self.possible_agents = [ROBOT] + [tutor_id(i) for i in range(options.n_tutors)]
         self._tutor_ids = self.possible_agents[1:]
         self._tutor_index = {a: i for i, a in enumerate(self._tutor_ids)}
+        #: every channel of this scene (built-ins, then plugins), in effort-column order
+        self.channels = channel_registry.registered()
+        self.effort_columns = channel_registry.effort_columns(self.channels)
+        cues = [c for c in self.channels if isinstance(c, CueChannel)]
+        self._cues_by_rank = sorted(cues, key=lambda c: c.emit_rank)
+        self._cues = cues
+        self._delay = {c.name: int(getattr(options, c.delay_option)) for c in cues}
         # per-tutor body noise, read every cue: looked up once here, not through pydantic each step
-        self._point_sigma = [options.noise("point_noise", i) for i in range(options.n_tutors)]
-        self._gaze_sigma = [options.noise("gaze_noise", i) for i in range(options.n_tutors)]
+        self._noise = {
+            c.noise_option: [options.noise(c.noise_option, i) for i in range(options.n_tutors)]
+            for c in cues
+            if isinstance(c, RayChannel)
+        }
+        self._spaces: dict[tuple[str, str], spaces.Space] = {}  # per instance, as PettingZoo asks
         self.agents: list[str] = []
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self._t = 0
         self._world_ready = False
 
-    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
     def observation_space(self, agent: str) -> spaces.Space:
-        n_t = self.options.n_tutors
+        space = self._spaces.get(("obs", agent))
+        if space is None:
+            space = self._spaces["obs", agent] = self._make_observation_space(agent)
+        return space
+
+    def action_space(self, agent: str) -> spaces.Space:
+        space = self._spaces.get(("act", agent))
+        if space is None:
+            if agent == ROBOT:
+                space = self._robot_action_space()
+            else:
+                self._check_agent(agent)
+                space = spaces.Dict({c.name: c.action_space(self) for c in self.channels})
+            self._spaces["act", agent] = space
+        return space
+
+    def _make_observation_space(self, agent: str) -> spaces.Space:
         if agent == ROBOT:
             return spaces.Dict(
                 {
                     **self._robot_world_space(),
-                    "point": cue_space(n_t, self.dim, self.extent),
-                    "gaze": cue_space(n_t, self.dim, self.extent),
-                    "feedback": spaces.Box(-1.0, 1.0, (n_t,), np.float32),
+                    **{c.percept: c.percept_space(self) for c in self._cues},
                     "demonstrated": spaces.Discrete(2),
                     "last_action": spaces.Discrete(self.n_robot_actions + 1),
                 }
             )
-        self._check_tutor(agent)
+        self._check_agent(agent)
         ext = self.extent
         return spaces.Dict(
             {
@@ -195,16 +259,13 @@ class SocialScene(ParallelEnv):
             }
         )
 
-    @functools.cache  # noqa: B019
-    def action_space(self, agent: str) -> spaces.Space:
-        if agent == ROBOT:
-            return spaces.Discrete(self.n_robot_actions)
-        self._check_tutor(agent)
-        return tutor_action_space(self.n_referents, self.n_robot_actions)
-
-    def _check_tutor(self, agent: str) -> None:
+    def _check_agent(self, agent: str) -> None:
         if agent not in self.possible_agents:
             raise KeyError(f"unknown agent {agent!r}; agents: {self.possible_agents}")
+
+    def no_cue(self) -> dict[str, int]:
+        """The action of a tutor of this scene that shows and says nothing."""
+        return {c.name: c.rest for c in self.channels}
 
     # -- the episode ----------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict | None = None):
@@ -215,19 +276,23 @@ class SocialScene(ParallelEnv):
         self._world_ready = True
         self.agents = list(self.possible_agents)
         self._t = 0
-        # cues in flight: due step -> [(tutor, kind, value)]; kind is "point" | "gaze" | "feedback"
-        self._pending: dict[int, list[tuple[int, str, Any]]] = {}
+        # cues in flight: due step -> [(channel, tutor, cue)]
+        self._pending: dict[int, list[tuple[CueChannel, int, Any]]] = {}
         # the cue noise of this episode, drawn from np_random a block at a time
         self._normals = NormalStream(rng)
-        self._bodies = []
+        self._bodies: list[TutorBody] = []
         for i in range(self.options.n_tutors):
-            hand, head, heading = self._tutor_body(i)
-            self._bodies.append(
-                TutorBody(
+            body = self._tutor_body(i)
+            if not isinstance(body, TutorBody):
+                hand, head, heading = body
+                body = TutorBody(
                     np.asarray(hand, float), np.asarray(head, float), np.asarray(heading, float)
                 )
-            )
-        self._effort_sum = dict.fromkeys(CHANNELS, 0)
+            body.effort = dict.fromkeys(self.effort_columns, 0)
+            self._bodies.append(body)
+        self._bodies_aim = any(b.aims for b in self._bodies)
+        self._effort_sum = dict.fromkeys(self.effort_columns, 0)
+        self._blanks = {c.name: c.blank(self) for c in self._cues}
         self._last_action = -1
         self._last_optimal = 0  # 0 none, 1 optimal, 2 not optimal
         self._demonstrated = False
@@ -239,60 +304,93 @@ class SocialScene(ParallelEnv):
         return obs, {a: self._info(a) for a in self.agents}
 
     def _clear_perceived(self) -> None:
-        n_t, w = self.options.n_tutors, 1 + 2 * self.dim
-        self._seen_point = np.zeros((n_t, w), np.float32)
-        self._seen_gaze = np.zeros((n_t, w), np.float32)
-        self._seen_feedback = np.zeros(n_t, np.float32)
+        self._seen = {name: blank.copy() for name, blank in self._blanks.items()}
         self._seen_out_of_bounds = False  # True once a perceived ray leaves the observation bounds
 
     def step(self, actions: dict[str, Any]):
+        """One step of the fixed pipeline (see the module docstring); no scene overrides it."""
         if not self.agents:
             raise RuntimeError("step() called on a finished episode; call reset()")
-        opts = self.options
+        tutor_actions = self._read_actions(actions)
         oracle_before = self._oracle_now
-        tutor_actions = [
-            (i, act) for i, a in enumerate(self._tutor_ids) if (act := actions.get(a)) is not None
-        ]
 
-        # 1. kinesthetic demonstration: the first demonstrating tutor drives the robot
-        robot_action = actions.get(ROBOT)
-        demonstrated = False
-        for i, act in tutor_actions:
-            demo = int(act["demo"])
-            if demo > 0:
-                robot_action = demo - 1
-                demonstrated = True
-                self._count_effort(i, "demos")
-                break
-        if robot_action is None:
-            robot_action = (
-                0  # a robot that gives no action takes action 0 (a no-op where the scene has one)
-            )
-        robot_action = int(robot_action)
-        if not 0 <= robot_action < self.n_robot_actions:
-            raise ValueError(
-                f"robot action {robot_action} outside Discrete({self.n_robot_actions})"
-            )
-
-        # 2. the world moves
-        reward = float(self._robot_act(robot_action))
+        if tutor_actions and self._bodies_aim:
+            self._aim_bodies(tutor_actions)
+        executed, command = self._decode_robot_action(actions.get(ROBOT))
+        demo = self._take_demonstration(tutor_actions)
+        if demo is None:
+            reward = float(self._robot_act(command))
+        else:
+            executed = demo
+            reward = float(self._demonstrate(demo))
         self._return += reward
-        self._last_action = robot_action
-        self._last_optimal = 1 if oracle_before.optimal[robot_action] else 2
-        self._demonstrated = demonstrated
+        self._last_action = executed
+        self._last_optimal = 1 if oracle_before.optimal[executed] else 2
+        self._demonstrated = demo is not None
 
-        # 3. cue physics: decisions become rays, delayed; 4. what arrives now is perceived
         self._clear_perceived()
         if tutor_actions:
-            self._give_cues(tutor_actions)
-        for tutor, kind, value in self._pending.pop(self._t, ()):
-            self._perceive(tutor, kind, value)
+            self._emit_cues(tutor_actions)
+        for body in self._bodies:
+            body.rest()
+        for channel, tutor, cue in self._pending.pop(self._t, ()):
+            channel.perceive(self, self._seen[channel.name], tutor, cue)
         self._t += 1
+        self._after_step()
+        return self._finish_step(reward)
 
-        # 5. bookkeeping
+    def _read_actions(self, actions: dict[str, Any]) -> list[tuple[int, dict[str, int]]]:
+        """The checked actions of the tutors that gave one, as ``(tutor index, action)``."""
+        if not isinstance(actions, dict):
+            raise ActionError(
+                f"step() takes a dict of agent -> action, got {type(actions).__name__}"
+            )
+        if len(actions) > len(self.agents) or not actions.keys() <= set(self.agents):
+            unknown = sorted(map(str, actions.keys() - set(self.agents)))
+            raise ActionError(f"actions for unknown agents {unknown}; agents now: {self.agents}")
+        out = []
+        for i, agent in enumerate(self._tutor_ids):
+            act = actions.get(agent)
+            if act is not None:
+                out.append((i, check_tutor_action(agent, act, self.action_space(agent))))
+        return out
+
+    def _aim_bodies(self, tutor_actions: list[tuple[int, dict[str, int]]]) -> None:
+        referents = np.asarray(self._referent_positions(), float)
+        for i, act in tutor_actions:
+            for channel in self._cues_by_rank:
+                channel.aim(self, i, act[channel.name], referents)
+
+    def _take_demonstration(self, tutor_actions: list[tuple[int, dict[str, int]]]) -> int | None:
+        """The action the first demonstrating tutor drives the robot with (None: nobody)."""
+        for i, act in tutor_actions:
+            demo = act["demo"]
+            if demo > 0:
+                self.count_effort(i, "demos")
+                return demo - 1
+        return None
+
+    def _emit_cues(self, tutor_actions: list[tuple[int, dict[str, int]]]) -> None:
+        """Turn each tutor's decisions into cues in flight, channel by channel."""
+        referents = np.asarray(self._referent_positions(), float)
+        if self.dim == 2:  # rows as float pairs for the scalar ray math
+            referents = referents.tolist()
+        t = self._t
+        for i, act in tutor_actions:
+            for channel in self._cues_by_rank:
+                cue = channel.emit(self, i, act[channel.name], referents)
+                if cue is None:
+                    continue
+                due = t + self._delay[channel.name]
+                if due == t:  # no delay: perceived this very step
+                    channel.perceive(self, self._seen[channel.name], i, cue)
+                else:
+                    self._pending.setdefault(due, []).append((channel, i, cue))
+
+    def _finish_step(self, reward: float):
         done = bool(self._task_done())
         self._success = done and bool(self._task_success())
-        truncated = (not done) and self._t >= opts.max_cycles
+        truncated = (not done) and self._t >= self.options.max_cycles
         self._oracle_now = self._oracle()
         agents = self.agents
         obs = {a: self._observe(a) for a in agents}
@@ -306,34 +404,8 @@ class SocialScene(ParallelEnv):
             self.render()
         return obs, rewards, terms, truncs, infos
 
-    def _give_cues(self, tutor_actions: list[tuple[int, Any]]) -> None:
-        """Turn each tutor's point/gaze/feedback decision into a cue in flight."""
-        opts = self.options
-        referents = np.asarray(self._referent_positions(), float)
-        if self.dim == 2:  # rows as float pairs for the scalar ray math
-            referents = referents.tolist()
-        cue_due, feedback_due = self._t + opts.cue_delay, self._t + opts.feedback_delay
-        for i, act in tutor_actions:
-            body = self._bodies[i]
-            point, gaze = int(act["point"]), int(act["gaze"])
-            fb = FEEDBACK_VALUES[int(act["feedback"])]
-            # gaze before point: the order of the noise draws is part of what a seed means
-            if gaze > 0:
-                target = referents[gaze - 1]
-                origin, seen = self._noisy_ray(body.head, target, self._gaze_sigma[i])
-                body.heading = seen  # the head turns where it looks
-                self._send(cue_due, i, "gaze", (origin, seen))
-                self._count_effort(i, "gaze")
-            if point > 0:
-                target = referents[point - 1]
-                origin, seen = self._noisy_ray(body.hand, target, self._point_sigma[i])
-                self._send(cue_due, i, "point", (origin, seen))
-                self._count_effort(i, "pointing")
-            if fb != 0:
-                self._send(feedback_due, i, "feedback", fb)
-                self._count_effort(i, "feedback_pos" if fb > 0 else "feedback_neg")
-
-    def _noisy_ray(self, origin: np.ndarray, target: np.ndarray, sigma: float) -> tuple[Any, Any]:
+    # -- for channels -------------------------------------------------------------
+    def noisy_ray(self, origin: np.ndarray, target: Any, sigma: float) -> tuple[Any, Any]:
         """(origin, unit direction) of a ray toward ``target`` with angular noise ``sigma``.
 
         Exactly one standard normal per ray, whatever ``sigma`` (see :func:`noisy_direction`).
@@ -345,58 +417,30 @@ class SocialScene(ParallelEnv):
             return o, noisy_ray_2d(o, target, self._normals() * sigma)
         return origin.copy(), noisy_direction(ray_to(origin, target), sigma, self.np_random)
 
-    def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
-        """Put a cue in flight, perceived at step ``due`` (optional hook).
+    def body_noise(self, option: str, tutor: int) -> float:
+        """The angular noise ``option`` (e.g. "point_noise", radians) of tutor ``tutor``'s body."""
+        return self._noise[option][tutor]
 
-        ``kind`` is "point" or "gaze" with ``value`` = (origin, unit direction), or
-        "feedback" with its value in {-1, +1}. Every cue a tutor gives passes here once,
-        in the step it is given; a subclass may extend this to watch them (call super()).
-        """
-        if due == self._t:  # no delay: perceived this very step
-            self._perceive(tutor, kind, value)
-        else:
-            self._pending.setdefault(due, []).append((tutor, kind, value))
+    def count_effort(self, tutor: int, column: str) -> None:
+        """One more cue in effort ``column`` by ``tutor``, in its body's counter and the total."""
+        self._bodies[tutor].effort[column] += 1
+        self._effort_sum[column] += 1
 
-    def _perceive(self, tutor: int, kind: str, value: Any) -> None:
-        """Write an arriving cue into what the robot perceives this step.
+    def note_out_of_bounds(self) -> None:
+        """A perceived ray left the observation bounds this step: observations clip it."""
+        self._seen_out_of_bounds = True
 
-        A tutor sends at most one cue of a kind per step and each kind has one
-        delay, so at most one cue of a kind arrives per tutor and step.
-        """
-        if kind == "feedback":
-            self._seen_feedback[tutor] = value
-            return
-        origin, direction = value
-        row = (1.0, *origin, *direction)
-        (self._seen_point if kind == "point" else self._seen_gaze)[tutor] = row
-        # the active flag and a unit direction stay within any extent >= 1, so only the origin
-        # can leave the bounds (after the float32 cast a unit component is at most 1.0)
-        ext = self.extent
-        if ext < 1.0 or max(origin) > ext or min(origin) < -ext:
-            self._seen_out_of_bounds = True
-
-    def _count_effort(self, tutor: int, channel: str) -> None:
-        """One more cue on ``channel`` by ``tutor``, in its body's counter and in the total."""
-        self._bodies[tutor].effort[channel] += 1
-        self._effort_sum[channel] += 1
+    def out_of_bounds(self) -> bool:
+        return self._seen_out_of_bounds
 
     # -- observations and infos --------------------------------------------------
     def _observe(self, agent: str) -> dict[str, Any]:
         last = self._last_action + 1
         if agent == ROBOT:
-            if self._seen_out_of_bounds:
-                ext = self.extent
-                point, gaze = (
-                    np.clip(self._seen_point, -ext, ext),
-                    np.clip(self._seen_gaze, -ext, ext),
-                )
-            else:  # clipping would change nothing
-                point, gaze = self._seen_point.copy(), self._seen_gaze.copy()
+            seen = self._seen
             return {
                 **self._robot_world_obs(),
-                "point": point,
-                "gaze": gaze,
-                "feedback": self._seen_feedback.copy(),
+                **{c.percept: c.observe(self, seen[c.name]) for c in self._cues},
                 "demonstrated": int(self._demonstrated),
                 "last_action": last,
             }
@@ -416,7 +460,7 @@ class SocialScene(ParallelEnv):
         }
 
     def effort(self) -> dict[str, int]:
-        """Cues given so far this episode, summed over tutors, by channel."""
+        """Cues given so far this episode, summed over tutors, by effort column."""
         return dict(self._effort_sum)  # kept equal to the sum of the bodies' counters
 
     def _info(self, agent: str) -> dict[str, Any]:
@@ -453,12 +497,9 @@ class SocialScene(ParallelEnv):
 
     # -- helpers for renderers ----------------------------------------------------
     def perceived_cues(self) -> dict[str, np.ndarray]:
-        """What the robot perceives now: ``point``/``gaze`` rows ``[active, origin, dir]``."""
-        return {
-            "point": self._seen_point.copy(),
-            "gaze": self._seen_gaze.copy(),
-            "feedback": self._seen_feedback.copy(),
-        }
+        """What the robot perceives now, by percept key: ``point``/``gaze`` rows
+        ``[active, origin, dir]``, ``feedback`` values."""
+        return {c.percept: self._seen[c.name].copy() for c in self._cues}
 
     def tutor_bodies(self) -> list[TutorBody]:
         return self._bodies

@@ -1,25 +1,62 @@
-"""A tutor's body in a scene: where its hand and head are, where it looks, what it has shown."""
+"""A tutor's body in a scene: where its hand and head are, where it looks, what it has shown.
+
+The scene's step moves a body in three calls (see :class:`~hri.scenes.base.SocialScene`):
+:meth:`TutorBody.aim` before the world moves (turn toward what it is about to
+cue), :meth:`TutorBody.show` once the cue is drawn (the ray as it leaves the
+body, noise included), :meth:`TutorBody.rest` at the end of every step (what
+was not shown returns to rest). The default body is fixed in place and only its
+head turns; a scene with a real body (the tabletop avatar) subclasses it.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from hri.scenes.channels import effort_columns
+
 __all__ = ["CHANNELS", "TutorBody"]
 
-#: cue channels, in the order effort is reported
+#: the built-in effort columns, in order (kept for older imports; scenes use
+#: ``scene.effort_columns``, which adds plugin channels)
 CHANNELS = ("demos", "pointing", "gaze", "feedback_pos", "feedback_neg")
 
 
 class TutorBody:
-    """Where a tutor's hand and head are and which way its head faces."""
+    """Where a tutor's hand and head are and which way its head faces.
+
+    ``hand``, ``head``: ``(dim,)`` positions; ``heading``: ``(dim,)`` unit vector;
+    ``effort``: cues given this episode, by effort column.
+    """
+
+    #: whether :meth:`aim` does anything (a fixed body lets the scene skip that phase)
+    aims: ClassVar[bool] = False
 
     def __init__(self, hand: np.ndarray, head: np.ndarray, heading: np.ndarray) -> None:
         self.hand = hand
         self.head = head
         self.heading = heading
-        self.effort: dict[str, int] = dict.fromkeys(CHANNELS, 0)
+        self.effort: dict[str, int] = dict.fromkeys(effort_columns(), 0)
+
+    def part(self, name: str) -> np.ndarray:
+        """The position of body part ``name`` ("hand" or "head"): where its rays start."""
+        if name == "hand":
+            return self.hand
+        if name == "head":
+            return self.head
+        raise KeyError(f"a tutor body has a 'hand' and a 'head', not {name!r}")
+
+    def aim(self, part: str, target: np.ndarray) -> None:
+        """Before the world moves: turn ``part`` toward ``target`` (default: stays put)."""
+
+    def show(self, part: str, origin: Any, direction: Any) -> None:
+        """The cue drawn from ``part``: a gaze turns the head where it looks."""
+        if part == "head":
+            self.heading = direction
+
+    def rest(self) -> None:
+        """End of a step: what was not shown this step returns to rest (default: nothing moves)."""
 
     @property
     def heading(self) -> np.ndarray:
@@ -34,4 +71,7 @@ class TutorBody:
         self._heading = value
 
     def __repr__(self) -> str:
-        return f"TutorBody(hand={self.hand}, head={self.head}, heading={self.heading}, effort={self.effort})"
+        return (
+            f"{type(self).__name__}(hand={self.hand}, head={self.head}, heading={self.heading}, "
+            f"effort={self.effort})"
+        )

@@ -19,7 +19,7 @@ Spaces
     ============  =========================================================
     robot action  ``Discrete(A)``, the book's action set (no no-op is added;
                   a robot that gives no action takes action 0)
-    tutor action  :func:`hri.cues.tutor_action_space` over the scene's
+    tutor action  :mod:`hri.scenes.channels` over the scene's
                   referents (the goal first, then e.g. the start)
     robot obs     ``state`` ``Discrete(S)`` the tabular state index;
                   ``position`` ``(2,)`` int ``(row, col)``, row 0 at the top;

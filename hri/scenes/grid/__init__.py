@@ -13,7 +13,7 @@ Spaces
     robot action  ``Discrete(7)``: wait, north, south, west, east, pick, place
     tutor action  ``Dict(point=Discrete(K+1), gaze=Discrete(K+1),
                   feedback=Discrete(3), demo=Discrete(8))`` -- see
-                  :func:`hri.cues.tutor_action_space`; K referents are the
+                  :mod:`hri.scenes.channels`; K referents are the
                   objects, then the bins, then the named places
     robot obs     ``position`` (2,) int cell; ``holding`` (0 nothing, i+1
                   object i); ``objects`` (n_objects, 5) ``[x, y, visible,

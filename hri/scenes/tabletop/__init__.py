@@ -25,7 +25,7 @@ Spaces
                   velocity (x ``max_speed`` m/s) + gripper (> 0 close), for
                   ``velocity_steps`` physics steps (default 24 = 0.1 s).
     tutor action  ``Dict(point, gaze, feedback, demo)`` -- see
-                  :func:`hri.cues.tutor_action_space`; referents are the
+                  :mod:`hri.scenes.channels`; referents are the
                   objects then the bins; ``demo = a + 1`` makes the scene's
                   demonstrator guide the arm through skill a's via-points
                   (minimum-jerk, tremor), in both action modes.

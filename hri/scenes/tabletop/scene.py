@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from typing import Any, Literal
 
 import numpy as np
@@ -10,9 +9,11 @@ from gymnasium import spaces
 from pydantic import Field
 
 from hri.errors import OptionError
-from hri.scenes.base import Oracle, SceneOptions, SocialScene, robot_id, tutor_id
+from hri.scenes.actions import check_box
+from hri.scenes.base import Oracle, SceneOptions, SocialScene, robot_id
 from hri.scenes.tabletop.arm import GRIPPER_OPEN
 from hri.scenes.tabletop.avatar import TutorAvatar
+from hri.scenes.tabletop.body import AvatarBody
 from hri.scenes.tabletop.demo import Demonstrator
 from hri.scenes.tabletop.layout import BINS, OBJECTS, TUTOR_SPOTS, sample_layout, shape_category
 from hri.scenes.tabletop.motion import PHASES, execute_joint
@@ -99,9 +100,7 @@ class TabletopScene(SocialScene):
         self.avatars: list[TutorAvatar] = []
         self.demonstrator = Demonstrator()
         self._velocity = VelocityController(o.max_speed, o.velocity_steps)
-        self._pending_velocity: np.ndarray | None = None
-        self._demo_now = False
-        self._drawn: dict[tuple[int, str], Any] = {}  # rays the base class drew this step
+        self._demo_path = np.zeros((0, 4))
 
     @staticmethod
     def _index(name: str | None, names: list[str], key: str) -> int:
@@ -112,11 +111,10 @@ class TabletopScene(SocialScene):
         return names.index(name)
 
     # -- spaces ---------------------------------------------------------------
-    @functools.cache  # noqa: B019 - one space object per agent
-    def action_space(self, agent: str) -> spaces.Space:
-        if agent == robot_id() and self.options.action_mode == "velocity":
+    def _robot_action_space(self) -> spaces.Space:
+        if self.options.action_mode == "velocity":
             return spaces.Box(-1.0, 1.0, (4,), np.float32)
-        return super().action_space(agent)
+        return super()._robot_action_space()
 
     def _robot_world_space(self) -> dict[str, spaces.Space]:
         ext, n, m = self.extent, self.options.n_objects, self.options.n_bins
@@ -140,29 +138,52 @@ class TabletopScene(SocialScene):
         self.avatars = [TutorAvatar(self.world.p, TUTOR_SPOTS[i]) for i in range(o.n_tutors)]
         self.world.step(60)  # let the objects settle on the table
         self.demonstrator = Demonstrator()
-        self._pending_velocity = None
         self._demo_path = np.zeros((0, 4))
         self._n_done = int(self._done_mask().sum())
         self._velocity.reset(self.world)
 
-    def _tutor_body(self, i: int):
-        a = self.avatars[i]
-        return a.rest_hand, a.head, a.heading
+    def _tutor_body(self, i: int) -> AvatarBody:
+        return AvatarBody(self.avatars[i])
 
-    def _robot_act(self, action: int) -> float:
+    def _after_step(self) -> None:
+        """The avatars show the rays the robot perceives this step."""
+        point, gaze = self._seen["point"], self._seen["gaze"]
+        for i, avatar in enumerate(self.avatars):
+            avatar.show_rays(point[i], gaze[i])
+
+    # -- the robot's actions ----------------------------------------------------
+    def _decode_robot_action(self, action: Any) -> tuple[int, Any]:
+        """Skills mode: the skill index. Velocity mode: the ``Box(4)`` command, with the
+        skill it is recognised as for the tutors' judgement of the robot's last action
+        (None: hold still, seen as skill 0)."""
+        if self.options.action_mode != "velocity":
+            return super()._decode_robot_action(action)
+        if action is None:
+            return 0, None
+        cmd = check_box(robot_id(), action, self.action_space(robot_id()))
+        return recognise_skill(self.world, self.skills, cmd), cmd
+
+    def _robot_act(self, command: Any) -> float:
         world, o = self.world, self.options
         self._demo_path = np.zeros((0, 4))
-        if self._demo_now:  # the tutor guides the arm through the skill's via-points
-            self._demo_path = self.demonstrator.perform(
-                world, self.skills.plan(world, action), o.skill_steps, self.np_random
-            )
-            self._velocity.reset(world)
-        elif self._pending_velocity is not None:
-            self._velocity.apply(world, self._pending_velocity)
-        elif o.action_mode == "velocity":  # no command: hold still for one velocity period
+        if o.action_mode == "skills":
+            execute_joint(world, self.skills.plan(world, command), o.skill_steps)
+        elif command is None:  # no command: hold still for one velocity period
             world.step(o.velocity_steps)
         else:
-            execute_joint(world, self.skills.plan(world, action), o.skill_steps)
+            self._velocity.apply(world, command)
+        return self._progress_reward()
+
+    def _demonstrate(self, action: int) -> float:
+        """The tutor guides the arm through the skill's via-points (either action mode)."""
+        world = self.world
+        self._demo_path = self.demonstrator.perform(
+            world, self.skills.plan(world, action), self.options.skill_steps, self.np_random
+        )
+        self._velocity.reset(world)
+        return self._progress_reward()
+
+    def _progress_reward(self) -> float:
         n_done = int(self._done_mask().sum())
         newly, self._n_done = n_done - self._n_done, n_done
         if self.options.reward == "sparse":
@@ -179,7 +200,7 @@ class TabletopScene(SocialScene):
         """
         info = super()._info(agent)
         if agent == robot_id():
-            info["demo_path"] = getattr(self, "_demo_path", np.zeros((0, 4))).copy()
+            info["demo_path"] = self._demo_path.copy()
         return info
 
     def _done_mask(self) -> np.ndarray:
@@ -218,73 +239,6 @@ class TabletopScene(SocialScene):
             for j in range(len(self.bin_names))
         }
         return "sort: " + "; ".join(f"{', '.join(v)} -> {k}" for k, v in groups.items() if v)
-
-    # -- the tutors' bodies ---------------------------------------------------
-    def step(self, actions: dict[str, Any]):
-        """The base step, with the avatars' arms and heads posed around it.
-
-        Before the base class turns a pointing decision into a ray, the hand of
-        the pointing tutor moves onto the line from its shoulder to the chosen
-        referent (so the ray starts at the hand); after it, the forearm is laid
-        along the noisy ray the base class drew and the head along the gaze.
-        In velocity mode the continuous robot command is kept aside and the
-        base class sees the skill it is recognised as (for the tutors'
-        judgement of the robot's last action).
-        """
-        if not self.agents:
-            return super().step(actions)
-        actions = dict(actions)
-        n_t = self.options.n_tutors
-        tutor_acts = {i: actions.get(tutor_id(i)) for i in range(n_t)}
-        self._demo_now = any(a is not None and int(a["demo"]) > 0 for a in tutor_acts.values())
-        self._pending_velocity = None
-        if self.options.action_mode == "velocity":
-            cmd = actions.get(robot_id())
-            if cmd is not None:
-                cmd = np.clip(np.asarray(cmd, np.float32).reshape(4), -1.0, 1.0)
-                self._pending_velocity = cmd
-                actions[robot_id()] = recognise_skill(self.world, self.skills, cmd)
-        referents = self._referent_positions()
-        pointing: dict[int, int] = {}
-        for i, act in tutor_acts.items():
-            k = -1 if act is None else int(act["point"]) - 1
-            if k >= 0:
-                pointing[i] = k
-                self._bodies[i].hand = self.avatars[i].aim_hand(referents[k])
-        t_before = self._t
-        self._drawn = {}
-        out = super().step(actions)
-        for i, avatar in enumerate(self.avatars):
-            if i in pointing:
-                direction = self._cue_drawn(i, "point", t_before)
-                avatar.pose_arm(self._bodies[i].hand, direction)
-            else:
-                avatar.pose_arm(None, None)
-                self._bodies[i].hand = avatar.rest_hand.copy()
-            avatar.pose_head(self._bodies[i].heading)
-            avatar.show_rays(self._seen_point[i], self._seen_gaze[i])
-        return out
-
-    def _send(self, due: int, tutor: int, kind: str, value: Any) -> None:
-        """Note each ray the base class draws (origin, noisy direction), then send it."""
-        if kind in ("point", "gaze"):
-            self._drawn[(tutor, kind)] = value
-        super()._send(due, tutor, kind, value)
-
-    def _cue_drawn(self, i: int, kind: str, t: int) -> np.ndarray:
-        """The noisy direction the base class drew at step ``t`` for tutor ``i``.
-
-        Caught in :meth:`_send`; a base class without that method keeps the
-        ray in its delay queue, or (no delay) in what the robot perceives now.
-        """
-        if (i, kind) in self._drawn:
-            return np.asarray(self._drawn[(i, kind)][1], float)
-        due = t + self.options.cue_delay
-        for pend in getattr(self, "_queue", ()):
-            if pend.tutor == i and pend.kind == kind and pend.due == due:
-                return np.asarray(pend.value[1], float)
-        row = self._seen_point[i] if kind == "point" else self._seen_gaze[i]
-        return np.asarray(row[4:7], float)
 
     # -- ground truth -----------------------------------------------------------
     def _referent_positions(self) -> np.ndarray:

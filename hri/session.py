@@ -1,0 +1,290 @@
+"""The tutor session: tutor policies driving a scene's tutors, under one experimental protocol.
+
+One object does, for every entry point alike (``hri run``, :func:`hri.as_gymnasium`,
+:func:`hri.testing.check_tutor`), what giving a robot its tutors means:
+
+* **bodies**: a tutor's own pointing and gaze accuracy (``Tutor.body_options()``)
+  becomes per-tutor scene noise, so the session builds the scene;
+* **schedules**: which tutors act in an episode (``when``, ``from_episode``,
+  ``until_episode``);
+* **masks**: which channels each may use (``demo_channels``/``practice_channels``,
+  by default each channel's :attr:`~hri.scenes.channels.Channel.default_in`);
+  every other channel stays at rest, so a tutor never needs to know a channel;
+* **seeding**: a run's seed roots a ``SeedSequence`` that spawns the scene's reset
+  seeds, one stream per tutor (a child per episode it acts in) and the learner's;
+* **what the robot is told**: its observation and an info without ground truth
+  (:data:`~hri.learner_api.ROBOT_INFO_KEYS`).
+
+>>> import hri
+>>> session = hri.Session.make("grid/fetch-v0", tutors=["human"], layout="open")
+>>> learner_seed = session.seed(0)
+>>> obs, info = session.start_episode(0)
+>>> while not session.done:
+...     obs, reward, terminated, truncated, info = session.step(0)
+>>> session.end_episode()
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from hri import registry
+from hri.errors import OptionError
+from hri.learner_api import ROBOT_INFO_KEYS
+from hri.make import scene_factory
+from hri.scenes.actions import ActionError
+from hri.scenes.base import ROBOT, SocialScene, tutor_id
+from hri.scenes.spec import validation_message
+from hri.tutor_api import body_options_of
+
+__all__ = ["Seat", "TutorSession", "robot_info"]
+
+#: what each tutor spec may be: a registered id, ``(id, params)``, or a TutorSpec-like object
+TutorLike = Any
+
+
+def robot_info(info: dict[str, Any]) -> dict[str, Any]:
+    """The part of the robot's scene info a learner may see (no phase, no success)."""
+    return {k: info[k] for k in (*ROBOT_INFO_KEYS, "demo_path") if k in info}
+
+
+@dataclass
+class Seat:
+    """One tutor in a session: the policy object and its protocol (a scenario's ``[[tutors]]``)."""
+
+    tutor: Any
+    name: str
+    when: str = "always"
+    from_episode: int = 0
+    until_episode: int | None = None
+    demo_channels: Sequence[str] | None = None
+    practice_channels: Sequence[str] | None = None
+
+    def active(self, kind: str, episode: int) -> bool:
+        if self.when not in ("always", kind) or episode < self.from_episode:
+            return False
+        return self.until_episode is None or episode < self.until_episode
+
+    def allowed(self, kind: str, channels: Sequence[Any]) -> frozenset[str]:
+        """The channels this tutor may use in an episode of ``kind`` ("demo" or "practice")."""
+        chosen = self.demo_channels if kind == "demo" else self.practice_channels
+        if chosen is None:
+            chosen = [c.name for c in channels if kind in c.default_in]
+        return frozenset(chosen) & frozenset(self.tutor.channels)
+
+
+def _seat(spec: TutorLike) -> Seat:
+    """Build the tutor a spec names, with an error naming it if its params are wrong."""
+    if isinstance(spec, str):
+        tid, params, protocol = spec, {}, {}
+    elif isinstance(spec, tuple):
+        tid, params, protocol = spec[0], dict(spec[1]), {}
+    else:
+        tid, params = spec.id, dict(spec.params)
+        keys = ("when", "from_episode", "until_episode", "demo_channels", "practice_channels")
+        protocol = {k: getattr(spec, k) for k in keys}
+    cls = registry.load("hri.tutors", tid)
+    try:
+        tutor = cls(**params)
+    except ValidationError as exc:
+        allowed = list(cls.Params.model_fields)
+        raise OptionError(
+            f"tutor {tid!r}: {validation_message(exc, allowed, prefix='params.', word='parameter')}"
+        ) from None
+    return Seat(tutor, tid, **protocol)
+
+
+class TutorSession:
+    """A scene with its tutors' policies inside; the robot's actions come from outside.
+
+    ``scene``: a :class:`~hri.scenes.base.SocialScene`. ``seats``: the tutors, acting as
+    ``tutor_0..`` in order (tutors of the scene without a seat stay at rest). ``demo_episodes``: how many
+    episodes at the start are demonstration episodes (the rest are practice).
+    Build one from ids with :meth:`make`, from a scenario with :meth:`from_scenario`.
+    """
+
+    def __init__(self, scene: SocialScene, seats: Sequence[Seat], *, demo_episodes: int = 0):
+        if len(seats) > scene.options.n_tutors:
+            raise ValueError(f"{len(seats)} tutors for a scene with {scene.options.n_tutors}")
+        self.scene = scene
+        self.seats = list(seats)
+        self.demo_episodes = demo_episodes
+        self._rest = scene.no_cue()
+        self._names = frozenset(self._rest)
+        self._live: list[tuple[str, Seat, frozenset[str]]] = []
+        self.seed(None)
+
+    # -- construction -------------------------------------------------------------
+    @classmethod
+    def make(
+        cls,
+        scene_id: str,
+        tutors: Sequence[TutorLike] = (),
+        *,
+        demo_episodes: int = 0,
+        max_steps: int | None = None,
+        **scene_options: Any,
+    ) -> TutorSession:
+        """A session of scene ``scene_id`` with ``tutors`` (ids, ``(id, params)`` pairs or
+        scenario tutor specs); keyword arguments are scene options."""
+        seats = [_seat(t) for t in tutors]
+        options = dict(scene_options)
+        options["n_tutors"] = len(seats)
+        if max_steps is not None:
+            options["max_cycles"] = max_steps
+        factory = scene_factory(scene_id)
+        options.update(_body_noise(factory, options, seats))
+        return cls(factory(**options), seats, demo_episodes=demo_episodes)
+
+    @classmethod
+    def from_scenario(cls, scenario: Any, **scene_options: Any) -> TutorSession:
+        """The session of a :class:`~hri.scenario.Scenario`: its scene, options, tutors and
+        budget (``max_steps``, ``demo_episodes``); keyword arguments override scene options."""
+        return cls.make(
+            scenario.scene.id,
+            scenario.tutors,
+            demo_episodes=scenario.budget.demo_episodes,
+            max_steps=scenario.budget.max_steps,
+            **{**scenario.scene.options, **scene_options},
+        )
+
+    # -- seeding -----------------------------------------------------------------
+    def seed(self, seed: int | None) -> np.random.SeedSequence:
+        """Root every draw of a run at ``seed`` (None: fresh entropy) and start at episode 0.
+
+        Returns the learner's ``SeedSequence`` (the third child of the root, after the
+        scene's and the tutors')."""
+        root = np.random.SeedSequence(seed)
+        self._scene_ss, tutor_ss, learner_ss = root.spawn(3)
+        self._tutor_streams = tutor_ss.spawn(len(self.seats))
+        self._scene_seeds = np.zeros(0, np.uint32)
+        self._next_episode = 0
+        return learner_ss
+
+    def scene_seed(self, episode: int) -> int:
+        """The scene's reset seed of ``episode`` (the same whatever the number of episodes)."""
+        if episode >= len(self._scene_seeds):  # a prefix of generate_state(n) is generate_state(k)
+            n = max(64, 2 * episode + 1)
+            self._scene_seeds = self._scene_ss.generate_state(n, dtype=np.uint32)
+        return int(self._scene_seeds[episode])
+
+    def kind(self, episode: int) -> str:
+        return "demo" if episode < self.demo_episodes else "practice"
+
+    # -- the episode ---------------------------------------------------------------
+    def start_episode(
+        self,
+        episode: int | None = None,
+        *,
+        scene_seed: int | None = None,
+        tutor_generators: dict[int, np.random.Generator] | None = None,
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Reset the scene and the tutors acting in ``episode`` (default: the next one).
+
+        Episodes run in order after :meth:`seed`; skipping ahead advances every tutor's
+        stream as if the skipped episodes had run. ``scene_seed`` and ``tutor_generators``
+        (tutor index -> generator) replace the run's own (:func:`hri.testing.rollout`).
+        Returns the robot's observation and info.
+        """
+        episode = self._next_episode if episode is None else episode
+        if episode < self._next_episode:
+            raise ValueError(f"episode {episode} already ran; call seed() to start over")
+        for skipped in range(self._next_episode, episode):
+            self._tutor_generators(skipped)
+        kind = self.kind(episode)
+        seed = self.scene_seed(episode) if scene_seed is None else scene_seed
+        obs, infos = self.scene.reset(seed=seed)
+        if tutor_generators is None:
+            tutor_generators = self._tutor_generators(episode)
+        self._live = []
+        for i, rng in tutor_generators.items():
+            seat = self.seats[i]
+            seat.tutor.reset(rng)
+            self._live.append((tutor_id(i), seat, seat.allowed(kind, self.scene.channels)))
+        self._next_episode = episode + 1
+        self.episode = episode
+        self.observations, self.infos = obs, infos
+        return obs[ROBOT], robot_info(infos[ROBOT])
+
+    def _tutor_generators(self, episode: int) -> dict[int, np.random.Generator]:
+        """A fresh generator for each tutor acting in ``episode``, from its own stream."""
+        kind = self.kind(episode)
+        return {
+            i: np.random.default_rng(self._tutor_streams[i].spawn(1)[0])
+            for i, seat in enumerate(self.seats)
+            if seat.active(kind, episode)
+        }
+
+    @property
+    def done(self) -> bool:
+        """Whether the current episode has ended (terminated or truncated)."""
+        return not self.scene.agents
+
+    def tutor_actions(self) -> dict[str, dict[str, Any]]:
+        """Every tutor's action this step: acting tutors' allowed channels, the rest at rest."""
+        out = dict.fromkeys(self.scene.possible_agents[1:], self._rest)
+        for agent, seat, allowed in self._live:
+            proposed = seat.tutor.act(self.observations[agent])
+            if not isinstance(proposed, dict) or not proposed.keys() <= self._names:
+                raise ActionError(
+                    f"tutor {seat.name!r} ({agent}) returned {proposed!r}: expected a dict with "
+                    f"keys among {sorted(self._names)} (start from hri.tutor_api.no_cue())"
+                )
+            try:
+                out[agent] = {**self._rest, **{c: proposed[c] for c in allowed}}
+            except KeyError as exc:
+                raise ActionError(
+                    f"tutor {seat.name!r} ({agent}) returned {proposed!r}: missing key {exc} "
+                    f"of a channel it declares"
+                ) from None
+        return out
+
+    def step(self, robot_action: Any) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
+        """One step: the tutors act on what they see, the robot does ``robot_action``.
+
+        Returns the robot's ``(observation, reward, terminated, truncated, info)``;
+        every agent's observations and infos stay in :attr:`observations`, :attr:`infos`.
+        """
+        actions = {ROBOT: robot_action, **self.tutor_actions()}
+        try:
+            obs, rewards, terms, truncs, infos = self.scene.step(actions)
+        except ActionError as exc:  # say which tutor plugin it was
+            names = {a: s.name for a, s, _ in self._live}
+            if exc.agent in names:
+                raise ActionError(f"tutor {names[exc.agent]!r}: {exc}", exc.agent) from None
+            raise
+        self.observations, self.infos = obs, infos
+        return (
+            obs[ROBOT],
+            float(rewards[ROBOT]),
+            bool(terms[ROBOT]),
+            bool(truncs[ROBOT]),
+            robot_info(infos[ROBOT]),
+        )
+
+    def end_episode(self) -> None:
+        """Tell the tutors that acted that the episode is over (fatigue, memory)."""
+        for _, seat, _ in self._live:
+            seat.tutor.end_episode()
+        self._live = []
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) -> dict[str, Any]:
+    """Per-tutor ``point_noise``/``gaze_noise`` options where a tutor's body has its own."""
+    bodies = [body_options_of(s.tutor, s.name) for s in seats]
+    defaults = {**getattr(factory, "presets", {}), **options}
+    out: dict[str, Any] = {}
+    for key in ("point_noise", "gaze_noise"):
+        if any(key in b for b in bodies):
+            base = defaults.get(key, factory.options_model().model_fields[key].default)
+            per = base if isinstance(base, list) else [base] * len(seats)
+            out[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]
+    return out

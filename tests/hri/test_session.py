@@ -1,0 +1,171 @@
+"""One tutor session for every entry point: `hri run`, as_gymnasium and check_tutor give the
+robot the same tutors (bodies, schedules, masks, seeds)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+import pytest
+
+import hri
+from hri import registry
+from hri.errors import OptionError
+from hri.learner_api import ROBOT_INFO_KEYS, Learner
+from hri.runner import run_scenario
+from hri.scenario import load_scenario
+from hri.scenes.actions import ActionError
+from hri.session import TutorSession
+from hri.tutor_api import Tutor, no_cue
+
+# memoryless tutors with a schedule after demonstration episodes; and the human (its
+# fatigue carries across episodes, so its run starts with the robot's first episode)
+SCENARIOS = {
+    "scheduled": (
+        '[scene]\nid = "grid/fetch-v0"\noptions = { layout = "open", cue_delay = 1 }\n'
+        '[[tutors]]\nid = "feedback"\nparams = { consistency = 0.8, likelihood = 0.6 }\n'
+        '[[tutors]]\nid = "pointer"\nfrom_episode = 3\n'
+        '[[tutors]]\nid = "demonstrator"\nwhen = "demo"\n'
+        "[budget]\ndemo_episodes = 2\npractice_episodes = 3\nmax_steps = 25\n"
+    ),
+    "human": (
+        '[scene]\nid = "grid/fetch-v0"\noptions = { layout = "open" }\n'
+        '[[tutors]]\nid = "human"\nparams = { consistency = 0.8, likelihood = 0.6, delay_max = 2 }\n'
+        "[budget]\npractice_episodes = 3\nmax_steps = 25\n"
+    ),
+}
+
+
+def scripted_action(t: int) -> int:
+    return (1, 4, 2, 3, 5, 0, 6)[t % 7]
+
+
+def cues(obs: dict[str, Any]) -> np.ndarray:
+    return np.concatenate([obs["point"].ravel(), obs["gaze"].ravel(), obs["feedback"]])
+
+
+class Scripted(Learner):
+    """Acts by a fixed script and records the cues it perceives (one list per episode)."""
+
+    description: ClassVar[str] = "scripted test learner"
+    episodes: ClassVar[list[list[np.ndarray]]] = []
+
+    def start_episode(self, observation):
+        self.t = 0
+        Scripted.episodes.append([cues(observation)])
+
+    def act(self, observation):
+        return scripted_action(self.t)
+
+    def observe(self, observation, reward, terminated, truncated, info):
+        self.t += 1
+        Scripted.episodes[-1].append(cues(observation))
+        assert set(info) <= set(ROBOT_INFO_KEYS), info
+
+
+@pytest.fixture
+def scripted():
+    registry.register("hri.learners", "test_scripted", Scripted)
+    Scripted.episodes = []
+    yield Scripted
+    registry.unregister("hri.learners", "test_scripted")
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_as_gymnasium_gives_the_cues_of_hri_run_for_the_same_seed(scripted, tmp_path, name):
+    seed = 7
+    print("seed", seed)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'name = "{name}"\n' + SCENARIOS[name] + '[learner]\nid = "test_scripted"\n')
+    sc = load_scenario(path)
+    run_scenario(sc, seed)
+    practice = scripted.episodes[sc.budget.demo_episodes :]
+    env = hri.as_gymnasium(path)
+    for k, expected in enumerate(practice):
+        obs, info = env.reset(seed=seed) if k == 0 else env.reset()
+        seen, t, done = [cues(obs)], 0, False
+        while not done:
+            obs, _, term, trunc, info = env.step(scripted_action(t))
+            seen.append(cues(obs))
+            t, done = t + 1, term or trunc
+        assert set(info) <= set(ROBOT_INFO_KEYS)
+        assert len(seen) == len(expected)
+        assert all(np.array_equal(a, b) for a, b in zip(seen, expected, strict=True)), k
+    assert any(np.any(c != 0) for ep in practice for c in ep)  # the tutors did cue
+
+
+def test_as_gymnasium_uses_the_tutors_own_body_noise():
+    env = hri.as_gymnasium("grid/fetch-v0", tutors=[("human", {"point_noise": 0.08})])
+    assert env.scene.options.point_noise == [0.08]
+    default = hri.as_gymnasium("grid/fetch-v0", tutors=["human"])
+    human_default = registry.load("hri.tutors", "human").Params().point_noise
+    assert default.scene.options.point_noise == [human_default]
+
+
+def test_robot_info_carries_no_ground_truth():
+    env = hri.as_gymnasium("grid/fetch-v0", tutors=["human"])
+    _, info = env.reset(seed=0)
+    _, _, _, _, info = env.step(0)
+    assert "phase" not in info and "phase_name" not in info and "success" not in info
+    assert set(info) == {"executed_action", "step"}
+
+
+def test_bad_tutor_params_are_an_hri_error_naming_the_tutor():
+    with pytest.raises(OptionError, match=r"tutor 'human': params.consistency"):
+        hri.as_gymnasium("grid/fetch-v0", tutors=[("human", {"consistency": 7})])
+
+
+class Casting(Tutor):
+    """Returns a float where an int belongs (the session must not cast it)."""
+
+    channels = frozenset({"point"})
+    description = "float pointer"
+
+    def act(self, observation):
+        return {**no_cue(), "point": 1.7}
+
+
+class Forgetful(Tutor):
+    channels = frozenset({"point", "gaze"})
+    description = "forgets the gaze key"
+
+    def act(self, observation):
+        return {"point": 0, "feedback": 1, "demo": 0}
+
+
+@pytest.mark.parametrize(
+    ("cls", "match"),
+    [
+        (Casting, r"tutor 'cast'.*tutor_0\['point'\] = 1\.7: not an integer"),
+        (Forgetful, r"tutor 'forget' \(tutor_0\).*missing key 'gaze'"),
+    ],
+)
+def test_the_session_checks_tutor_actions(cls, match):
+    name = "cast" if cls is Casting else "forget"
+    registry.register("hri.tutors", name, cls)
+    try:
+        session = TutorSession.make("grid/fetch-v0", [name], layout="open")
+        session.seed(0)
+        session.start_episode()
+        with pytest.raises(ActionError, match=match):
+            session.step(0)
+    finally:
+        registry.unregister("hri.tutors", name)
+
+
+def test_skipping_episodes_gives_the_tutor_generators_of_running_them():
+    def first_feedback(session, episode):
+        session.start_episode(episode)
+        out = []
+        while not session.done:
+            obs, *_ = session.step(scripted_action(len(out)))
+            out.append(obs["feedback"].copy())
+        session.end_episode()
+        return np.concatenate(out)
+
+    a = TutorSession.make("grid/fetch-v0", ["feedback"], layout="open", max_steps=30)
+    a.seed(3)
+    ran = [first_feedback(a, e) for e in range(3)]
+    b = TutorSession.make("grid/fetch-v0", ["feedback"], layout="open", max_steps=30)
+    b.seed(3)
+    assert np.array_equal(first_feedback(b, 2), ran[2])
