@@ -105,6 +105,26 @@ def _units(raw: np.ndarray, names: list[str], prominence: float) -> list[list]:
     return merged
 
 
+def _best_cut(z: np.ndarray, u: list, v: list) -> int:
+    """Where phase ``u`` ends and ``v`` begins: in the gap between them (or at their meeting
+    point), the cut that best splits the window around the gap into two constant-mean
+    pieces (least squares, the one-change case of a change-point search)."""
+    a, b = u[1], v[0]
+    if b <= a:
+        return b
+    margin = (b - a) + 2
+    lo, hi = max(u[0], a - margin), min(v[1], b + margin)
+    csum = np.concatenate([np.zeros((1, z.shape[1])), np.cumsum(z[lo:hi], axis=0)])
+    csq = np.concatenate([[0.0], np.cumsum(np.sum(z[lo:hi] ** 2, axis=1))])
+
+    def sse(i: int, j: int) -> float:  # window-relative [i, j)
+        return float(csq[j] - csq[i] - np.sum((csum[j] - csum[i]) ** 2) / max(j - i, 1))
+
+    n = hi - lo
+    costs = [sse(0, t - lo) + sse(t - lo, n) for t in range(a, b + 1)]
+    return a + int(np.argmin(costs))
+
+
 def _boundaries(features, units, raw, change_min: float, rest_min: float) -> list[int]:
     names = list(features.names_)
     discrete = [
@@ -119,7 +139,9 @@ def _boundaries(features, units, raw, change_min: float, rest_min: float) -> lis
         or (u[2] == "change" and u[1] - u[0] >= change_min)
         or (u[2] == "rest" and u[1] - u[0] > rest_min)
     ]
-    cuts = {(u[1] + v[0]) // 2 for u, v in zip(phases[:-1], phases[1:], strict=True)}
+    z = (raw - features.mean_) / features.scale_
+    z = z[:, [k != "heading" for k in features.kinds_]]
+    cuts = {_best_cut(z, u, v) for u, v in zip(phases[:-1], phases[1:], strict=True)}
     for j in discrete:
         cuts |= set((np.flatnonzero(np.diff(raw[:, j]) != 0) + 1).tolist())
     kept: list[int] = []
