@@ -6,21 +6,31 @@ continuous demonstrations:
 1. **Segment** every demonstration into phases with a left-right
    :class:`~agents.imitation.HMMSegmenter` on the hand's velocity and the
    finger opening (its level and its rate).
-2. **Learn one GMR per phase in a task frame**: reach and grasp relative to
-   the object's position, transport, release and retreat relative to the
-   bin's. Input is the phase's normalised time ``s`` in [0, 1], outputs the
-   hand's position in that frame (m) and the finger opening (m).
-3. **Reproduce** at new object and bin positions: each phase's GMR mean in the
-   new frame, lasting the phase's mean duration; where a phase starts away
+2. **Learn one task-parameterised GMR per phase**
+   (:class:`~agents.imitation.tpgmm.TPGMR`): the hand's position is seen from
+   every candidate frame the demonstration records -- the object, the bin,
+   where the hand started, the world -- and each phase keeps the frames in
+   which the demonstrations agree (``phase_frames_`` reports the most
+   relevant frame at each phase's end: reach and grasp end at the object,
+   transport and release at the bin, retreat where the hand started). Input
+   is the phase's normalised time ``s`` in [0, 1]; the finger opening (m)
+   has its own GMR on ``s``.
+3. **Reproduce** at new object and bin positions: each phase's product of
+   Gaussians over the frames, lasting the phase's mean duration; where a phase starts away
    from where the last one ended, the gap is closed by a minimum-jerk blend
    over the phase (so the path is continuous); the finger opening becomes a
    close/open command (closed while the predicted opening is below
-   ``GRIPPER_OPEN - close_margin``).
+   ``GRIPPER_OPEN - close_margin``). Every reproduction carries its
+   variance-weighted imitation cost per phase
+   (:func:`~agents.imitation.tpgmm.imitation_cost`), and :meth:`perform`
+   scores the path pybullet executed with the same metric.
 4. **Execute** the trajectory in pybullet (:func:`hri.scenes.tabletop.motion.execute_trajectory`)
    and check that the object ended in the bin.
 
-The learner knows how many phases a pick-and-place has (``n_phases = 5``)
-and which frame each is learned in; the HMM finds where they are.
+The learner is told how many phases a pick-and-place has (``n_phases = 5``);
+the HMM finds where they are and the TP-GMR which frame each is about.
+``perform`` still takes the subgoal from the scene (``scene.current_subgoal()``):
+reading it from the tutor's cues is not built yet.
 """
 
 from __future__ import annotations
@@ -37,10 +47,8 @@ from hri.scenes.tabletop import Demonstration, TabletopScene
 from hri.scenes.tabletop.arm import GRIPPER_OPEN
 from hri.scenes.tabletop.motion import execute_trajectory, min_jerk
 
-__all__ = ["FRAMES", "PickPlaceImitation", "Reproduction", "segmentation_features"]
+__all__ = ["PickPlaceImitation", "Reproduction", "segmentation_features"]
 
-#: the frame each phase (reach, grasp, transport, release, retreat) is learned in
-FRAMES = ("object", "object", "bin", "bin", "bin")
 SETTLE_STEPS = 60  # physics steps after a reproduction before checking the bin
 
 
@@ -58,13 +66,34 @@ class Reproduction:
     """A planned hand trajectory at the control rate (60 Hz).
 
     ``positions`` (n, 3) m; ``gripper`` (n,) predicted finger opening (m);
-    ``commands`` (n,) finger commands sent to the arm (m); ``phases`` (n,).
+    ``commands`` (n,) finger commands sent to the arm (m); ``phases`` (n,);
+    ``mean`` (n, 3) and ``cov`` (n, 3, 3) the model's prediction (m, m^2);
+    ``costs`` (n_phases,) the imitation cost of ``positions`` per phase
+    (mean squared Mahalanobis distance to the model).
     """
 
     positions: np.ndarray
     gripper: np.ndarray
     commands: np.ndarray
     phases: np.ndarray
+    mean: np.ndarray
+    cov: np.ndarray
+    costs: np.ndarray
+
+    def cost_of(self, path: np.ndarray) -> np.ndarray:
+        """``(n_phases,)`` imitation cost of another path ``(n, 3)`` (e.g. the executed one)."""
+        return _phase_costs(path, self.mean, self.cov, self.phases)
+
+
+def _phase_costs(path, mean, cov, phases) -> np.ndarray:
+    from agents.imitation.tpgmm import imitation_cost
+
+    return np.array(
+        [
+            imitation_cost(path[phases == k], mean[phases == k], cov[phases == k])
+            for k in np.unique(phases)
+        ]
+    )
 
 
 def _default_segmenter(n_states: int, random_state: Any):
@@ -97,6 +126,14 @@ def _default_gmr(n_components: int, random_state: Any):
     return GMR(n_components=n_components, random_state=random_state)
 
 
+def _default_tpgmr(n_components: int, random_state: Any):
+    from agents.imitation.tpgmm import TPGMR
+
+    # 1e-5 m^2 (3 mm): below the demonstrator's tremor, keeps a frame in which the
+    # hand is exactly where the frame is (the start, at s = 0) from an infinite precision
+    return TPGMR(n_components=n_components, random_state=random_state, reg_covar=1e-5)
+
+
 class PickPlaceImitation(BaseEstimator):
     """Segment, learn per-phase GMRs in object/bin frames, reproduce at new positions.
 
@@ -105,22 +142,24 @@ class PickPlaceImitation(BaseEstimator):
     n_phases
         HMM states, one per phase (5 for reach, grasp, transport, release, retreat).
     n_components
-        Gaussians per phase GMR.
-    frames
-        ``"object"`` or ``"bin"`` per phase.
+        Gaussians per phase GMR (per frame). With 3, the transport's end is
+        blurred across frames and a reproduction at a far layout releases 5 cm
+        from the bin (measured); 6 brings it under 1 cm.
     close_margin
         The fingers are commanded closed while the predicted opening is more
         than this below fully open (m).
     random_state
         Seed or Generator; the segmenter and every GMR get seeds drawn from it.
-    make_segmenter, make_gmr
+    make_segmenter, make_gmr, make_tpgmr
         Factories ``(n, random_state) -> estimator`` (default: agents.imitation's).
 
     Attributes
     ----------
     segmenter_ : the fitted segmenter
     labels_ : list of ``(n_steps,)`` phase labels of the training demonstrations
-    models_ : list of fitted GMRs, one per phase
+    models_ : list of fitted TPGMRs (hand position), one per phase
+    gripper_models_ : list of fitted GMRs (finger opening), one per phase
+    phase_frames_ : tuple of str, the most relevant frame at the end of each phase
     durations_ : ``(n_phases,)`` int, mean phase length in control ticks
     random_state_ : numpy Generator
     """
@@ -128,33 +167,32 @@ class PickPlaceImitation(BaseEstimator):
     def __init__(
         self,
         n_phases: int = 5,
-        n_components: int = 3,
-        frames: Sequence[str] = FRAMES,
+        n_components: int = 6,
         close_margin: float = 0.012,
         random_state: int | np.random.Generator | None = None,
         make_segmenter: Callable[[int, Any], Any] | None = None,
         make_gmr: Callable[[int, Any], Any] | None = None,
+        make_tpgmr: Callable[[int, Any], Any] | None = None,
     ) -> None:
         self.n_phases = n_phases
         self.n_components = n_components
-        self.frames = frames
         self.close_margin = close_margin
         self.random_state = random_state
         self.make_segmenter = make_segmenter
         self.make_gmr = make_gmr
+        self.make_tpgmr = make_tpgmr
 
     @staticmethod
-    def _origin(frame: str, object_pos: np.ndarray, bin_pos: np.ndarray) -> np.ndarray:
-        if frame == "object":
-            return np.asarray(object_pos, float)
-        if frame == "bin":
-            return np.asarray(bin_pos, float)
-        raise ValueError(f"frame must be 'object' or 'bin', got {frame!r}")
+    def _frames(object_pos, bin_pos, start) -> dict[str, np.ndarray]:
+        """The candidate frames of one demonstration or reproduction (world origin is implicit)."""
+        return {
+            "object": np.asarray(object_pos, float),
+            "bin": np.asarray(bin_pos, float),
+            "start": np.asarray(start, float),
+        }
 
     def fit(self, demos: Sequence[Demonstration]) -> PickPlaceImitation:
-        """Segment ``demos`` and fit one GMR per phase; returns ``self``."""
-        if len(self.frames) != self.n_phases:
-            raise ValueError(f"frames lists {len(self.frames)} frames for n_phases={self.n_phases}")
+        """Segment ``demos`` and fit one TP-GMR (and one finger GMR) per phase; returns ``self``."""
         if not demos:
             raise ValueError("fit needs at least one demonstration")
         rng = np.random.default_rng(self.random_state)
@@ -168,27 +206,35 @@ class PickPlaceImitation(BaseEstimator):
     def _fit(self, demos: Sequence[Demonstration], rng: np.random.Generator) -> None:
         make_seg = self.make_segmenter or _default_segmenter
         make_gmr = self.make_gmr or _default_gmr
+        make_tp = self.make_tpgmr or _default_tpgmr
         X = [segmentation_features(d) for d in demos]
         self.segmenter_ = make_seg(self.n_phases, int(rng.integers(2**31))).fit(X)
         self.labels_ = [np.asarray(self.segmenter_.predict(x)) for x in X]
-        self.models_, durations = [], []
-        for k, frame in enumerate(self.frames):
-            rows, lengths = [], []
+        self.models_, self.gripper_models_, durations = [], [], []
+        for k in range(self.n_phases):
+            trajs, grips, frames, lengths = [], [], [], []
             for demo, labels in zip(demos, self.labels_, strict=True):
                 idx = np.flatnonzero(labels == k)
                 if len(idx) < 2:
                     continue
-                origin = self._origin(frame, demo.object_pos, demo.bin_pos)
                 s = np.linspace(0.0, 1.0, len(idx))
-                rows.append(np.column_stack([s, demo.ee_pos[idx] - origin, demo.gripper[idx]]))
+                trajs.append(np.column_stack([s, demo.ee_pos[idx]]))
+                grips.append(np.column_stack([s, demo.gripper[idx]]))
+                frames.append(self._frames(demo.object_pos, demo.bin_pos, demo.ee_pos[0]))
                 lengths.append(len(idx))
-            if not rows:
+            if not trajs:
                 raise ValueError(
                     f"no demonstration has phase {k} (the segmenter found fewer phases)"
                 )
-            self.models_.append(make_gmr(self.n_components, int(rng.integers(2**31))).fit(rows))
+            self.models_.append(
+                make_tp(self.n_components, int(rng.integers(2**31))).fit(trajs, frames)
+            )
+            self.gripper_models_.append(
+                make_gmr(self.n_components, int(rng.integers(2**31))).fit(grips)
+            )
             durations.append(int(round(float(np.mean(lengths)))))
         self.durations_ = np.array(durations)
+        self.phase_frames_ = tuple(m.goal_frame_ for m in self.models_)
 
     def reproduce(
         self, object_pos: np.ndarray, bin_pos: np.ndarray, start: np.ndarray
@@ -199,28 +245,34 @@ class PickPlaceImitation(BaseEstimator):
         """
         if not hasattr(self, "models_"):
             raise RuntimeError("PickPlaceImitation is not fitted; call fit(demos) first")
-        pieces, grips, phases = [], [], []
+        pieces, grips, phases, means, covs = [], [], [], [], []
         here = np.asarray(start, float)
-        for k, (model, frame, n) in enumerate(
-            zip(self.models_, self.frames, self.durations_, strict=True)
+        frames = self._frames(object_pos, bin_pos, start)
+        for k, (model, grip_model, n) in enumerate(
+            zip(self.models_, self.gripper_models_, self.durations_, strict=True)
         ):
             s = np.linspace(0.0, 1.0, int(n))
-            mean, _ = model.predict(s)
-            pos = mean[:, :3] + self._origin(frame, object_pos, bin_pos)
-            pos = pos + (1.0 - min_jerk(s))[:, None] * (here - pos[0])
+            mean, cov = model.predict(s, frames)
+            pos = mean + (1.0 - min_jerk(s))[:, None] * (here - mean[0])
             pieces.append(pos)
-            grips.append(mean[:, 3])
+            means.append(mean)
+            covs.append(cov)
+            grips.append(grip_model.predict(s)[0][:, 0])
             phases.append(np.full(len(s), k))
             here = pos[-1]
         gripper = np.concatenate(grips)
         commands = np.where(gripper < GRIPPER_OPEN - self.close_margin, 0.0, GRIPPER_OPEN)
-        return Reproduction(np.concatenate(pieces), gripper, commands, np.concatenate(phases))
+        positions, phase = np.concatenate(pieces), np.concatenate(phases)
+        mean, cov = np.concatenate(means), np.concatenate(covs)
+        costs = _phase_costs(positions, mean, cov, phase)
+        return Reproduction(positions, gripper, commands, phase, mean, cov, costs)
 
     def perform(self, scene: TabletopScene) -> tuple[bool, Reproduction]:
         """Reproduce the scene's current subgoal from its state, in its pybullet world.
 
         Returns ``(success, reproduction)``: success means the subgoal's
-        object rests in its bin afterwards.
+        object rests in its bin afterwards. ``executed_costs_`` holds the
+        imitation cost per phase of the path the hand actually took.
         """
         world = scene.world
         what, where = scene.current_subgoal()
@@ -229,6 +281,12 @@ class PickPlaceImitation(BaseEstimator):
         obj = world.object_positions()[what]
         bin_pos = world.bin_positions()[where]
         rep = self.reproduce(obj, bin_pos, world.arm.ee_pose()[0])
-        execute_trajectory(world, rep.positions, rep.commands)
+        executed = np.zeros_like(rep.positions)
+
+        def record(i: int) -> None:
+            executed[i] = world.arm.ee_pose()[0]
+
+        execute_trajectory(world, rep.positions, rep.commands, on_control=record)
+        self.executed_costs_ = rep.cost_of(executed)
         world.step(SETTLE_STEPS)
         return world.in_bin(what, where), rep

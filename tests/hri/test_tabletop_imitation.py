@@ -113,6 +113,9 @@ def test_gmr_reproductions_succeed_at_new_positions(learner):
     scene.close()
     rate = float(np.mean(results))
     print(f"reproduction success {sum(results)}/{len(results)}")
+    print("planned imitation cost per phase", np.round(rep.costs, 2))
+    print("executed imitation cost per phase", np.round(learner.executed_costs_, 2))
+    assert rep.costs.shape == learner.executed_costs_.shape == (5,)
     assert rate >= 0.9
     assert rep.positions.shape == (len(rep.gripper), 3) and set(np.unique(rep.phases)) == set(
         range(5)
@@ -130,6 +133,14 @@ def test_reproduction_follows_the_new_object_not_the_demonstrated_one(learner, d
     assert np.all(np.linalg.norm(np.diff(rep.positions, axis=0), axis=1) < 0.02)  # continuous path
 
 
+def test_frames_are_found_from_the_demonstrations(learner):
+    """No frame is told: each phase's TP-GMR finds the one its demonstrations agree in."""
+    print("frames found per phase:", learner.phase_frames_)
+    assert learner.phase_frames_[:2] == ("object", "object")  # reach, grasp end at the object
+    assert learner.phase_frames_[2:4] == ("bin", "bin")  # transport, release end at the bin
+    assert "frames" not in learner.get_params()
+
+
 def test_the_learner_follows_estimator_conventions(learner):
     from sklearn.base import clone
 
@@ -137,7 +148,7 @@ def test_the_learner_follows_estimator_conventions(learner):
     assert params["n_phases"] == 5 and params["random_state"] == 0
     fresh = clone(learner)
     assert not hasattr(fresh, "models_") and fresh.get_params() == params
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises((RuntimeError, ValueError), match="not fitted"):
         fresh.reproduce(np.zeros(3), np.ones(3), np.zeros(3))
     assert learner.random_state == 0  # the seed is kept as given
     assert len(learner.models_) == 5 and learner.durations_.shape == (5,)
