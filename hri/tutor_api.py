@@ -7,6 +7,9 @@ returns one structured cue action per step::
 
     {"point": k+1 or 0, "gaze": k+1 or 0, "feedback": 0/1/2 (-1/none/+1), "demo": a+1 or 0}
 
+(one key per channel of :mod:`hri.scenes.channels`; start from :func:`no_cue` and
+write feedback with :func:`hri.cues.feedback_index`, since its "nothing" is 1).
+
 The scene is the body: it turns that decision into a noisy ray, a delayed
 feedback signal, or a demonstrated robot action. A tutor may describe its own
 body's accuracy through :meth:`Tutor.body_options` (e.g. a human model's
@@ -31,6 +34,7 @@ from pydantic import BaseModel, ConfigDict
 
 from hri import registry
 from hri.errors import PluginLoadError
+from hri.scenes import channels as channel_registry
 
 __all__ = [
     "BODY_OPTIONS",
@@ -39,22 +43,31 @@ __all__ = [
     "Tutor",
     "TutorParams",
     "body_options_of",
+    "channel_names",
     "no_cue",
     "validate_tutor_class",
 ]
 
-#: the channels a tutor can declare
-CHANNEL_NAMES = frozenset({"demo", "point", "gaze", "feedback"})
+#: the built-in channels a tutor can declare (:func:`channel_names` adds plugin channels)
+CHANNEL_NAMES = frozenset(c.name for c in channel_registry.BUILTIN)
 #: the keys :meth:`Tutor.body_options` may return (angular noise std, radians)
-BODY_OPTIONS = frozenset({"point_noise", "gaze_noise"})
+BODY_OPTIONS = frozenset(
+    c.noise_option for c in channel_registry.BUILTIN if isinstance(c, channel_registry.RayChannel)
+)
+
+
+def channel_names() -> frozenset[str]:
+    """Every channel a tutor can declare: the built-ins and installed plugin channels."""
+    return frozenset(c.name for c in channel_registry.registered())
 
 
 def no_cue() -> dict[str, int]:
-    """The action of a tutor that shows and says nothing this step."""
-    return {"point": 0, "gaze": 0, "feedback": 1, "demo": 0}
+    """The action of a tutor that shows and says nothing this step (every channel at rest)."""
+    return {c.name: c.rest for c in channel_registry.registered()}
 
 
-NO_CUE = no_cue()
+#: the built-in channels at rest (kept for older imports; prefer :func:`no_cue`)
+NO_CUE = {c.name: c.rest for c in channel_registry.BUILTIN}
 
 
 class TutorParams(BaseModel):
@@ -161,7 +174,7 @@ def validate_tutor_class(obj: Any, name: str) -> None:
     Checks: ``obj`` is a class; ``act``, ``reset`` and ``end_episode`` are
     plain methods; ``act(observation)`` and ``reset(generator)`` take exactly
     one positional parameter; ``channels`` is a set of names from
-    :data:`CHANNEL_NAMES`; ``description`` is a string; ``Params`` is a
+    :func:`channel_names`; ``description`` is a string; ``Params`` is a
     pydantic model that forbids unknown keys (``extra="forbid"``).
 
     Registered as the ``hri.tutors`` validator of :mod:`hri.registry`, so it
@@ -192,16 +205,15 @@ def validate_tutor_class(obj: Any, name: str) -> None:
                 f"{'s' if expected != 1 else ''}: def {method}(self{', ' + arg if arg else ''})"
             )
     channels = getattr(obj, "channels", None)
+    names = channel_names()
     if not isinstance(channels, set | frozenset) or not all(isinstance(c, str) for c in channels):
         raise PluginLoadError(
             f"{where}: channels must be a frozenset of channel names "
-            f"(subset of {sorted(CHANNEL_NAMES)}), got {channels!r}"
+            f"(subset of {sorted(names)}), got {channels!r}"
         )
-    unknown = sorted(set(channels) - CHANNEL_NAMES)
+    unknown = sorted(set(channels) - names)
     if unknown:
-        raise PluginLoadError(
-            f"{where}: unknown channels {unknown}; allowed: {sorted(CHANNEL_NAMES)}"
-        )
+        raise PluginLoadError(f"{where}: unknown channels {unknown}; allowed: {sorted(names)}")
     if not isinstance(getattr(obj, "description", None), str):
         raise PluginLoadError(f"{where}: description must be a one-line string")
     params = getattr(obj, "Params", None)

@@ -222,3 +222,39 @@ def test_rgb_render_draws_the_pointing_ray():
     assert before.shape == after.shape and after.dtype == np.uint8
     magenta = np.all(after == (200, 0, 160), axis=-1).sum()
     assert magenta > 100 and np.all(before == (200, 0, 160), axis=-1).sum() == 0
+
+
+# every option that is not about where objects are; each value differs from the default
+NOT_PLACEMENT = {
+    "n_tutors": [0, 1, 2, 3, 4],
+    "point_noise": [0.0, 0.3],
+    "gaze_noise": [0.0, 0.5],
+    "cue_delay": [2],
+    "feedback_delay": [3],
+    "max_cycles": [7],
+    "reward": ["sparse"],
+    "random_start": [True],
+    "view_radius": [1.5],
+    "render_mode": ["ansi"],
+}
+
+
+@pytest.mark.parametrize("layout", ["open", "two_rooms", "four_rooms"])
+@pytest.mark.parametrize("task", ["fetch", "sort"])
+def test_a_fixed_layout_places_objects_whatever_the_other_options(layout, task):
+    """A study comparing one and two tutors (or delays, noise, ...) keeps the same map."""
+
+    def objects(**opts):
+        env = hri.make(f"grid/{task}-v0", layout=layout, **opts)
+        return [env.reset(seed=s)[0]["robot"]["objects"][:, :2].tolist() for s in (1, 2)]
+
+    base = objects()
+    for key, values in NOT_PLACEMENT.items():
+        for value in values:
+            if key == "view_radius":  # it hides far objects: compare the scene's own cells
+                env = hri.make(f"grid/{task}-v0", layout=layout, view_radius=value)
+                env.reset(seed=1)
+                assert env.obj_pos[:, :2].tolist() == base[0], (key, value)
+                continue
+            assert objects(**{key: value}) == base, (key, value)
+    assert base[0] == base[1]  # fixed: the reset seed does not move them either

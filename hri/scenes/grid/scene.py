@@ -99,6 +99,10 @@ class GridScene(SocialScene):
             for x in range(self.width)
             if self.walkable[y, x] and (x, y) not in special
         ]
+        # objects go where no tutor of the layout can stand, so that the number of tutors
+        # (or any option but the layout, n_objects and the seed) never moves them
+        spots = set(self.layout.tutors)
+        self._object_cells = [c for c in self.free_cells if c not in spots]
         self._dist_cache: dict[tuple[int, int], np.ndarray] = {}
         self._fixed_objects = self._place_objects(np.random.default_rng(o.layout_seed))
         # caches of what depends only on the state they are keyed by (see _oracle, _referent_positions,
@@ -156,8 +160,8 @@ class GridScene(SocialScene):
         )
 
     def _place_objects(self, rng: np.random.Generator) -> np.ndarray:
-        cells = rng.choice(len(self.free_cells), size=self.options.n_objects, replace=False)
-        return np.array([self.free_cells[c] for c in cells], dtype=np.int64)
+        cells = rng.choice(len(self._object_cells), size=self.options.n_objects, replace=False)
+        return np.array([self._object_cells[c] for c in cells], dtype=np.int64)
 
     # -- world state ----------------------------------------------------------------
     def _make_world(self, rng: np.random.Generator) -> None:
