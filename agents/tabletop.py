@@ -29,8 +29,14 @@ continuous demonstrations:
 
 The learner is told how many phases a pick-and-place has (``n_phases = 5``);
 the HMM finds where they are and the TP-GMR which frame each is about.
-``perform`` still takes the subgoal from the scene (``scene.current_subgoal()``):
-reading it from the tutor's cues is not built yet.
+
+**What** to pick and where to put it comes from the tutor: :meth:`read_target`
+turns the pointing and gaze rays the robot perceived into a posterior over
+the table's objects and bins (:class:`agents.rl.cues.ReferentPosterior`, 3-D
+rays) and takes the most likely object and the most likely bin;
+``perform(scene, target=...)`` reproduces for them. ``perform(scene)``
+without a target still asks the scene (``scene.current_subgoal()``), for
+tests of reproduction alone.
 """
 
 from __future__ import annotations
@@ -267,15 +273,73 @@ class PickPlaceImitation(BaseEstimator):
         costs = _phase_costs(positions, mean, cov, phase)
         return Reproduction(positions, gripper, commands, phase, mean, cov, costs)
 
-    def perform(self, scene: TabletopScene) -> tuple[bool, Reproduction]:
-        """Reproduce the scene's current subgoal from its state, in its pybullet world.
+    @staticmethod
+    def read_target(
+        observations: Sequence[dict],
+        point_noise: float = 0.05,
+        gaze_noise: float = 0.15,
+    ) -> tuple[int, int, np.ndarray]:
+        """``(object, bin, posterior)`` the tutor's cues refer to, from robot observations.
 
-        Returns ``(success, reproduction)``: success means the subgoal's
-        object rests in its bin afterwards. ``executed_costs_`` holds the
+        ``observations``: the robot's observations (``obs["robot"]``) over the
+        steps the tutor pointed and looked. The rays of one step are taken to
+        refer to one referent: each step gives a posterior over the table's
+        referents (pointing and gaze, von Mises-Fisher likelihoods of
+        :class:`agents.rl.cues.ReferentPosterior`), and the returned
+        ``(n_objects + n_bins,)`` share is their average, objects first; the
+        object and the bin are the most indicated of each kind. (One
+        posterior over all the steps would let the rays aimed at the bin
+        decide which object is meant.) ``point_noise``/``gaze_noise`` are the angular noise the
+        robot assumes (rad).
+        """
+        from agents.rl.cues import ReferentPosterior, tabletop_referents
+
+        if not observations:
+            raise ValueError("read_target needs at least one observation with the tutor's cues")
+        n_objects = len(observations[0]["objects"])
+        positions, _ = tabletop_referents(observations[0])
+        model = ReferentPosterior(len(positions), point_noise, gaze_noise, dim=3)
+        votes = np.zeros(len(positions))
+        evidence = np.zeros(len(positions))  # summed log-likelihood: breaks ties between votes
+        for obs in observations:
+            positions, known = tabletop_referents(obs)
+            before = model.n_rays_
+            ll = np.zeros(len(positions))
+            if obs.get("point") is not None:
+                ll += model.ray_loglik(obs["point"], positions, known, model.kappa_point_)
+            if obs.get("gaze") is not None:
+                ll += model.ray_loglik(obs["gaze"], positions, known, model.kappa_gaze_)
+            if model.n_rays_ == before:
+                continue  # nothing shown this step
+            step = np.exp(ll - ll.max())
+            votes += step / step.sum()  # this step's rays refer to one referent
+            evidence += ll
+        total = votes.sum()
+        p = votes / total if total > 0 else np.full(len(votes), 1.0 / len(votes))
+
+        def best(part: slice) -> int:
+            v, e = p[part], evidence[part]
+            tied = np.flatnonzero(v >= v.max() - 1e-9)
+            return int(tied[np.argmax(e[tied])])
+
+        return best(slice(0, n_objects)), best(slice(n_objects, None)), p
+
+    def perform(
+        self, scene: TabletopScene, target: tuple[int, int] | None = None
+    ) -> tuple[bool, Reproduction]:
+        """Reproduce a pick-and-place from the scene's state, in its pybullet world.
+
+        ``target``: ``(object index, bin index)``, e.g. from :meth:`read_target`;
+        None asks the scene for its current subgoal.
+
+        Returns ``(success, reproduction)``: success means the scene's current
+        subgoal is done afterwards (its object rests in its bin), whatever the
+        target was. ``executed_costs_`` holds the
         imitation cost per phase of the path the hand actually took.
         """
         world = scene.world
-        what, where = scene.current_subgoal()
+        goal = scene.current_subgoal()
+        what, where = goal if target is None else target
         if what < 0:
             raise ValueError("the scene's task is already done; nothing to reproduce")
         obj = world.object_positions()[what]
@@ -289,4 +353,4 @@ class PickPlaceImitation(BaseEstimator):
         execute_trajectory(world, rep.positions, rep.commands, on_control=record)
         self.executed_costs_ = rep.cost_of(executed)
         world.step(SETTLE_STEPS)
-        return world.in_bin(what, where), rep
+        return world.in_bin(*goal), rep

@@ -15,6 +15,7 @@ of the sets; segmentation fit <= 2 s on 20 demonstrations. Not measured here
 
     python benchmarks/imitation.py                      # seeds 0 1 2, 5/10/20 demos
     python benchmarks/imitation.py --seeds 0 --demos 20
+    python benchmarks/imitation.py --plot docs/demonstrations-pick-place.png --sets   # the docs' figure
 """
 
 from __future__ import annotations
@@ -62,13 +63,50 @@ def run(name: str, n_demos: int, seed: int) -> dict:
     return row
 
 
+def plot(path: str, name: str = "pick_place", seed: int = 1, n_demos: int = 10) -> None:
+    """Signals of two demonstrations with the true (dashed) and found (solid) boundaries."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ds = make_set(name, n_demos, seed)
+    seg = HMMSegmenter(random_state=seed, position_dims=ds.position_dims).fit(ds.demos)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=False)
+    for ax, i in zip(axes, (0, 1), strict=True):
+        x = ds.demos[i]
+        t = np.arange(len(x)) / ds.rate_hz
+        for j, label in enumerate(ds.feature_names):
+            col = x[:, j]
+            ax.plot(t, (col - col.min()) / (np.ptp(col) or 1.0), label=label, lw=1)
+        for b in ds.boundaries()[i]:
+            ax.axvline(b / ds.rate_hz, color="k", ls="--", lw=1)
+        for b in seg.boundaries(x):
+            ax.axvline(b / ds.rate_hz, color="r", lw=1.5, alpha=0.7)
+        ax.set_ylabel("scaled to [0, 1]")
+        ax.set_title(
+            f"{name} demonstration {i}: true boundaries dashed, found (chose {seg.n_states_} phases) red",
+            fontsize=9,
+        )
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--demos", type=int, nargs="+", default=[5, 10, 20])
-    parser.add_argument("--sets", nargs="+", default=sorted(GENERATORS))
+    parser.add_argument("--sets", nargs="*", default=sorted(GENERATORS))
+    parser.add_argument("--plot", help="write the docs' figure (pick_place, seed 1) to this PNG")
     args = parser.parse_args(argv)
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)
+    if args.plot:
+        plot(args.plot)
+        print(f"wrote {args.plot}")
+    if not args.sets:
+        return 0
     rows = [run(s, n, seed) for s in args.sets for n in args.demos for seed in args.seeds]
     print(
         f"{'set':11s} {'demos':>5s} {'seed':>4s} {'phases':>6s} | {'F1 told':>7s} "

@@ -7,13 +7,24 @@ in the same order and state ``k`` names the same skill in every demonstration:
 segments are aligned across demonstrations by construction.
 
 Features. A demonstration is recorded as ``(n_steps, n_features)``: positions
-(the columns in ``position_dims``) and state such as holding or a gripper
-opening (the other columns). Raw positions change all the time, and a
-piecewise-constant Gaussian model of them keeps gaining likelihood from more
-states, so by default the segmenter models *velocities* of the positions
-(forward differences, ``v[t] = p[t + 1] - p[t]``, last row 0) and the *levels*
-of the state columns, each standardised over the training set. Switch the
-position levels on with ``features=("position", "velocity", "state")``.
+(the columns in ``position_dims``, default all but the last) and state such as
+holding or a gripper opening (the other columns). With ``features="auto"``
+(the default) the representation is chosen from the data:
+
+* **continuous recordings** (any position not an integer): the features,
+  velocity smoothing and floors of :class:`~agents.imitation.adaptive.AdaptiveFeatures`,
+  estimated from the demonstrations (activity from the rest mode of log
+  speed, log speed, heading, state levels, state-change activity), and the
+  number of phases from movement events (:mod:`agents.imitation.events`);
+* **a lattice** (every position an integer: grid cells): the representation
+  this docstring describes next, tuned and measured on the grid.
+
+Lattice / explicit features. By default the segmenter models *velocities* of
+the positions (forward differences, ``v[t] = p[t + 1] - p[t]``, last row 0)
+and the *levels* of the state columns, each standardised over the training
+set; ``features=("position", "velocity", "state")`` adds position levels (raw
+positions change all the time, and a piecewise-constant Gaussian model of
+them keeps gaining likelihood from more states).
 
 Noise floors. Each feature's variance within a state is kept above a floor
 (standardised units): ``min_covar`` (default 0.1) for state and position
@@ -32,8 +43,8 @@ strongest change points, a jump counted in units of its feature's floor
 the initial means and variances. Equal time slices alone often start EM in a
 local optimum that merges two short phases and splits a long one.
 
-Model selection. With ``n_states=None`` the number of states is chosen among
-``min_states .. max_states`` by ``criterion``:
+Model selection. With ``n_states=None`` on a lattice (or ``order="criterion"``)
+the number of states is chosen among ``min_states .. max_states`` by ``criterion``:
 
 * ``"bic"``: ``-2 log p(X) + k log N``;
 * ``"icl"`` (default): the integrated completed likelihood,

@@ -152,3 +152,42 @@ def test_the_learner_follows_estimator_conventions(learner):
         fresh.reproduce(np.zeros(3), np.ones(3), np.zeros(3))
     assert learner.random_state == 0  # the seed is kept as given
     assert len(learner.models_) == 5 and learner.durations_.shape == (5,)
+
+
+def _cued_placement(learner, seed: int, point_noise: float):
+    """A tutor points at (and looks at) the object for 3 steps, then at the bin for 3 steps.
+
+    The test plays the tutor (it knows the task); the learner only sees the rays.
+    """
+    rng = np.random.default_rng(seed)
+    probe = TabletopScene(n_tutors=0)
+    names, bins = probe.object_names, probe.bin_names
+    probe.close()
+    what, where = int(rng.integers(len(names))), int(rng.integers(len(bins)))
+    scene = TabletopScene(
+        n_tutors=1,
+        point_noise=point_noise,
+        target=names[what],
+        destination=bins[where],
+        skill_steps=40,
+    )
+    scene.reset(seed=seed)
+    seen = []
+    for referent in (what,) * 3 + (len(names) + where,) * 3:
+        cue = {"point": referent + 1, "gaze": referent + 1, "feedback": 1, "demo": 0}
+        obs, *_ = scene.step({"robot": 0, "tutor_0": cue})
+        seen.append(obs["robot"])
+    read = learner.read_target(seen, point_noise=max(point_noise, 0.01))
+    ok, _ = learner.perform(scene, target=read[:2])
+    scene.close()
+    return (what, where), read, ok
+
+
+def test_the_target_is_read_from_the_tutors_cues(learner):
+    for seed in (200, 201, 202):
+        truth, (obj, bin_, post), ok = _cued_placement(learner, seed, point_noise=0.05)
+        print(
+            f"seed {seed}: truth {truth}, read ({obj}, {bin_}), posterior {np.round(post, 2)}, success {ok}"
+        )
+        assert (obj, bin_) == truth
+        assert ok
