@@ -30,8 +30,10 @@ TINY = 'name = "tiny"\n' + SCENE + "[budget]\npractice_episodes = 2\nmax_steps =
 
 @pytest.fixture(autouse=True)
 def _no_import_opt_in(monkeypatch):
-    # main(["--allow-import"]) sets the variable in this process; monkeypatch removes it again
-    monkeypatch.delenv(registry.ALLOW_IMPORT_ENV, raising=False)
+    # main([..., "--allow-import"]) sets the variable in this process: setenv first, so
+    # that monkeypatch records it as absent and removes it again after the test
+    monkeypatch.setenv(registry.ALLOW_IMPORT_ENV, "0")
+    monkeypatch.delenv(registry.ALLOW_IMPORT_ENV)
 
 
 def one_error_line(capsys, rc: int, pattern: str, *, code: int = 2) -> str:

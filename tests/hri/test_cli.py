@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,8 +17,9 @@ COMMANDS = ["list", "run", "render", "segment", "eval", "report"]
 
 
 def hri(*args, cwd=None):
+    env = {k: v for k, v in os.environ.items() if k != "HRI_ALLOW_IMPORT"}  # the default
     return subprocess.run(
-        [sys.executable, "-m", "hri.cli", *args], capture_output=True, text=True, cwd=cwd
+        [sys.executable, "-m", "hri.cli", *args], capture_output=True, text=True, cwd=cwd, env=env
     )
 
 
