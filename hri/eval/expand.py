@@ -25,6 +25,8 @@ from pydantic import ValidationError
 
 from hri.errors import ScenarioError
 from hri.eval.spec import (
+    CONFIRM_EPISODES,
+    MAX_EPISODES,
     MAX_RUNS,
     SeedSpec,
     StudySpec,
@@ -295,6 +297,7 @@ def expand_study(
                             source=source,
                         )
                     )
+    _check_episodes(spec_path, runs, confirm_above is not None)
     labels = [c.label for c in cells]
     if len(set(labels)) != len(labels):  # e.g. two conditions with the same label
         dup = next(lab for lab in labels if labels.count(lab) > 1)
@@ -325,6 +328,30 @@ def _check_size(
         raise ScenarioError(
             f"{spec_path}: the study has {n_runs} runs ({spec.n_cells()} cells x seeds), more "
             f"than {confirm_above}: give --yes to run it"
+        )
+
+
+def _check_episodes(spec_path: Path, runs: list[RunSpec], confirm: bool) -> None:
+    """Refuse a study whose runs together allow more than MAX_EPISODES episodes."""
+    total = 0
+    for run in runs:
+        budget = run.scenario.get("budget", {})
+        if isinstance(budget, dict):
+            try:
+                total += int(budget.get("demo_episodes", 0)) + int(
+                    budget.get("practice_episodes", 20)
+                )
+            except (TypeError, ValueError):  # not hri's schema (a custom scenario function)
+                pass
+    if total > MAX_EPISODES:
+        raise ScenarioError(
+            f"{spec_path}: the study's {len(runs)} runs allow {total} episodes; at most "
+            f"{MAX_EPISODES} (the store and the report hold every episode)"
+        )
+    if confirm and total > CONFIRM_EPISODES:
+        raise ScenarioError(
+            f"{spec_path}: the study's {len(runs)} runs allow {total} episodes, more than "
+            f"{CONFIRM_EPISODES}: give --yes to run it"
         )
 
 

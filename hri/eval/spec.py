@@ -69,6 +69,9 @@ MAX_CELLS = 10_000
 MAX_RUNS = 100_000
 #: a study of more runs than this runs only with ``--yes`` (``run_study(..., yes=True)``)
 CONFIRM_RUNS = 5_000
+#: episodes of a whole study (the store and the report hold them all)
+MAX_EPISODES = 10_000_000
+CONFIRM_EPISODES = 1_000_000
 MAX_SEEDS = 100_000
 MAX_SEED = 2**32 - 1
 MAX_BOOTSTRAP = 100_000

@@ -222,6 +222,14 @@ STUDIES = {
         'seeds = { n = 3000 }\n[grid]\n"budget.max_steps" = [5, 6]\n',
         r"6000 runs .*give --yes",
     ),
+    "20M episodes": (
+        'seeds = { n = 200 }\n[overrides]\n"budget.practice_episodes" = 100000\n',
+        r"the study's 200 runs allow 20000000 episodes; at most 10000000",
+    ),
+    "2M episodes without --yes": (
+        'seeds = { n = 20 }\n[overrides]\n"budget.practice_episodes" = 100000\n',
+        r"allow 2000000 episodes, more than 1000000: give --yes",
+    ),
     "negative seed": ("seeds = { list = [-1] }\n", r"seeds: seeds must be in"),
     "seed 2**64": (f"seeds = {{ n = 1, start = {2**64} }}\n", r"seeds\.start: "),
     "name escapes": ("seeds = { n = 1 }\n", r"name: must be letters"),
