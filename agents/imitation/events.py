@@ -39,6 +39,7 @@ from agents.imitation.adaptive import AdaptiveFeatures
 __all__ = ["EventSegmentation", "event_phases"]
 
 PROMINENCE = float(np.log(2.0))
+CUT = "end"
 CHANGE_FRACTION = 0.25
 REST_FACTOR = 3.0
 
@@ -107,11 +108,15 @@ def _units(raw: np.ndarray, names: list[str], prominence: float) -> list[list]:
 
 def _best_cut(z: np.ndarray, u: list, v: list) -> int:
     """Where phase ``u`` ends and ``v`` begins: in the gap between them (or at their meeting
-    point), the cut that best splits the window around the gap into two constant-mean
-    pieces (least squares, the one-change case of a change-point search)."""
+    point), the cut that best splits the state columns (levels and change activity) of the
+    window around the gap into two constant-mean pieces (least squares, the one-change case
+    of a change-point search): a gripper that starts closing marks the grasp's start.
+    Where the state columns do not change (gain under one unit of variance), the middle of the gap."""
     a, b = u[1], v[0]
     if b <= a:
         return b
+    if z.shape[1] == 0:
+        return (a + b) // 2
     margin = (b - a) + 2
     lo, hi = max(u[0], a - margin), min(v[1], b + margin)
     csum = np.concatenate([np.zeros((1, z.shape[1])), np.cumsum(z[lo:hi], axis=0)])
@@ -121,7 +126,9 @@ def _best_cut(z: np.ndarray, u: list, v: list) -> int:
         return float(csq[j] - csq[i] - np.sum((csum[j] - csum[i]) ** 2) / max(j - i, 1))
 
     n = hi - lo
-    costs = [sse(0, t - lo) + sse(t - lo, n) for t in range(a, b + 1)]
+    costs = np.array([sse(0, t - lo) + sse(t - lo, n) for t in range(a, b + 1)])
+    if sse(0, n) - costs.min() < 1.0:  # the state columns do not change here: split evenly
+        return (a + b) // 2
     return a + int(np.argmin(costs))
 
 
@@ -140,7 +147,7 @@ def _boundaries(features, units, raw, change_min: float, rest_min: float) -> lis
         or (u[2] == "rest" and u[1] - u[0] > rest_min)
     ]
     z = (raw - features.mean_) / features.scale_
-    z = z[:, [k != "heading" for k in features.kinds_]]
+    z = z[:, [n.startswith(("level_", "changing_")) for n in features.names_]]
     cuts = {_best_cut(z, u, v) for u, v in zip(phases[:-1], phases[1:], strict=True)}
     for j in discrete:
         cuts |= set((np.flatnonzero(np.diff(raw[:, j]) != 0) + 1).tolist())
