@@ -6,8 +6,11 @@ writing, so two ``hri run`` never share a directory; it records in ``run.json``
 which scenario (a digest of everything but ``seeds`` and ``output``) and which
 finished runs the directory holds, so running again resumes (finished runs are
 kept, the others run) and a changed scenario is refused unless ``--force``.
-Every file is written to a temporary name and renamed, so an interrupt at any
-moment leaves each file either as it was or complete.
+Every file but ``episodes.csv`` is written to a temporary name and renamed;
+``episodes.csv`` grows by appending a finished run's rows, and ``run.json``
+(renamed last) records the file's size, so rows an interrupt left beyond it are
+dropped when the directory is opened again: at any moment each run is either
+fully recorded or absent.
 """
 
 from __future__ import annotations
@@ -64,11 +67,16 @@ def scenario_digest(scenario: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _csv_text(rows: list[dict[str, Any]]) -> str:
-    extra = sorted({k for r in rows for k in r} - set(COLUMNS))
+def _fields(rows: list[dict[str, Any]]) -> list[str]:
+    """The CSV columns: the standard ones in order, then the extra ones sorted by name."""
+    return [*COLUMNS, *sorted({k for r in rows for k in r} - set(COLUMNS))]
+
+
+def _csv_text(rows: list[dict[str, Any]], fields: list[str], header: bool = True) -> str:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=[*COLUMNS, *extra], restval="", lineterminator="\n")
-    w.writeheader()
+    w = csv.DictWriter(buf, fieldnames=fields, restval="", lineterminator="\n")
+    if header:
+        w.writeheader()
     w.writerows(rows)
     return buf.getvalue()
 
@@ -89,6 +97,10 @@ class RunDir:
         self.rows: list[dict[str, Any]] = []
         self.per_run: dict[str, dict[str, Any]] = {}
         self.seeds: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+        #: the columns and size of episodes.csv as run.json last recorded them
+        self.fields: list[str] | None = None
+        self.csv_bytes = 0
         #: messages about what was found (runs kept, runs to redo), for the user
         self.notes: list[str] = []
 
@@ -165,14 +177,18 @@ class RunDir:
                 "or budget differ; use --force to replace them or choose another --out"
             )
         by_run: dict[str, list[dict[str, Any]]] = defaultdict(list)
+        path = self.out / "episodes.csv"
+        recorded = data.get("csv_bytes")
         try:
-            with (self.out / "episodes.csv").open(newline="", encoding="utf-8") as fh:
-                for row in csv.DictReader(fh):
-                    by_run[row.get("run_id", "")].append({k: v for k, v in row.items() if v != ""})
+            with path.open("rb") as raw:  # only what run.json vouches for
+                text = raw.read(recorded if isinstance(recorded, int) else -1).decode("utf-8")
+            for row in csv.DictReader(io.StringIO(text, newline="")):
+                by_run[row.get("run_id", "")].append({k: v for k, v in row.items() if v != ""})
         except FileNotFoundError:
             pass
         except (OSError, csv.Error, UnicodeDecodeError) as exc:
-            raise HRIError(f"{self.out}/episodes.csv: unreadable ({exc}); use --force") from None
+            raise HRIError(f"{path}: unreadable ({exc}); use --force") from None
+        clean = path.exists() and path.stat().st_size == recorded
         for run_id, info in runs.items():
             rows = by_run.get(run_id, [])
             if len(rows) != info.get("episodes"):
@@ -180,12 +196,20 @@ class RunDir:
                     f"{run_id}: episodes.csv holds {len(rows)} of its {info.get('episodes')} "
                     "episodes; running it again"
                 )
+                clean = False
                 continue
             self.rows.extend(rows)
             self.per_run[run_id] = info["summary"]
             self.seeds[run_id] = int(info["seed"])
+            self.counts[run_id] = len(rows)
         if self.per_run:
             self.notes.insert(0, f"{self.out}: resuming: {len(self.per_run)} finished run(s) kept")
+        if clean:
+            self.fields = _fields(self.rows)
+            self.csv_bytes = recorded
+        elif self.per_run:  # rows an interrupt left, or a run to redo: rewrite what is kept
+            self._write_all()
+            self._write_manifest()
 
     def done(self, run_id: str) -> bool:
         return run_id in self.per_run
@@ -193,21 +217,42 @@ class RunDir:
     def add(self, run_id: str, seed: int, rows: list[dict[str, Any]], summary: dict) -> None:
         """Record one finished run: episodes.csv, summary.json, then run.json (atomically)."""
         self.rows.extend(rows)
+        path = self.out / "episodes.csv"
+        if self.fields is not None and _fields(rows) == self.fields and path.exists():
+            with path.open("ab") as fh:
+                fh.seek(0, os.SEEK_END)
+                intact = fh.tell() == self.csv_bytes
+                if intact:
+                    fh.write(_csv_text(rows, self.fields, header=False).encode("utf-8"))
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                    self.csv_bytes = fh.tell()
+            if not intact:  # changed behind our back: write it whole again
+                self._write_all()
+        else:  # the first run, or a new column: the whole file again
+            self._write_all()
         self.per_run[run_id] = summary
         self.seeds[run_id] = seed
-        write_atomic(self.out / "episodes.csv", _csv_text(self.rows))
+        self.counts[run_id] = len(rows)
         self.write_summary(summarise(self.rows, self.per_run))
-        counts: dict[str, int] = defaultdict(int)
-        for r in self.rows:
-            counts[str(r["run_id"])] += 1
+        self._write_manifest()  # the commit point: the run now counts as finished
+
+    def _write_all(self) -> None:
+        self.fields = _fields(self.rows)
+        text = _csv_text(self.rows, self.fields).encode("utf-8")
+        write_atomic(self.out / "episodes.csv", text)
+        self.csv_bytes = len(text)
+
+    def _write_manifest(self) -> None:
         manifest = {
             "format": "hri-run",
             "version": 1,
             "name": self.scenario.name,
             "source": self.scenario.source,
             "scenario_digest": self.digest,
+            "csv_bytes": self.csv_bytes,
             "runs": {
-                rid: {"seed": self.seeds[rid], "episodes": counts[rid], "summary": s}
+                rid: {"seed": self.seeds[rid], "episodes": self.counts[rid], "summary": s}
                 for rid, s in self.per_run.items()
             },
         }

@@ -89,3 +89,20 @@ def test_a_run_whose_rows_are_missing_is_run_again(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "tiny-s1: episodes.csv holds 2 of its 3 episodes; running it again" in err
     assert _csv(out) == complete
+
+
+def test_rows_an_interrupt_left_beyond_run_json_are_dropped(tmp_path, capsys):
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out), "--seeds", "1") == 0
+    recorded = (out / "episodes.csv").read_text()
+    # an append whose run.json was never written (killed in between)
+    with (out / "episodes.csv").open("a") as fh:
+        fh.write("tiny-s1,tiny,grid/fetch-v0,none,random,1,0,practice,0.0,0,6,0,0,0,0,0\n")
+    assert _run(str(sc), "--out", str(out)) == 0
+    rows = _csv(out)
+    assert [r["run_id"] for r in rows] == ["tiny-s0"] * 3 + ["tiny-s1"] * 3
+    assert (out / "episodes.csv").read_text().startswith(recorded)
+    manifest = json.loads((out / "run.json").read_text())
+    assert manifest["csv_bytes"] == (out / "episodes.csv").stat().st_size
