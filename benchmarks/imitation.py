@@ -10,11 +10,19 @@ within 0.15 s.
 
 Targets (issue 10): F1 >= 0.95 told the count, >= 0.90 choosing it, and >=
 ruptures told the count, on every set; the right number of phases on >= 90 %
-of the sets; segmentation fit <= 2 s on 20 demonstrations. Not measured here
-(not built): TP-GMM fit time, tabletop reproduction from cues.
+of the sets; segmentation fit <= 2 s on 20 demonstrations.
+
+``--tabletop``: the pick-and-place learner of ``agents.tabletop`` on the
+scene's own demonstrations (seeds 0..n-1): fit time of segmentation + TP-GMR
+beside the old pipeline's (segmentation + one GMR per phase in frames it was
+told), the frames found, and success at new object and bin positions with the
+target read from a tutor's pointing and gaze (3 steps at the object, 3 at the
+bin) as a curve over the pointing noise. Target: >= 95 % over 100 placements
+at 0.05 rad.
 
     python benchmarks/imitation.py                      # seeds 0 1 2, 5/10/20 demos
     python benchmarks/imitation.py --seeds 0 --demos 20
+    python benchmarks/imitation.py --sets --tabletop --placements 20 --noise 0.02 0.05 0.1 0.2 0.3
     python benchmarks/imitation.py --plot docs/demonstrations-pick-place.png --sets   # the docs' figure
 """
 
@@ -94,17 +102,90 @@ def plot(path: str, name: str = "pick_place", seed: int = 1, n_demos: int = 10) 
     fig.savefig(path, dpi=90)
 
 
+def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
+    """Print the tabletop figures (see the module docstring)."""
+    from threadpoolctl import threadpool_limits
+
+    from agents.imitation.gmr import GMR
+    from agents.tabletop import PickPlaceImitation, _default_segmenter, segmentation_features
+    from hri.scenes.tabletop import TabletopScene, record_demo
+
+    scene = TabletopScene(n_tutors=0)
+    demos = []
+    for seed in range(n_demos):
+        scene.reset(seed=seed)
+        demos.append(record_demo(scene))
+    names, bins = scene.object_names, scene.bin_names
+    scene.close()
+    t0 = time.process_time()
+    learner = PickPlaceImitation(random_state=0).fit(demos)
+    fit = time.process_time() - t0
+    with threadpool_limits(1):  # the old pipeline: segmenter + one GMR per phase in told frames
+        t0 = time.process_time()
+        seg = _default_segmenter(5, 0).fit([segmentation_features(d) for d in demos])
+        for k, frame in enumerate(("object", "object", "bin", "bin", "bin")):
+            rows = []
+            for d in demos:
+                idx = np.flatnonzero(seg.predict(segmentation_features(d)) == k)
+                origin = d.object_pos if frame == "object" else d.bin_pos
+                rows.append(
+                    np.column_stack(
+                        [np.linspace(0, 1, len(idx)), d.ee_pos[idx] - origin, d.gripper[idx]]
+                    )
+                )
+            GMR(n_components=3, random_state=k).fit(rows)
+        old = time.process_time() - t0
+    print(f"\ntabletop: {n_demos} demonstrations of the scene's own recorder")
+    print(
+        f"  fit, segmentation + TP-GMR (CPU)   {fit:8.2f} s   <= {TARGET_FIT_S} s; told frames + GMR: {old:.2f} s"
+    )
+    print(f"  frames found per phase             {learner.phase_frames_}")
+    rng = np.random.default_rng(12345)
+    for noise in noises:
+        ok = read_ok = 0
+        for trial in range(placements):
+            what, where = int(rng.integers(len(names))), int(rng.integers(len(bins)))
+            sc = TabletopScene(
+                n_tutors=1,
+                point_noise=noise,
+                target=names[what],
+                destination=bins[where],
+                skill_steps=40,
+            )
+            sc.reset(seed=5000 + trial)
+            seen = []
+            for ref in (what,) * 3 + (len(names) + where,) * 3:
+                cue = {"point": ref + 1, "gaze": ref + 1, "feedback": 1, "demo": 0}
+                seen.append(sc.step({"robot": 0, "tutor_0": cue})[0]["robot"])
+            obj, bin_, _ = learner.read_target(seen, point_noise=max(noise, 0.01))
+            read_ok += (obj, bin_) == (what, where)
+            success, _ = learner.perform(sc, target=(obj, bin_))
+            ok += success
+            sc.close()
+        print(
+            f"  pointing noise {noise:4.2f} rad: target read {read_ok}/{placements}, "
+            f"success {ok}/{placements} ({ok / placements:.0%})"
+            + ("   target >= 95 %" if noise == 0.05 else "")
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--demos", type=int, nargs="+", default=[5, 10, 20])
     parser.add_argument("--sets", nargs="*", default=sorted(GENERATORS))
     parser.add_argument("--plot", help="write the docs' figure (pick_place, seed 1) to this PNG")
+    parser.add_argument("--tabletop", action="store_true", help="also the tabletop figures")
+    parser.add_argument("--tabletop-demos", type=int, default=20)
+    parser.add_argument("--placements", type=int, default=20, help="placements per noise level")
+    parser.add_argument("--noise", type=float, nargs="+", default=[0.02, 0.05, 0.1, 0.2, 0.3])
     args = parser.parse_args(argv)
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)
     if args.plot:
         plot(args.plot)
         print(f"wrote {args.plot}")
+    if args.tabletop:
+        tabletop(args.tabletop_demos, args.placements, args.noise)
     if not args.sets:
         return 0
     rows = [run(s, n, seed) for s in args.sets for n in args.demos for seed in args.seeds]
