@@ -207,6 +207,8 @@ def main(argv: list[str] | None = None) -> int:
         rups = [r["ruptures_f1"] for r in mine if r["ruptures_f1"] is not None]
         print(f"  {s:11s} F1 told the count       {told:8.3f}   >= {TARGET_TOLD}")
         print(f"  {s:11s} F1 choosing the count   {choose:8.3f}   >= {TARGET_CHOOSE}")
+        right_here = sum(r["choose_n"] == r["phases"] for r in mine)
+        print(f"  {s:11s} right count chosen      {right_here:5d}/{len(mine):<3d}")
         if rups:
             rup = statistics.mean(rups)
             print(f"  {s:11s} ruptures told the count {rup:8.3f}   ours told >= it: {told >= rup}")

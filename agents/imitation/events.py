@@ -40,7 +40,7 @@ __all__ = ["EventSegmentation", "event_phases"]
 
 PROMINENCE = float(np.log(2.0))
 CUT = "end"
-CHANGE_FRACTION = 0.25
+CHANGE_FRACTION = 0.3
 REST_FACTOR = 3.0
 
 
