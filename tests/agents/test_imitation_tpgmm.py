@@ -64,3 +64,20 @@ def test_estimator_conventions_and_errors():
     model.fit(trajs, frames)
     with pytest.raises(ValueError, match="frames \\['decoy'\\] are needed"):
         model.predict([0.5], {"start": np.zeros(2), "target": np.zeros(2)})
+
+
+def test_lqr_follows_where_the_model_is_tight_and_smooths_where_it_is_loose():
+    from agents.imitation.lqr import lqr_track
+
+    n = 120
+    s = np.linspace(0, 1, n)
+    mean = np.column_stack([s, np.where(s < 0.5, 0.0, 1.0)])  # a step in y at s = 0.5
+    var = np.where(np.abs(s - 0.5) < 0.15, 1.0, 1e-4)  # loose around the step, tight elsewhere
+    cov = np.stack([np.diag([1e-4, v]) for v in var])
+    path = lqr_track(mean, cov, start=np.zeros(2), dt=0.01, effort=1e-4)
+    assert np.abs(path[s < 0.3] - mean[s < 0.3]).max() < 0.02  # tight: on the mean
+    assert np.abs(path[s > 0.7] - mean[s > 0.7]).max() < 0.02
+    assert np.abs(np.diff(path[:, 1])).max() < 0.05  # no jump where the mean jumps by 1
+    assert imitation_cost(path, mean, cov) < imitation_cost(mean + 0.01, mean, cov)
+    with pytest.raises(ValueError, match="cov must be"):
+        lqr_track(mean, cov[:-1], np.zeros(2), 0.01)

@@ -133,6 +133,22 @@ def test_reproduction_follows_the_new_object_not_the_demonstrated_one(learner, d
     assert np.all(np.linalg.norm(np.diff(rep.positions, axis=0), axis=1) < 0.02)  # continuous path
 
 
+def test_the_lqr_reproduction_costs_less_than_the_blended_mean(learner):
+    from sklearn.base import clone
+
+    blend = clone(learner).set_params(controller="blend")
+    blend.__dict__.update({k: v for k, v in learner.__dict__.items() if k.endswith("_")})
+    obj, bin_, start = (
+        np.array([0.6, -0.25, 0.02]),
+        np.array([0.4, 0.25, 0.0]),
+        np.array([0.43, 0.0, 0.44]),
+    )
+    lqr_cost = learner.reproduce(obj, bin_, start).costs
+    blend_cost = blend.reproduce(obj, bin_, start).costs
+    print("imitation cost per phase: lqr", np.round(lqr_cost, 2), "blend", np.round(blend_cost, 2))
+    assert lqr_cost.sum() < blend_cost.sum()
+
+
 def test_frames_are_found_from_the_demonstrations(learner):
     """No frame is told: each phase's TP-GMR finds the one its demonstrations agree in."""
     print("frames found per phase:", learner.phase_frames_)
