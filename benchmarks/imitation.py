@@ -102,7 +102,7 @@ def plot(path: str, name: str = "pick_place", seed: int = 1, n_demos: int = 10) 
     fig.savefig(path, dpi=90)
 
 
-def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
+def tabletop(n_demos: int, placements: int, noises: list[float], controller: str = "lqr") -> None:
     """Print the tabletop figures (see the module docstring)."""
     from threadpoolctl import threadpool_limits
 
@@ -118,7 +118,7 @@ def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
     names, bins = scene.object_names, scene.bin_names
     scene.close()
     t0 = time.process_time()
-    learner = PickPlaceImitation(random_state=0).fit(demos)
+    learner = PickPlaceImitation(random_state=0, controller=controller).fit(demos)
     fit = time.process_time() - t0
     with threadpool_limits(1):  # the old pipeline: segmenter + one GMR per phase in told frames
         t0 = time.process_time()
@@ -135,7 +135,9 @@ def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
                 )
             GMR(n_components=3, random_state=k).fit(rows)
         old = time.process_time() - t0
-    print(f"\ntabletop: {n_demos} demonstrations of the scene's own recorder")
+    print(
+        f"\ntabletop: {n_demos} demonstrations of the scene's own recorder, controller {controller}"
+    )
     print(
         f"  fit, segmentation + TP-GMR (CPU)   {fit:8.2f} s   <= {TARGET_FIT_S} s; told frames + GMR: {old:.2f} s"
     )
@@ -143,6 +145,7 @@ def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
     rng = np.random.default_rng(12345)
     for noise in noises:
         ok = read_ok = 0
+        planned, executed = [], []
         for trial in range(placements):
             what, where = int(rng.integers(len(names))), int(rng.integers(len(bins)))
             sc = TabletopScene(
@@ -159,8 +162,10 @@ def tabletop(n_demos: int, placements: int, noises: list[float]) -> None:
                 seen.append(sc.step({"robot": 0, "tutor_0": cue})[0]["robot"])
             obj, bin_, _ = learner.read_target(seen, point_noise=max(noise, 0.01))
             read_ok += (obj, bin_) == (what, where)
-            success, _ = learner.perform(sc, target=(obj, bin_))
+            success, rep = learner.perform(sc, target=(obj, bin_))
             ok += success
+            planned.append(rep.costs.mean())
+            executed.append(learner.executed_costs_.mean())
             sc.close()
         print(
             f"  pointing noise {noise:4.2f} rad: target read {read_ok}/{placements}, "
@@ -179,13 +184,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tabletop-demos", type=int, default=20)
     parser.add_argument("--placements", type=int, default=20, help="placements per noise level")
     parser.add_argument("--noise", type=float, nargs="+", default=[0.02, 0.05, 0.1, 0.2, 0.3])
+    parser.add_argument("--controller", default="lqr", choices=["lqr", "blend"])
     args = parser.parse_args(argv)
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)
     if args.plot:
         plot(args.plot)
         print(f"wrote {args.plot}")
     if args.tabletop:
-        tabletop(args.tabletop_demos, args.placements, args.noise)
+        tabletop(args.tabletop_demos, args.placements, args.noise, args.controller)
     if not args.sets:
         return 0
     rows = [run(s, n, seed) for s in args.sets for n in args.demos for seed in args.seeds]

@@ -271,6 +271,12 @@ class HMMSegmenter(BaseEstimator):
             raise ValueError(f"init must be 'change_points' or 'slices', got {self.init!r}")
         if self.n_init < 1:
             raise ValueError(f"n_init must be >= 1, got {self.n_init}")
+        if isinstance(self.features, str) and self.features != "auto":
+            raise ValueError(
+                f"features must be 'auto' or a tuple of 'position', 'velocity', 'state'; got {self.features!r}"
+            )
+        if self.order not in ("events", "criterion"):
+            raise ValueError(f"order must be 'events' or 'criterion', got {self.order!r}")
 
     # -- features --------------------------------------------------------------------
     def _auto(self) -> bool:

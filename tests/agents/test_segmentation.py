@@ -175,6 +175,8 @@ def test_full_covariance_keeps_the_floor():
         ({"criterion": "aic"}, "criterion"),
         ({"n_states": 0}, "n_states"),
         ({"features": ("speed",)}, "features"),
+        ({"features": "automatic"}, "features must be 'auto'"),
+        ({"order": "bic"}, "order must be"),
     ],
 )
 def test_bad_parameters_fail_at_fit_with_a_message(kwargs, match):

@@ -169,3 +169,12 @@ def test_a_demonstration_shorter_than_the_states_is_named():
     demos = [np.arange(30.0)[:, None] * np.ones(3), np.arange(4.0)[:, None] * np.ones(3)]
     with pytest.raises(ValueError, match="demonstration 1 has 4 steps, fewer than the 5"):
         HMMSegmenter(n_states=5, random_state=0).fit(demos)
+
+
+def test_order_criterion_searches_states_on_continuous_data_too():
+    ds = _set("stirring")
+    seg = HMMSegmenter(
+        order="criterion", max_states=4, random_state=0, position_dims=ds.position_dims
+    ).fit(ds.demos)
+    assert set(seg.scores_) <= {2, 3, 4} and seg.n_states_ in seg.scores_
+    assert seg.events_ is not None  # the events still seed the matching fit
