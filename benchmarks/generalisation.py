@@ -58,8 +58,8 @@ def study_table(out: Path) -> None:
     cells: dict[tuple[str, str], dict[str, list]] = {}
     for cell in res.cells:
         runs = res.runs_of(cell["label"])
-        task = runs[0].rows[0]["scene"].split("/")[1].split("-")[0] if runs[0].rows else "?"
-        layout = str(cell.get("grid", {}).get("scene.options.layout", "?"))
+        task = str(runs[0].columns["scene"][0]).split("/")[1].split("-")[0] if runs else "?"
+        layout = str(cell["params"].get("scene.options.layout", "?"))
         entry = cells.setdefault((task, layout), {})
         entry[cell["condition"]] = [
             [score(r) for r in runs],
@@ -89,15 +89,24 @@ def study_table(out: Path) -> None:
                 f"  -> {task} in {layout}: {full:.1f} episodes (target <= {target}, goal {goal}): {verdict}"
             )
     print("\nparts that earn their place (removing one costs >= 1.5x on at least one task/map):")
-    for cond in ("no_demos", "no_cues", "no_feedback"):
-        worst = max(
-            (np.median(c[cond][0]) / np.median(c["full"][0]), key)
+    for cond, ref in (
+        ("no_demos", "full"),
+        ("no_cues", "full"),
+        ("no_feedback", "full"),
+        ("no_demos_no_cues", "no_demos"),
+        ("no_demos_no_feedback", "no_demos"),
+    ):
+        costs = [
+            (np.median(c[cond][0]) / np.median(c[ref][0]), key)
             for key, c in cells.items()
-            if cond in c and "full" in c
-        )
+            if cond in c and ref in c
+        ]
+        if not costs:
+            continue
+        worst = max(costs)
         verdict = "MET" if worst[0] >= 1.5 else "NOT MET"
         print(
-            f"  {cond:12s}: largest cost {worst[0]:.2f}x on {worst[1][0]}/{worst[1][1]} -> {verdict}"
+            f"  {cond:20s} vs {ref:8s}: largest cost {worst[0]:.2f}x on {worst[1][0]}/{worst[1][1]} -> {verdict}"
         )
 
 

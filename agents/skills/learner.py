@@ -38,7 +38,12 @@ from agents.skills.library import DemoStep, Skill, learn_skills, segment_demo
 from agents.skills.navigation import MOVES, WallMap
 from agents.skills.params import SkillParams
 from agents.skills.persist import LearnerFileError, read_document, to_tuples, write_document
-from agents.skills.symbols import Referent, grid_referents, symbolic_state
+from agents.skills.symbols import (
+    Referent,
+    grid_referents,
+    symbolic_state,
+)
+from agents.skills.symbols import held_key as symbolic_held
 from hri.learner_api import Learner, demo_features
 
 __all__ = ["Option", "SkillLearner"]
@@ -68,7 +73,12 @@ class _Running:
     tau: int = 0
     done: bool = False
     arrival: tuple | None = None  # (state, refs, cell, ret, tau) when it reached its referent
+    cued: int | None = None  # the referent the cues last pointed to with confidence
     trace: list = field(default_factory=list)
+
+
+def demonstrated_step(observation: dict[str, Any]) -> bool:
+    return int(observation.get("demonstrated", 0)) == 1
 
 
 def _task_part(state: tuple) -> tuple:
@@ -81,6 +91,18 @@ def _key_state(state: tuple, okey: tuple) -> tuple:
     robot stands, so they see only the task part; a primitive acts where the robot is, so it
     also sees what the robot stands on (a state abstraction per option, as in MAXQ)."""
     return state if okey[1] is None else _task_part(state)
+
+
+def _local_state(state: tuple, okey: tuple) -> tuple:
+    """What an option is about, for states never met: the relations of its own referent (an
+    object's place, or what lies at a place), or for a primitive those at the robot's cell."""
+    held, at, relations = state
+    ref = okey[1]
+    if ref is None:
+        return held, at, tuple(r for r in relations if r[0] in at or r[1] in at)
+    if ref[0] == "object":
+        return held, tuple(r for r in relations if r[0] == ref)
+    return held, tuple(r for r in relations if r[1] == ref)
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -121,7 +143,8 @@ class SkillLearner(Learner):
         size = int(np.ceil(float(np.max(observation_space["position"].high))))
         self.walls_ = WallMap(size)
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
-        self.q_: dict[tuple, float] = {}
+        self.q_: dict[tuple, float] = {}  # (state as the option sees it, option) -> value
+        self.q_local_: dict[tuple, float] = {}  # (what the option is about, option) -> value
         self.advice_: dict[tuple, float] = {}
         self.relations_: set[tuple] = set()  # (object, place) the demonstrations ended with
         self.carried_: set[tuple] = set()  # objects the demonstrations carried
@@ -139,6 +162,7 @@ class SkillLearner(Learner):
             dim = (observation_space["point"].shape[1] - 1) // 2
             self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
+        self.cue_agreement_ = [2.0, 1.0]  # (agreed, disagreed) with the outcome; a Beta(2, 1) prior
         self.episode_ = -1
 
     # -- options ------------------------------------------------------------------
@@ -166,9 +190,16 @@ class SkillLearner(Learner):
                 out.append(Option(skill, r))
         return out
 
+    def _value(self, state: tuple, okey: tuple) -> float:
+        """Q of ``okey`` in ``state``; in a state never met, the value learned in the states that
+        agree on what the option is about (:func:`_local_state`), else ``q_init``."""
+        v = self.q_.get((_key_state(state, okey), okey))
+        if v is None:
+            v = self.q_local_.get((_local_state(state, okey), okey), self.params.q_init)
+        return v
+
     def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
-        q0 = self.params.q_init
-        return np.array([self.q_.get((_key_state(state, o.key), o.key), q0) for o in options])
+        return np.array([self._value(state, o.key) for o in options])
 
     def _grounding(self) -> np.ndarray:
         """``(n_referents,)`` this episode's belief about what the tutor means (cues x feedback)."""
@@ -199,17 +230,43 @@ class SkillLearner(Learner):
             ]
         )
 
+    def cue_trust(self) -> float:
+        """How often the referent the cues pointed to was the one that paid off (Beta mean)."""
+        agreed, disagreed = self.cue_agreement_
+        return agreed / (agreed + disagreed)
+
+    def _cue_strength(self) -> float:
+        """Q units per nat of cue evidence: ``cue_scale``, times how much better than chance
+        the cues have been (``2 * trust - 1``, 0 for cues that say nothing)."""
+        return self.params.cue_scale * max(0.0, 2.0 * self.cue_trust() - 1.0)
+
+    def _cued(self) -> int | None:
+        """The referent the cues point to with confidence > 0.5, if any."""
+        if self.cues_ is None or self.cues_.confidence() <= 0.5:
+            return None
+        return int(np.argmax(self.cues_.posterior()))
+
+    def _binding_bias(self, options: list[Option]) -> np.ndarray:
+        """``(len(options),)`` log cue factor relative to the best-cued binding of the same skill
+        (<= 0): cues choose *which* referent a skill is about, never *which* skill to run, so a
+        ray toward a bin cannot make the robot pick up what lies in it."""
+        logf = np.log(self._cue_factor(options))
+        best: dict[str, float] = {}
+        for o, v in zip(options, logf, strict=True):
+            best[o.skill.name] = max(best.get(o.skill.name, -np.inf), v)
+        return np.array([v - best[o.skill.name] for o, v in zip(options, logf, strict=True)])
+
     def option_probs(self, state: tuple, options: list[Option]) -> np.ndarray:
         """``(len(options),)`` the distribution an option is drawn from in ``state``.
 
-        Exploration (epsilon-greedy or softmax) acts on ``Q(s, o) + cue_scale * log c(o)``,
-        the values plus the cues' evidence for the option's referent (:meth:`_cue_factor`);
+        Exploration (epsilon-greedy or softmax) acts on ``Q(s, o) + cue_scale * b(o)``, the
+        values plus the cues' evidence for the option's binding (:meth:`_binding_bias`);
         Advise then multiplies by the feedback's probability that ``o`` is right.
         """
         p = self.params
         scores = self._q(state, options)
-        if self.cues_ is not None or self._binding_evidence.any():
-            scores = scores + p.cue_scale * np.log(self._cue_factor(options))
+        if p.cue_scale > 0 and (self.cues_ is not None or self._binding_evidence.any()):
+            scores = scores + self._cue_strength() * self._binding_bias(options)
         probs = (
             softmax_probs(scores, p.temperature)
             if p.exploration == "softmax"
@@ -255,7 +312,7 @@ class SkillLearner(Learner):
     def _should_rebind(self) -> bool:
         """Interrupt when another referent of the same kind is far more likely than the bound one."""
         opt = self._run.option
-        if opt.referent is None or (self.cues_ is None and not self._binding_evidence.any()):
+        if opt.referent is None or self._cue_strength() <= 0.0:
             return False
         g = self._grounding()
         rivals = [
@@ -266,17 +323,23 @@ class SkillLearner(Learner):
         return bool(rivals) and max(rivals) > self.params.rebind_ratio * g[opt.referent.index]
 
     def _rechoose(self) -> None:
-        """Choose again in the middle of an option; keep it running if the choice is the same."""
+        """Re-bind the running skill: the best binding of the *same* skill now (values plus
+        cues, no exploration); the skill itself is not reconsidered mid-way."""
         run = self._run
-        self._choose(self._state, self._refs, self._cell, explore=False)
-        if self._run.option.key == run.option.key:
-            self._run = run  # same option: nothing was interrupted
-            self._ep["options"] -= 1
+        same = [
+            o
+            for o in self._available(self._state, self._refs, self._cell)
+            if o.skill.name == run.option.skill.name
+        ]
+        if len(same) < 2:
+            return
+        scores = self._q(self._state, same) + self._cue_strength() * self._binding_bias(same)
+        best = same[int(np.argmax(scores))]
+        if best.key == run.option.key:
             return
         self._ep["rebinds"] += 1
-        new, self._run = self._run, run
         self._finish(interrupted=True)
-        self._run = new
+        self._run = _Running(best, self._state)
 
     # -- the protocol -------------------------------------------------------------
     def start_episode(self, observation: dict[str, Any]) -> None:
@@ -324,6 +387,12 @@ class SkillLearner(Learner):
     def observe(self, observation, reward, terminated, truncated, info) -> None:
         a = executed_action(observation, info, self._proposed)
         before = (self._state, self._refs, self._cell)
+        if self._run is not None and not demonstrated_step(observation):
+            self._run.cued = self._cued() if self._cued() is not None else self._run.cued
+        if self.cues_ is not None and symbolic_held(observation) != before[0][0]:
+            # the hand changed: what the tutor showed so far was about the step just done
+            self.cues_.reset()
+            self._binding_evidence[:] = 0.0
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         demonstrated = int(observation.get("demonstrated", 0)) == 1
@@ -406,9 +475,11 @@ class SkillLearner(Learner):
         target = ret
         if not terminal and next_options:
             target += p.gamma**tau * float(self._q(next_state, next_options).max())
-        key = (_key_state(state, okey), okey)
-        q = self.q_.get(key, p.q_init)
-        self.q_[key] = q + p.alpha * (target - q)
+        q = self._value(state, okey)
+        self.q_[(_key_state(state, okey), okey)] = q + p.alpha * (target - q)
+        local = (_local_state(state, okey), okey)
+        q_local = self.q_local_.get(local, p.q_init)
+        self.q_local_[local] = q_local + p.alpha * (target - q_local)
 
     def _finish(self, terminal: bool = False, interrupted: bool = False) -> None:
         run, p = self._run, self.params
@@ -422,6 +493,10 @@ class SkillLearner(Learner):
         self._update(
             run.state, run.option.key, run.ret + shaping, run.tau, self._state, options, terminal
         )
+        if run.cued is not None and run.option.referent is not None and abs(run.ret) > 0.5:
+            # a subgoal done (or undone): did the cues point at what paid off?
+            agreed = (run.ret > 0) == (run.cued == run.option.referent.index)
+            self.cue_agreement_[0 if agreed else 1] += 1.0
         # intra-option learning: a skill that walked and then acted also teaches the walk and the act
         opt = run.option
         if not interrupted and opt.skill.learned and run.arrival is not None:
@@ -485,9 +560,8 @@ class SkillLearner(Learner):
                     if not others:
                         continue
                     best = float(self._q(state, others).max())
-                    key = (_key_state(state, okey), okey)
-                    if self.q_.get(key, p.q_init) < best + p.demo_margin:
-                        self.q_[key] = best + p.demo_margin
+                    if self._value(state, okey) < best + p.demo_margin:
+                        self.q_[(_key_state(state, okey), okey)] = best + p.demo_margin
 
     def _segment(self) -> list[np.ndarray | None]:
         from agents.imitation.segmentation import HMMSegmenter
@@ -581,6 +655,7 @@ class SkillLearner(Learner):
         )
         if self.cues_ is not None:
             out["cue_confidence"] = self.cues_.confidence()
+            out["cue_trust"] = self.cue_trust()
         return out
 
     def describe(self) -> dict[str, Any]:
@@ -605,12 +680,14 @@ class SkillLearner(Learner):
                 "params": self.params.model_dump(),
                 "skills": [s.to_dict() for s in self.skills_],
                 "q": [[s, o, v] for (s, o), v in self.q_.items()],
+                "q_local": [[s, o, v] for (s, o), v in self.q_local_.items()],
                 "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
                 "walls": {"size": self.walls_.size, "blocked": blocked},
                 "relations": sorted(self.relations_),
                 "carried": sorted(self.carried_),
                 "episodes": self.episode_ + 1,
                 "n_demos": self.n_demos_loaded_ + len(self.demos_),
+                "cue_agreement": list(self.cue_agreement_),
             },
         )
 
@@ -625,17 +702,19 @@ class SkillLearner(Learner):
         try:
             skills = [Skill(**s) for s in doc["skills"]]
             q = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q"]}
+            q_local = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q_local"]}
             advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
             blocked = np.zeros_like(self.walls_.blocked)
             for y, x, a in doc["walls"]["blocked"]:
                 blocked[y, x, a] = True
         except (TypeError, ValueError, IndexError) as exc:
             raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
-        self.skills_, self.q_, self.advice_ = skills, q, advice
+        self.skills_, self.q_, self.q_local_, self.advice_ = skills, q, q_local, advice
         self.walls_.blocked = blocked
         self.walls_._dist.clear()
         self.relations_ = {to_tuples(r) for r in doc["relations"]}
         self.carried_ = {to_tuples(c) for c in doc["carried"]}
         self.episode_ = int(doc["episodes"]) - 1
         self.n_demos_loaded_ = int(doc.get("n_demos", 0))
+        self.cue_agreement_ = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
         return self

@@ -52,11 +52,10 @@ class SkillParams(LearnerParams):
         "(1 - w) + w n P(k | rays) (0: ignore cues, 1: trust them fully)",
     )
     cue_scale: float = Field(
-        0.0,
+        1.0,
         ge=0.0,
-        description="Q units per nat of cue evidence added to an option's value when choosing "
-        "(0: cues only inform re-binding; > 0 lets a confident cue override the values, which "
-        "re-binds to a newly pointed object but costs success on random layouts: docs/learner.md)",
+        description="Q units per nat of cue evidence when choosing a skill's binding, at full "
+        "trust; scaled by 2 * trust - 1, trust being how often the cued referent paid off",
     )
     cue_decay: float = Field(0.9, ge=0.0, le=1.0, description="per-step discount of cue evidence")
     point_noise: float = Field(0.08, ge=0.0, description="assumed angular noise of pointing (rad)")

@@ -6,6 +6,7 @@ Format ``hri.skill-learner`` version 1::
      "params": {...},                      # the learner's parameters, as given
      "skills": [{"name", "referent_kind", "end_action", "needs", "learned"}, ...],
      "q": [[state, option, value], ...],   # state and option as nested lists (tuples in memory)
+     "q_local": [[about, option, value], ...],  # values by what the option is about (backoff)
      "advice": [[state, option, delta], ...],
      "walls": {"size": n, "blocked": [[y, x, action], ...]},
      "relations": [[object, place], ...],  # the demonstrations' final relations (shaping)
@@ -34,6 +35,7 @@ _REQUIRED = {
     "params": dict,
     "skills": list,
     "q": list,
+    "q_local": list,
     "advice": list,
     "walls": dict,
     "relations": list,
@@ -84,7 +86,7 @@ def read_document(path: str | Path) -> dict[str, Any]:
             raise LearnerFileError(
                 f"{path}: key {key!r} must be a {kind.__name__}, got {type(doc.get(key)).__name__}"
             )
-    for key in ("q", "advice"):
+    for key in ("q", "q_local", "advice"):
         for i, entry in enumerate(doc[key]):
             if not (
                 isinstance(entry, list)

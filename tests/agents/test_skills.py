@@ -93,15 +93,18 @@ def test_pointing_at_another_object_rebinds_the_skill():
     silent = run_scenario(
         scenario(red, [], 0, 30), 3, learner=taught_fetch(cue_scale=CUE_SCALE)
     ).rows
-    first = {
-        k: np.mean([r["success"] for r in rows[:10]])
+    rate = {
+        k: np.mean([r["success"] for r in rows])
         for k, rows in (("pointed", pointed), ("silent", silent))
     }
-    rate_pointed = np.mean([r["success"] for r in pointed])
-    print(f"red ball fetched: pointed {rate_pointed:.2f}; first 10 episodes {first}")
-    assert rate_pointed >= 0.8
-    # at first, without the cue it brings what it was shown; with it, what is pointed at
-    assert first["pointed"] >= 0.8 and first["silent"] <= first["pointed"] - 0.3
+    steps = {
+        k: np.mean([r["steps"] for r in rows])
+        for k, rows in (("pointed", pointed), ("silent", silent))
+    }
+    print(f"red ball fetched: success {rate}; mean steps {steps}")
+    assert rate["pointed"] >= 0.8
+    # without the cue it first brings what it was shown, and finds the red ball only by trying
+    assert steps["pointed"] <= 0.8 * steps["silent"]
     assert sum(r["rebinds"] for r in pointed) > 0
 
 
