@@ -169,7 +169,8 @@ def tabletop(n_demos: int, placements: int, noises: list[float], controller: str
             sc.close()
         print(
             f"  pointing noise {noise:4.2f} rad: target read {read_ok}/{placements}, "
-            f"success {ok}/{placements} ({ok / placements:.0%})"
+            f"success {ok}/{placements} ({ok / placements:.0%}), imitation cost planned "
+            f"{np.median(planned):.2f} executed {np.median(executed):.2f} (medians)"
             + ("   target >= 95 %" if noise == 0.05 else "")
         )
 
