@@ -113,27 +113,44 @@ def study_table(out: Path) -> None:
 def curriculum_table(n_seeds: int) -> None:
     stages = load_curriculum(CURRICULUM)
     names = [s.name for s in stages]
-    after, scratch, revisit = {n: [] for n in names}, {n: [] for n in names}, []
+    after = {n: [] for n in names}
+    scratch = {n: [] for n in names}
+    fails_after = {n: [] for n in names}
+    fails_scratch = {n: [] for n in names}
+    revisit = []
     for seed in range(n_seeds):
         results = run_curriculum(stages, seed)
         for name, res in zip(names, results, strict=True):
             after[name].append(_etc(res.rows))
-        revisit.append(float(np.mean([r["success"] for r in results[-1].rows])))
+            fails_after[name].append(_practice_failures(res.rows))
+        revisit.append(
+            float(np.mean([r["success"] for r in results[-1].rows if r["kind"] == "practice"]))
+        )
         for k, stage in enumerate(stages[1:3], start=1):  # put and sort from scratch
             alone = run_curriculum([stage], seed + 7919 * k)
             scratch[stage.name].append(_etc(alone[0].rows))
-    print(f"\ncurriculum {' -> '.join(names)} ({n_seeds} seeds; episodes to criterion, median)")
+            fails_scratch[stage.name].append(_practice_failures(alone[0].rows))
+    print(f"\ncurriculum {' -> '.join(names)} ({n_seeds} seeds; medians)")
     for name in names[1:3]:
         ratio = np.median(after[name]) / np.median(scratch[name])
         verdict = "MET" if ratio <= 0.5 else "NOT MET"
         print(
-            f"  {name}: {np.median(after[name]):.1f} after the earlier stages vs "
+            f"  {name}: episodes to criterion {np.median(after[name]):.1f} after the earlier stages vs "
             f"{np.median(scratch[name]):.1f} from scratch: forward transfer {ratio:.2f} (target <= 0.5) -> {verdict}"
+        )
+        print(
+            f"  {name}: failed practice episodes {np.mean(fails_after[name]):.1f} after vs "
+            f"{np.mean(fails_scratch[name]):.1f} from scratch (mean)"
         )
     rate = float(np.mean(revisit))
     print(
-        f"  forgetting: fetch success when revisited {rate:.2f} (target >= 0.9) -> {'MET' if rate >= 0.9 else 'NOT MET'}"
+        f"  forgetting: fetch success when revisited (after one reminder demonstration) {rate:.2f} "
+        f"(target >= 0.9) -> {'MET' if rate >= 0.9 else 'NOT MET'}"
     )
+
+
+def _practice_failures(rows) -> int:
+    return sum(1 for r in rows if r["kind"] == "practice" and not r["success"])
 
 
 def _etc(rows) -> int:

@@ -82,8 +82,8 @@ def demonstrated_step(observation: dict[str, Any]) -> bool:
 
 
 def _task_part(state: tuple) -> tuple:
-    """What is held and what lies where: the part of the state an option is meant to change."""
-    return state[0], state[2]
+    """What is held, what lies where, and the task: the part of the state an option changes."""
+    return state[0], state[2], state[3]
 
 
 def _key_state(state: tuple, okey: tuple) -> tuple:
@@ -96,13 +96,13 @@ def _key_state(state: tuple, okey: tuple) -> tuple:
 def _local_state(state: tuple, okey: tuple) -> tuple:
     """What an option is about, for states never met: the relations of its own referent (an
     object's place, or what lies at a place), or for a primitive those at the robot's cell."""
-    held, at, relations = state
+    held, at, relations, task = state
     ref = okey[1]
     if ref is None:
-        return held, at, tuple(r for r in relations if r[0] in at or r[1] in at)
+        return held, at, tuple(r for r in relations if r[0] in at or r[1] in at), task
     if ref[0] == "object":
-        return held, tuple(r for r in relations if r[0] == ref)
-    return held, tuple(r for r in relations if r[1] == ref)
+        return held, tuple(r for r in relations if r[0] == ref), task
+    return held, tuple(r for r in relations if r[1] == ref), task
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -145,9 +145,13 @@ class SkillLearner(Learner):
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
         self.q_: dict[tuple, float] = {}  # (state as the option sees it, option) -> value
         self.q_local_: dict[tuple, float] = {}  # (what the option is about, option) -> value
+        self.q_shared_: dict[tuple, float] = {}  # the same, whatever the task (transfer)
         self.advice_: dict[tuple, float] = {}
-        self.relations_: set[tuple] = set()  # (object, place) the demonstrations ended with
-        self.carried_: set[tuple] = set()  # objects the demonstrations carried
+        # per task (the relations its demonstrations ended with): the final relations and the
+        # objects carried, for shaping
+        self.task_: tuple | None = None
+        self.relations_: dict[tuple | None, set[tuple]] = {}
+        self.carried_: dict[tuple | None, set[tuple]] = {}
         self.demos_: list[list[DemoStep]] = []
         self.n_demos_loaded_ = 0  # demonstrations behind a loaded file (their steps are not kept)
         self.demo_features_: list[np.ndarray] = []
@@ -195,7 +199,10 @@ class SkillLearner(Learner):
         agree on what the option is about (:func:`_local_state`), else ``q_init``."""
         v = self.q_.get((_key_state(state, okey), okey))
         if v is None:
-            v = self.q_local_.get((_local_state(state, okey), okey), self.params.q_init)
+            about = _local_state(state, okey)
+            v = self.q_local_.get((about, okey))
+            if v is None:
+                v = self.q_shared_.get((about[:-1], okey), self.params.q_init)
         return v
 
     def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
@@ -362,7 +369,7 @@ class SkillLearner(Learner):
 
     def _perceive(self, observation: dict[str, Any]) -> None:
         self._refs = grid_referents(observation)
-        self._state = symbolic_state(observation, self._refs)
+        self._state = symbolic_state(observation, self._refs) + (self.task_,)
         self._cell = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
         if self.cues_ is not None:
             pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in self._refs]) + 0.5
@@ -458,16 +465,29 @@ class SkillLearner(Learner):
         if self._run is not None and not self._run.done:
             self._finish()
         if self._demo_steps:
+            self._recognise_task(self._demo_steps)
             self.demos_.append(self._demo_steps)
             self.demo_features_.append(np.array(self._feats[: len(self._demo_steps) + 1]))
             self._learn_from_demos()
 
+    def _recognise_task(self, steps: list[DemoStep]) -> None:
+        """Which task a demonstration showed: the relations it ended with (the same goal in any
+        layout). A known goal brings its values back; a new one starts a new context. The
+        demonstration's own steps are relabelled with it."""
+        task = steps[-1].next_state[2] or None
+        self.task_ = task
+        for step in steps:
+            step.state = step.state[:3] + (task,)
+            step.next_state = step.next_state[:3] + (task,)
+        self._state = self._state[:3] + (task,)
+
     # -- values -------------------------------------------------------------------
     def _potential(self, state: tuple, terminal: bool) -> float:
-        if terminal or not self.relations_:
+        relations = self.relations_.get(state[3])
+        if terminal or not relations:
             return 0.0
-        done = len(self.relations_.intersection(state[2]))
-        holding = 0.5 if state[0] in self.carried_ else 0.0
+        done = len(relations.intersection(state[2]))
+        holding = 0.5 if state[0] in self.carried_[state[3]] else 0.0
         return self.params.subgoal_bonus * (done + holding)
 
     def _update(self, state, okey, ret, tau, next_state, next_options, terminal) -> None:
@@ -477,9 +497,10 @@ class SkillLearner(Learner):
             target += p.gamma**tau * float(self._q(next_state, next_options).max())
         q = self._value(state, okey)
         self.q_[(_key_state(state, okey), okey)] = q + p.alpha * (target - q)
-        local = (_local_state(state, okey), okey)
-        q_local = self.q_local_.get(local, p.q_init)
-        self.q_local_[local] = q_local + p.alpha * (target - q_local)
+        about = _local_state(state, okey)
+        for table, key in ((self.q_local_, (about, okey)), (self.q_shared_, (about[:-1], okey))):
+            old = table.get(key, q)
+            table[key] = old + p.alpha * (target - old)
 
     def _finish(self, terminal: bool = False, interrupted: bool = False) -> None:
         run, p = self._run, self.params
@@ -542,9 +563,11 @@ class SkillLearner(Learner):
         by_sig = {(s.referent_kind, s.end_action, s.needs): s for s in self.skills_ if s.learned}
         for steps, segments in all_segments:
             pieces_by_demo.append(self._pieces(steps, segments, by_sig))
-            final = steps[-1].next_state
-            self.relations_.update(final[2])
-            self.carried_.update(s.next_state[0] for s in steps if s.next_state[0] is not None)
+            task = steps[-1].next_state[3]
+            self.relations_.setdefault(task, set()).update(steps[-1].next_state[2])
+            self.carried_.setdefault(task, set()).update(
+                s.next_state[0] for s in steps if s.next_state[0] is not None
+            )
         if not p.imitation:
             return
         for _ in range(p.demo_replays):
@@ -681,10 +704,12 @@ class SkillLearner(Learner):
                 "skills": [s.to_dict() for s in self.skills_],
                 "q": [[s, o, v] for (s, o), v in self.q_.items()],
                 "q_local": [[s, o, v] for (s, o), v in self.q_local_.items()],
+                "q_shared": [[s, o, v] for (s, o), v in self.q_shared_.items()],
                 "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
                 "walls": {"size": self.walls_.size, "blocked": blocked},
-                "relations": sorted(self.relations_),
-                "carried": sorted(self.carried_),
+                "task": self.task_,
+                "relations": [[t, sorted(r)] for t, r in self.relations_.items()],
+                "carried": [[t, sorted(c)] for t, c in self.carried_.items()],
                 "episodes": self.episode_ + 1,
                 "n_demos": self.n_demos_loaded_ + len(self.demos_),
                 "cue_agreement": list(self.cue_agreement_),
@@ -703,6 +728,9 @@ class SkillLearner(Learner):
             skills = [Skill(**s) for s in doc["skills"]]
             q = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q"]}
             q_local = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q_local"]}
+            q_shared = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q_shared"]}
+            relations = {to_tuples(t): {to_tuples(r) for r in rs} for t, rs in doc["relations"]}
+            carried = {to_tuples(t): {to_tuples(c) for c in cs} for t, cs in doc["carried"]}
             advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
             blocked = np.zeros_like(self.walls_.blocked)
             for y, x, a in doc["walls"]["blocked"]:
@@ -710,10 +738,10 @@ class SkillLearner(Learner):
         except (TypeError, ValueError, IndexError) as exc:
             raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
         self.skills_, self.q_, self.q_local_, self.advice_ = skills, q, q_local, advice
+        self.q_shared_, self.relations_, self.carried_ = q_shared, relations, carried
+        self.task_ = to_tuples(doc.get("task"))
         self.walls_.blocked = blocked
         self.walls_._dist.clear()
-        self.relations_ = {to_tuples(r) for r in doc["relations"]}
-        self.carried_ = {to_tuples(c) for c in doc["carried"]}
         self.episode_ = int(doc["episodes"]) - 1
         self.n_demos_loaded_ = int(doc.get("n_demos", 0))
         self.cue_agreement_ = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]

@@ -9,11 +9,13 @@ Format ``hri.skill-learner`` version 1::
      "q_local": [[about, option, value], ...],  # values by what the option is about (backoff)
      "advice": [[state, option, delta], ...],
      "walls": {"size": n, "blocked": [[y, x, action], ...]},
-     "relations": [[object, place], ...],  # the demonstrations' final relations (shaping)
-     "carried": [object, ...],
+     "q_shared": [[about without the task, option, value], ...],  # transfer across tasks
+     "task": [[object, place], ...] | null,  # the current task: the goal relations shown
+     "relations": [[task, [[object, place], ...]], ...],  # per task, for shaping
+     "carried": [[task, [object, ...]], ...],
      "episodes": n, "n_demos": n}
 
-A state is ``[held, at, relations]`` and an option ``[skill name, referent]`` with
+A state is ``[held, at, relations, task]`` and an option ``[skill name, referent]`` with
 referents as ``["object", colour, shape]`` or ``["place", k]``
 (:mod:`agents.skills.symbols`). Loading checks the format, the version and every
 field's type, and raises :class:`LearnerFileError` naming the file and the field.
@@ -36,6 +38,7 @@ _REQUIRED = {
     "skills": list,
     "q": list,
     "q_local": list,
+    "q_shared": list,
     "advice": list,
     "walls": dict,
     "relations": list,
@@ -86,7 +89,7 @@ def read_document(path: str | Path) -> dict[str, Any]:
             raise LearnerFileError(
                 f"{path}: key {key!r} must be a {kind.__name__}, got {type(doc.get(key)).__name__}"
             )
-    for key in ("q", "q_local", "advice"):
+    for key in ("q", "q_local", "q_shared", "advice"):
         for i, entry in enumerate(doc[key]):
             if not (
                 isinstance(entry, list)
