@@ -132,6 +132,20 @@ def _new_pool(workers: int) -> ProcessPoolExecutor:
     )
 
 
+def _submit(pool: ProcessPoolExecutor, task: dict[str, Any]) -> Future[dict[str, Any]]:
+    """Submit with SIGINT blocked: a worker the pool starts now inherits the blocked signal
+    from its first instruction on, so a Ctrl-C to the process group while it is still
+    starting up cannot kill it with a traceback (the parent gets the signal once unblocked)."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:  # pragma: no cover - not POSIX
+        return pool.submit(execute_run, task)
+    old = mask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return pool.submit(execute_run, task)
+    finally:
+        mask(signal.SIG_SETMASK, old)
+
+
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Stop a pool now: cancel what has not started and terminate the workers (an interrupt
     must not leave processes running their current task to the end)."""
@@ -167,7 +181,7 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
             while queue and len(pending) < workers:
                 task = queue.pop()
                 try:
-                    pending[pool.submit(execute_run, task)] = task
+                    pending[_submit(pool, task)] = task
                 except BrokenProcessPool:  # a worker died after the last wait returned
                     queue.append(task)
                     broken = True
