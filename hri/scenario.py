@@ -40,7 +40,9 @@ __all__ = [
     "scenario_from_dict",
 ]
 
-Channel = Literal["demo", "point", "gaze", "feedback"]
+#: a channel name, built-in or from an ``hri.channels`` plugin (hri.scenes.channels); checked
+#: against the tutor's declared channels by _check_plugins
+Channel = str
 
 #: upper bounds of the schema (docs/scenarios.md, "Limits"), checked before anything is allocated
 MAX_DEMO_EPISODES = 10_000
@@ -50,6 +52,7 @@ MAX_SEEDS = 100_000
 MAX_SEED = 2**32 - 1
 MAX_TUTORS = 16
 MAX_FILE_BYTES = 1_000_000
+MAX_DEPTH = 32  # tables and arrays inside one another
 #: names (run ids, output directories): letters, digits, '_', '-', '.', not starting with '.' or '-'
 NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]{0,99}$")
 NAME_RULE = "letters, digits, '_', '-' or '.' (at most 100), not starting with '.' or '-'"
@@ -298,11 +301,28 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ScenarioError(f"{p}: {size} bytes; a TOML file may have at most {MAX_FILE_BYTES}")
     try:
         # utf-8-sig: a byte-order mark some editors write is not a TOML statement
-        return tomllib.loads(p.read_text(encoding="utf-8-sig"))
+        return check_depth(tomllib.loads(p.read_text(encoding="utf-8-sig")), str(p))
+    except RecursionError:
+        raise ScenarioError(f"{p}: nested more than {MAX_DEPTH} levels deep") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: invalid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{p}: not a UTF-8 text file (expected TOML)") from None
+
+
+def check_depth(data: dict[str, Any], source: str) -> dict[str, Any]:
+    """Refuse tables and arrays nested more than MAX_DEPTH deep (naming the key path), so
+    that nothing downstream (validation, digests, JSON) recurses without bound."""
+    stack: list[tuple[Any, str, int]] = [(data, "", 0)]
+    while stack:
+        node, where, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ScenarioError(f"{source}: {where}: nested more than {MAX_DEPTH} levels deep")
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, value in items:
+            if isinstance(value, dict | list):
+                stack.append((value, f"{where}.{key}" if where else str(key), depth + 1))
+    return data
 
 
 def load_scenario(path: str | Path) -> Scenario:

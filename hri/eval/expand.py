@@ -15,7 +15,6 @@ import hashlib
 import importlib
 import itertools
 import json
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +30,7 @@ from hri.eval.spec import (
     SeedSpec,
     StudySpec,
     load_study,
+    parse_toml,
     read_text,
     validation_message,
 )
@@ -167,10 +167,7 @@ class Study:
 def _read_scenario(path: Path, study_path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ScenarioError(f"{study_path}: scenarios: cannot read {path} (no such file)")
-    try:
-        return tomllib.loads(read_text(path, "scenario file"))
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{path}: not valid TOML ({err})") from None
+    return parse_toml(read_text(path, "scenario file"), path)
 
 
 def _short_names(keys: list[str]) -> dict[str, str]:

@@ -298,10 +298,7 @@ def load_study(path: str | Path) -> tuple[StudySpec, str]:
     """
     path = Path(path)
     text = read_text(path, "study spec")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{path}: not valid TOML ({err})") from None
+    data = parse_toml(text, path)
     spec = study_from_dict(data, str(path))
     if spec.n_cells() > MAX_CELLS:
         raise ScenarioError(
@@ -309,6 +306,18 @@ def load_study(path: str | Path) -> tuple[StudySpec, str]:
             f"points); at most {MAX_CELLS}"
         )
     return spec, text
+
+
+def parse_toml(text: str, path: Path) -> dict[str, Any]:
+    """Parse TOML text with errors that name ``path`` (depth bounded, see hri.scenario)."""
+    from hri.scenario import MAX_DEPTH, check_depth
+
+    try:
+        return check_depth(tomllib.loads(text), str(path))
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{path}: not valid TOML ({err})") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested more than {MAX_DEPTH} levels deep") from None
 
 
 def read_text(path: Path, what: str) -> str:

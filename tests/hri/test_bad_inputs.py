@@ -128,6 +128,14 @@ SCENARIOS = {
         r"scene\.options\.n_tutors: set by",
     ),
     "invalid TOML": ("[scene\n", r"invalid TOML"),
+    "nested 100000 deep": (
+        SCENE + "[learner]\nparams = { x = " + "[" * 100_000 + "]" * 100_000 + " }\n",
+        r"s\.toml: nested more than 32 levels deep",
+    ),
+    "nested 40 deep": (
+        SCENE + "[learner]\nparams = { x = " + "[" * 40 + "]" * 40 + " }\n",
+        r"learner\.params\.x\.0\.0.*: nested more than 32 levels deep",
+    ),
     "unknown key": (SCENE + "[budgett]\n", r"budgett: unknown key"),
 }
 
@@ -229,6 +237,10 @@ STUDIES = {
     "2M episodes without --yes": (
         'seeds = { n = 20 }\n[overrides]\n"budget.practice_episodes" = 100000\n',
         r"allow 2000000 episodes, more than 1000000: give --yes",
+    ),
+    "override nested 40 deep": (
+        'seeds = { n = 1 }\n[overrides]\n"learner.params" = { x = ' + "[" * 40 + "]" * 40 + " }\n",
+        r"study\.toml: overrides\.learner\.params\.x\.0.*: nested more than 32",
     ),
     "negative seed": ("seeds = { list = [-1] }\n", r"seeds: seeds must be in"),
     "seed 2**64": (f"seeds = {{ n = 1, start = {2**64} }}\n", r"seeds\.start: "),
