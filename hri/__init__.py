@@ -11,6 +11,11 @@ from importlib import metadata as _metadata
 from hri.errors import HRIError, OptionError, PluginLoadError, ScenarioError, UnknownPluginError
 from hri.gym_env import as_gymnasium
 from hri.make import make, make_aec, scene_ids
+from hri.scenes.actions import ActionError
+from hri.session import TutorSession
+
+#: the public name of the tutor session (``hri.Session.make(scene_id, tutors=[...])``)
+Session = TutorSession
 
 try:
     __version__ = _metadata.version("hri-sim")
@@ -18,10 +23,13 @@ except _metadata.PackageNotFoundError:  # pragma: no cover - running from a bare
     __version__ = "0+unknown"
 
 __all__ = [
+    "ActionError",
     "HRIError",
     "OptionError",
     "PluginLoadError",
     "ScenarioError",
+    "Session",
+    "TutorSession",
     "UnknownPluginError",
     "__version__",
     "as_gymnasium",

@@ -10,6 +10,11 @@ may demonstrate, point and look; no feedback by default), then
 ``budget.practice_episodes`` practice episodes (the robot acts; tutors may
 point, look and give feedback; no demonstrations by default). A tutor's
 ``when``/``from_episode``/``until_episode`` and ``*_channels`` keys change that.
+
+The tutors, their bodies, schedules, masks and seeds are a
+:class:`~hri.session.TutorSession` (the one :func:`hri.as_gymnasium` uses); this
+module adds the learner and the results: one row per episode, the segmentation
+score of the demonstrations, the run's summary.
 """
 
 from __future__ import annotations

@@ -13,7 +13,8 @@ write feedback with :func:`hri.cues.feedback_index`, since its "nothing" is 1).
 The scene is the body: it turns that decision into a noisy ray, a delayed
 feedback signal, or a demonstrated robot action. A tutor may describe its own
 body's accuracy through :meth:`Tutor.body_options` (e.g. a human model's
-pointing error); the run loop passes those to the scene as per-tutor noise.
+pointing error); the tutor session (:mod:`hri.session`) passes those to the scene as
+per-tutor noise.
 
 Write a plugin by subclassing :class:`Tutor`; declare its ``channels`` and a
 ``Params`` pydantic model (every parameter, with its default and a description),
@@ -79,14 +80,14 @@ class TutorParams(BaseModel):
 class Tutor:
     """Base class of tutor policies.
 
-    Lifecycle, driven by the run loop: ``__init__(**params)`` once per run;
+    Lifecycle, driven by the tutor session: ``__init__(**params)`` once per run;
     ``reset(generator)`` at the start of every episode (the generator is spawned
     from the scene's seed: all the tutor's randomness must come from it);
     ``act(observation)`` every step; ``end_episode()`` after the episode (for
     models with memory across episodes, such as fatigue). The same object
     lives through every episode of a run.
 
-    Each step ``act`` proposes every channel it declares; the run loop masks
+    Each step ``act`` proposes every channel it declares; the session masks
     channels a protocol forbids (e.g. no demonstrations in practice episodes).
     """
 
@@ -114,7 +115,7 @@ class Tutor:
 
         The angular error of a pointing arm or a turning head belongs to the
         body, which the scene simulates; a tutor model that knows its body's
-        accuracy (e.g. a human model) returns it here and the run loop passes
+        accuracy (e.g. a human model) returns it here and the tutor session passes
         it to the scene for this tutor. Default ``{}``: the scene's own options.
         """
         return {}

@@ -2,7 +2,7 @@
 
 A channel is one object. It names its key in a tutor's action (``point``), the
 effort columns it counts (``pointing``), the action value that shows nothing
-(:attr:`Channel.rest`), its action space, in which episodes the run loop lets it
+(:attr:`Channel.rest`), its action space, in which episodes the tutor session lets it
 through by default, and -- for a cue -- the key and space of what the robot
 perceives, its delay, and how a tutor's choice becomes that percept through the
 tutor's body (with motor noise). Everything that lists channels derives from
@@ -61,7 +61,7 @@ class Channel:
     effort: ClassVar[tuple[str, ...]]
     #: the action value that shows nothing
     rest: ClassVar[int] = 0
-    #: the episode kinds ("demo", "practice") the run loop lets it through in by default
+    #: the episode kinds ("demo", "practice") the tutor session lets it through in by default
     default_in: ClassVar[frozenset[str]] = frozenset({"demo", "practice"})
 
     def action_space(self, scene: SocialScene) -> spaces.Discrete:

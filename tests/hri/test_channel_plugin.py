@@ -133,3 +133,16 @@ def test_builtin_effort_columns_keep_their_order():
         "feedback_neg",
     )
     assert np.array_equal([c.name for c in channels.BUILTIN], ["demo", "point", "gaze", "feedback"])
+
+
+def test_a_scenario_may_mask_a_plugin_channel_by_name(toy_channel):
+    data = {
+        "name": "masked",
+        "scene": {"id": "grid/fetch-v0", "options": {"layout": "open"}},
+        "tutors": [{"id": "nodder", "practice_channels": []}],
+        "learner": {"id": "random"},
+        "budget": {"practice_episodes": 2, "max_steps": 20},
+    }
+    assert sum(r["nods"] for r in run_scenario(scenario_from_dict(data, "m"), 0).rows) == 0
+    data["tutors"] = [{"id": "nodder", "practice_channels": ["nod"]}]
+    assert sum(r["nods"] for r in run_scenario(scenario_from_dict(data, "m"), 0).rows) > 0

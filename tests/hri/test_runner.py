@@ -4,15 +4,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hri import registry
+from hri.learner_api import Learner
 from hri.runner import episodes_to_criterion, run_scenario
 from hri.scenario import load_scenario, scenario_from_dict
 from hri.session import TutorSession
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = sorted(p for p in (ROOT / "scenarios").rglob("*.toml") if not {"studies", "curricula"} & set(p.parts))
+SHIPPED = sorted(
+    p for p in (ROOT / "scenarios").rglob("*.toml") if not {"studies", "curricula"} & set(p.parts)
+)
 
 
 def tiny(**over):
@@ -115,3 +119,30 @@ def test_tutor_body_noise_reaches_the_scene():
     options = TutorSession.from_scenario(sc).scene.options
     assert options.point_noise == [0.0, 0.05] and options.gaze_noise == [0.0, 0.15]
     assert options.n_tutors == 2
+
+
+class _Drift(Learner):
+    """Pushes the hand forward with the gripper open: a Box(4) velocity command."""
+
+    description = "constant velocity command"
+
+    def act(self, observation):
+        return np.array([0.5, 0.0, 0.0, -1.0], np.float32)
+
+
+def test_a_box_action_reaches_the_tabletop_velocity_mode_through_the_run_loop():
+    registry.register("hri.learners", "test_drift", _Drift)
+    try:
+        sc = scenario_from_dict(
+            {
+                "name": "drift",
+                "scene": {"id": "tabletop/pick-place-v0", "options": {"action_mode": "velocity"}},
+                "learner": {"id": "test_drift"},
+                "budget": {"practice_episodes": 1, "max_steps": 3},
+            },
+            "drift",
+        )
+        rows = run_scenario(sc, 0).rows
+    finally:
+        registry.unregister("hri.learners", "test_drift")
+    assert rows[0]["steps"] == 3

@@ -11,9 +11,10 @@ from hri.errors import HRIError, OptionError
 from hri.scenes.tabletop import ModelFileError, PhysicsError, TabletopScene
 from hri.scenes.tabletop.motion import Waypoint, execute_joint
 from hri.scenes.tabletop.skills import PREGRASP_DZ
+from hri.tutor_api import no_cue
 
 IK_TOL = 0.01  # m: a skill's hand goal is reached within 1 cm
-NO_CUE = {"point": 0, "gaze": 0, "feedback": 1, "demo": 0}
+NO_CUE = no_cue()
 
 
 @pytest.fixture

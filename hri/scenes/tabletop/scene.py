@@ -147,9 +147,9 @@ class TabletopScene(SocialScene):
 
     def _after_step(self) -> None:
         """The avatars show the rays the robot perceives this step."""
-        point, gaze = self._seen["point"], self._seen["gaze"]
+        seen = self.perceived_cues()
         for i, avatar in enumerate(self.avatars):
-            avatar.show_rays(point[i], gaze[i])
+            avatar.show_rays(seen["point"][i], seen["gaze"][i])
 
     # -- the robot's actions ----------------------------------------------------
     def _decode_robot_action(self, action: Any) -> tuple[int, Any]:
