@@ -365,12 +365,28 @@ def load_demos(
             if fh.read(6) == b"\x93NUMPY":
                 raise bad("a single .npy array, not an .npz archive")
             fh.seek(0)
+            _check_entry_count(fh, bad)
             with zipfile.ZipFile(fh) as zf:
                 return _load_members(zf, bad)
     except DemoFileError:
         raise
     except (OSError, ValueError, zipfile.BadZipFile, EOFError, NotImplementedError) as exc:
         raise bad(f"cannot be read as .npz ({type(exc).__name__}: {exc})") from None
+
+
+def _check_entry_count(fh: Any, bad: Callable[[str], DemoFileError]) -> None:
+    """Refuse an archive that declares more members than a demonstrations file can have,
+    from its end record, before :class:`zipfile.ZipFile` reads the whole directory."""
+    end_record = getattr(zipfile, "_EndRecData", None)  # private, stable since Python 2
+    if end_record is None:  # pragma: no cover
+        return
+    record = end_record(fh)
+    fh.seek(0)
+    if record is None:
+        return  # not a zip: ZipFile says so
+    entries = record[zipfile._ECD_ENTRIES_TOTAL]
+    if entries > 2 * MAX_DEMOS + 1:
+        raise bad(f"the archive declares {entries} members; at most {2 * MAX_DEMOS + 1}")
 
 
 def _load_members(

@@ -810,3 +810,20 @@ def test_memory_bounded_under_a_resource_limit(case, memory_results):
     assert results[case]["seconds"] < 10  # refused at once, not after minutes of expansion
     assert "Traceback" not in stderr and "MemoryError" not in stderr
     assert not any(p.name.startswith("o") for p in tmp.iterdir())
+
+
+def test_an_archive_of_too_many_members_is_refused_from_its_end_record(tmp_path, capsys):
+    import struct
+
+    # only the end records of a ZIP64 archive that declares 10**7 members (a real one would be
+    # ~1 GB of central directory that zipfile.ZipFile reads into memory before anything else)
+    n = 10**7
+    record = struct.pack("<4sqhhLLqqqq", b"PK\x06\x06", 44, 45, 45, 0, 0, n, n, 46 * n, 0)
+    locator = struct.pack("<4sLqL", b"PK\x06\x07", 0, 0, 1)
+    end = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, 0xFFFF, 0xFFFF, 0xFFFFFFFF, 0xFFFFFFFF, 0)
+    path = tmp_path / "many.npz"
+    path.write_bytes(record + locator + end)
+    out = tmp_path / "out.json"
+    rc = main(["segment", str(path), "--out", str(out)])
+    one_error_line(capsys, rc, r"many\.npz: the archive declares 10000000 members; at most 200001")
+    assert not out.exists()
