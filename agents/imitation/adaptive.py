@@ -58,11 +58,27 @@ SPEED_FLOOR = 0.3
 
 
 def on_lattice(demos: Sequence[np.ndarray], position_dims: Sequence[int]) -> bool:
-    """True when every position value is an integer (grid cells): moves are symbols, not kinematics."""
+    """True when the positions sit on a regular lattice (grid cells): moves are symbols, not kinematics.
+
+    Per position column, every value is ``offset + k * step`` for an integer
+    ``k`` (so cell indices, cell centres ``k + 0.5`` and cells in metres
+    ``0.1 k`` all count), and there are fewer distinct values than half the samples.
+    """
     dims = list(position_dims)
     if not dims:
         return False
-    return all(np.all(d[:, dims] == np.round(d[:, dims])) for d in demos)
+    stacked = np.concatenate([np.asarray(d, dtype=float)[:, dims] for d in demos])
+    for column in stacked.T:
+        values = np.unique(column)
+        if len(values) > max(2, len(column) // 2):
+            return False
+        if len(values) < 2:
+            continue
+        step = float(np.min(np.diff(values)))
+        k = (values - values[0]) / step
+        if np.max(np.abs(k - np.round(k))) > 1e-6 or step <= 1e-12:
+            return False
+    return True
 
 
 def hf_noise_var(x: np.ndarray) -> np.ndarray:

@@ -178,3 +178,13 @@ def test_order_criterion_searches_states_on_continuous_data_too():
     ).fit(ds.demos)
     assert set(seg.scores_) <= {2, 3, 4} and seg.n_states_ in seg.scores_
     assert seg.events_ is not None  # the events still seed the matching fit
+
+
+def test_grid_cells_are_a_lattice_in_any_units_and_kinematics_are_not():
+    from agents.imitation.adaptive import on_lattice
+
+    rng = np.random.default_rng(0)
+    cells = [np.column_stack([rng.integers(0, 8, 40), rng.integers(0, 5, 40), np.ones(40)])]
+    assert on_lattice(cells, [0, 1])
+    assert on_lattice([c * [0.1, 0.1, 1] + [0.05, 0.05, 0] for c in cells], [0, 1])  # centres, m
+    assert not on_lattice(_set("pick_place").demos, [0, 1, 2])
