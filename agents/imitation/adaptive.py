@@ -30,7 +30,7 @@ activity and levels, ``SPEED_FLOOR`` for the log speed, and for headings the
 larger of ``heading_min_covar`` (the segmenter's ``velocity_min_covar``) and
 their own high-frequency noise variance.
 
-On a lattice (:func:`on_lattice`: every position an integer, the grid's
+On a lattice (:func:`on_lattice`: positions on a regular lattice, the grid's
 cells) a step's move is a symbol, not a sample of a smooth velocity; the
 segmenter then keeps the representation it was built and measured on for
 the grid (velocities with the whole-spread floor, state levels).

@@ -11,12 +11,12 @@ Features. A demonstration is recorded as ``(n_steps, n_features)``: positions
 holding or a gripper opening (the other columns). With ``features="auto"``
 (the default) the representation is chosen from the data:
 
-* **continuous recordings** (any position not an integer): the features,
+* **continuous recordings** (positions not on a regular lattice): the features,
   velocity smoothing and floors of :class:`~agents.imitation.adaptive.AdaptiveFeatures`,
   estimated from the demonstrations (activity from the rest mode of log
   speed, log speed, heading, state levels, state-change activity), and the
   number of phases from movement events (:mod:`agents.imitation.events`);
-* **a lattice** (every position an integer: grid cells): the representation
+* **a lattice** (positions on a regular lattice: grid cells): the representation
   this docstring describes next, tuned and measured on the grid.
 
 Lattice / explicit features. By default the segmenter models *velocities* of
