@@ -17,9 +17,15 @@ piecewise-constant Gaussian model pays states for. What a person calls a
 3. A changing run that touches a movement is part of it (a pen landing as a
    stroke starts); one between rests is a phase (a grasp) if it lasts at
    least ``change_fraction`` of the median movement.
-4. A rest is a phase when it lasts more than ``rest_factor`` times the median
+4. Inside a rest, a stretch where the hand's displacement over ``2w``
+   samples (``w`` a quarter of the median movement) exceeds ``DRIFT_FACTOR``
+   (3) times its median at rest, for at least ``2w`` samples, is a movement
+   too slow to tell from tremor by its speed (an insertion): tremor shakes
+   the hand but does not carry it away.
+5. A rest is a phase when it lasts more than ``rest_factor`` times the median
    rest (an alignment pause); otherwise it is the gap between two phases, and
-   the boundary is its middle.
+   the boundary is its middle (or, if a state column changes around it,
+   the least-squares cut of the state columns).
 
 Discrete state columns (a holding flag) start a new phase wherever they
 change. The number of phases is the most common count over the
@@ -41,6 +47,8 @@ __all__ = ["EventSegmentation", "event_phases"]
 PROMINENCE = float(np.log(2.0))
 CUT = "end"
 CHANGE_FRACTION = 0.3
+DRIFT_WINDOW = 0.25
+DRIFT_FACTOR = 3.0
 REST_FACTOR = 3.0
 
 
@@ -63,8 +71,14 @@ class EventSegmentation:
 
     def apply(self, demo: np.ndarray) -> list[int]:
         """Phase boundaries of a new demonstration with the training thresholds."""
-        raw = self.features._raw(np.asarray(demo, dtype=float))
-        units = _units(raw, self.features.names_, self.prominence)
+        demo = np.asarray(demo, dtype=float)
+        raw = self.features._raw(demo)
+        units = _split_drifts(
+            _units(raw, self.features.names_, self.prominence),
+            demo[:, self.features.pos_],
+            self.drift_window,
+            self.drift_min,
+        )
         return _boundaries(self.features, units, raw, self.change_min, self.rest_min)
 
 
@@ -104,6 +118,46 @@ def _units(raw: np.ndarray, names: list[str], prominence: float) -> list[list]:
         else:
             merged.append(u)
     return merged
+
+
+def _drift(pos: np.ndarray, a: int, b: int, w: int) -> np.ndarray:
+    """``|p[t + w] - p[t - w]|`` for ``t`` in ``[a + w, b - w)`` (windows inside ``[a, b)``)."""
+    return np.linalg.norm(pos[a + 2 * w : b] - pos[a : b - 2 * w], axis=1)
+
+
+def _split_drifts(units: list[list], pos: np.ndarray, w: int, threshold: float) -> list[list]:
+    """Rests in which the hand drifts (a slow movement, e.g. an insertion) become movements.
+
+    At rest, tremor moves the hand back and forth but not away: its
+    displacement over ``2w`` samples stays small. A stretch of a rest whose
+    displacement exceeds ``threshold`` (``DRIFT_FACTOR`` times the median at
+    rest) for at least ``2w`` samples is a movement too slow to tell from
+    tremor by its speed.
+    """
+    out: list[list] = []
+    for a, b, kind in units:
+        if kind != "rest" or b - a <= 4 * w:
+            out.append([a, b, kind])
+            continue
+        slow = np.zeros(b - a, dtype=bool)
+        slow[w : b - a - w] = _drift(pos, a, b, w) > threshold
+        pieces = [(a + s0, a + s1) for s0, s1 in _runs_of(slow) if s1 - s0 >= 2 * w]
+        cursor = a
+        for s0, s1 in pieces:
+            s0, s1 = max(a, s0 - w), min(b, s1 + w)
+            if s0 > cursor:
+                out.append([cursor, s0, "rest"])
+            out.append([s0, s1, "move"])
+            cursor = s1
+        if cursor < b:
+            out.append([cursor, b, "rest"])
+    return out
+
+
+def _runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
+    m = np.r_[False, mask, False].astype(int)
+    d = np.diff(m)
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist(), strict=True))
 
 
 def _best_cut(z: np.ndarray, u: list, v: list) -> int:
@@ -169,6 +223,18 @@ def event_phases(
     """Phases of every demonstration from its movement events (see the module docstring)."""
     raws = [features._raw(np.asarray(d, dtype=float)) for d in demos]
     units = [_units(r, features.names_, prominence) for r in raws]
+    positions = [np.asarray(d, dtype=float)[:, features.pos_] for d in demos]
+    moves = [b - a for us in units for a, b, k in us if k == "move"]
+    w = max(2, int(round(DRIFT_WINDOW * float(np.median(moves))))) if moves else 2
+    at_rest = [
+        _drift(p, a, b, w)
+        for us, p in zip(units, positions, strict=True)
+        for a, b, k in us
+        if k == "rest" and b - a > 2 * w
+    ]
+    at_rest = np.concatenate(at_rest) if at_rest else np.zeros(0)
+    drift_min = DRIFT_FACTOR * float(np.median(at_rest)) if at_rest.size else np.inf
+    units = [_split_drifts(us, p, w, drift_min) for us, p in zip(units, positions, strict=True)]
     moves = [b - a for us in units for a, b, k in us if k == "move"]
     rests = [b - a for us in units for a, b, k in us if k == "rest"]
     change_min = change_fraction * float(np.median(moves)) if moves else 0.0
@@ -177,4 +243,6 @@ def event_phases(
         _boundaries(features, us, raw, change_min, rest_min)
         for us, raw in zip(units, raws, strict=True)
     ]
-    return EventSegmentation(features, units, boundaries, change_min, rest_min, prominence)
+    seg = EventSegmentation(features, units, boundaries, change_min, rest_min, prominence)
+    seg.drift_window, seg.drift_min = w, drift_min
+    return seg

@@ -23,7 +23,7 @@ logging.getLogger("hmmlearn").setLevel(logging.ERROR)
 SEED = 1
 N_DEMOS = 10
 # measured today (seed 1, 10 demos), F1 told the count; held as floors where under the target
-TOLD_FLOOR = {"assembly": 0.55}
+TOLD_FLOOR = {"assembly": 0.7}
 # the targets: F1 >= 0.95 told the count; the right count and F1 >= 0.90 choosing it
 MEETS_TOLD = ["letters", "pick_place", "stirring", "via_points"]
 MEETS_CHOOSING = ["letters", "pick_place", "stirring", "via_points"]
