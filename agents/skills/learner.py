@@ -23,7 +23,6 @@ so a skill learned in one layout runs in any other. Grid scenes only (``position
 from __future__ import annotations
 
 from collections.abc import Hashable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -34,6 +33,7 @@ from agents.rl.credit import StepHistory, credit_weights
 from agents.rl.cues import ReferentPosterior
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
 from agents.rl.learner import executed_action
+from agents.skills.grounding import Grounding
 from agents.skills.library import DemoStep, Skill, learn_skills, segment_demo
 from agents.skills.navigation import MOVES, WallMap
 from agents.skills.params import SkillParams
@@ -44,6 +44,7 @@ from agents.skills.symbols import (
     symbolic_state,
 )
 from agents.skills.symbols import held_key as symbolic_held
+from agents.skills.values import Option, OptionValues, Running, key_state, task_part
 from hri.learner_api import Learner, demo_features
 
 __all__ = ["Option", "SkillLearner"]
@@ -51,58 +52,8 @@ __all__ = ["Option", "SkillLearner"]
 REQUIRED_KEYS = frozenset({"position", "holding", "objects", "places"})
 
 
-@dataclass(frozen=True)
-class Option:
-    """A skill bound to a referent (or a primitive, ``referent`` None)."""
-
-    skill: Skill
-    referent: Referent | None
-
-    @property
-    def key(self) -> tuple:
-        return (self.skill.name, None if self.referent is None else self.referent.key)
-
-
-@dataclass
-class _Running:
-    """The option under way and what it has collected since it started."""
-
-    option: Option
-    state: Hashable
-    ret: float = 0.0
-    tau: int = 0
-    done: bool = False
-    arrival: tuple | None = None  # (state, refs, cell, ret, tau) when it reached its referent
-    cued: int | None = None  # the referent the cues last pointed to with confidence
-    trace: list = field(default_factory=list)
-
-
 def demonstrated_step(observation: dict[str, Any]) -> bool:
     return int(observation.get("demonstrated", 0)) == 1
-
-
-def _task_part(state: tuple) -> tuple:
-    """What is held, what lies where, and the task: the part of the state an option changes."""
-    return state[0], state[2], state[3]
-
-
-def _key_state(state: tuple, okey: tuple) -> tuple:
-    """The state an option's value is keyed on: options about a referent find it wherever the
-    robot stands, so they see only the task part; a primitive acts where the robot is, so it
-    also sees what the robot stands on (a state abstraction per option, as in MAXQ)."""
-    return state if okey[1] is None else _task_part(state)
-
-
-def _local_state(state: tuple, okey: tuple) -> tuple:
-    """What an option is about, for states never met: the relations of its own referent (an
-    object's place, or what lies at a place), or for a primitive those at the robot's cell."""
-    held, at, relations, task = state
-    ref = okey[1]
-    if ref is None:
-        return held, at, tuple(r for r in relations if r[0] in at or r[1] in at), task
-    if ref[0] == "object":
-        return held, tuple(r for r in relations if r[0] == ref), task
-    return held, tuple(r for r in relations if r[1] == ref), task
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -143,9 +94,7 @@ class SkillLearner(Learner):
         size = int(np.ceil(float(np.max(observation_space["position"].high))))
         self.walls_ = WallMap(size)
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
-        self.q_: dict[tuple, float] = {}  # (state as the option sees it, option) -> value
-        self.q_local_: dict[tuple, float] = {}  # (what the option is about, option) -> value
-        self.q_shared_: dict[tuple, float] = {}  # the same, whatever the task (transfer)
+        self.values_ = OptionValues(p.q_init)
         self.advice_: dict[tuple, float] = {}
         # per task (the relations its demonstrations ended with): the final relations and the
         # objects carried, for shaping
@@ -161,12 +110,12 @@ class SkillLearner(Learner):
         self.history = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
         self.n_referents = int(n_ref)
-        self.cues_: ReferentPosterior | None = None
+        cues = None
         if p.use_cues:
             dim = (observation_space["point"].shape[1] - 1) // 2
-            self.cues_ = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
+            cues = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
+        self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
-        self.cue_agreement_ = [2.0, 1.0]  # (agreed, disagreed) with the outcome; a Beta(2, 1) prior
         self.episode_ = -1
 
     # -- options ------------------------------------------------------------------
@@ -194,86 +143,20 @@ class SkillLearner(Learner):
                 out.append(Option(skill, r))
         return out
 
-    def _value(self, state: tuple, okey: tuple) -> float:
-        """Q of ``okey`` in ``state``; in a state never met, the value learned in the states that
-        agree on what the option is about (:func:`_local_state`), else ``q_init``."""
-        v = self.q_.get((_key_state(state, okey), okey))
-        if v is None:
-            about = _local_state(state, okey)
-            v = self.q_local_.get((about, okey))
-            if v is None:
-                v = self.q_shared_.get((about[:-1], okey), self.params.q_init)
-        return v
-
     def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
-        return np.array([self._value(state, o.key) for o in options])
-
-    def _grounding(self) -> np.ndarray:
-        """``(n_referents,)`` this episode's belief about what the tutor means (cues x feedback)."""
-        z = self._binding_evidence.copy()
-        if self.cues_ is not None:
-            z += np.log(np.maximum(self.cues_.posterior(), 1e-300))
-        z -= z.max()
-        g = np.exp(z)
-        return g / g.sum()
-
-    def _cue_factor(self, options: list[Option]) -> np.ndarray:
-        """How much the tutor's cues (and this episode's feedback) favour each option.
-
-        A cue is read as evidence of reliability ``rho = cue_weight * confidence(g)``: the
-        likelihood of an option about referent ``k`` is ``(1 - rho) + rho * n * g_k`` (1 under
-        a uniform belief ``g``); primitives are about no referent (1). The demonstrated values can so outweigh
-        a misleading cue, and a confident cue outweighs values that do not tell referents apart.
-        """
-        g = self._grounding()
-        nz = g[g > 0]
-        confidence = 1.0 + float((nz * np.log(nz)).sum()) / np.log(max(self.n_referents, 2))
-        rho = self.params.cue_weight * confidence  # a vague belief says little
-        g = g * self.n_referents
-        return np.array(
-            [
-                1.0 if o.referent is None else (1.0 - rho) + rho * g[o.referent.index]
-                for o in options
-            ]
-        )
-
-    def cue_trust(self) -> float:
-        """How often the referent the cues pointed to was the one that paid off (Beta mean)."""
-        agreed, disagreed = self.cue_agreement_
-        return agreed / (agreed + disagreed)
-
-    def _cue_strength(self) -> float:
-        """Q units per nat of cue evidence: ``cue_scale``, times how much better than chance
-        the cues have been (``2 * trust - 1``, 0 for cues that say nothing)."""
-        return self.params.cue_scale * max(0.0, 2.0 * self.cue_trust() - 1.0)
-
-    def _cued(self) -> int | None:
-        """The referent the cues point to with confidence > 0.5, if any."""
-        if self.cues_ is None or self.cues_.confidence() <= 0.5:
-            return None
-        return int(np.argmax(self.cues_.posterior()))
-
-    def _binding_bias(self, options: list[Option]) -> np.ndarray:
-        """``(len(options),)`` log cue factor relative to the best-cued binding of the same skill
-        (<= 0): cues choose *which* referent a skill is about, never *which* skill to run, so a
-        ray toward a bin cannot make the robot pick up what lies in it."""
-        logf = np.log(self._cue_factor(options))
-        best: dict[str, float] = {}
-        for o, v in zip(options, logf, strict=True):
-            best[o.skill.name] = max(best.get(o.skill.name, -np.inf), v)
-        return np.array([v - best[o.skill.name] for o, v in zip(options, logf, strict=True)])
+        return np.array([self.values_.value(state, o.key) for o in options])
 
     def option_probs(self, state: tuple, options: list[Option]) -> np.ndarray:
         """``(len(options),)`` the distribution an option is drawn from in ``state``.
 
         Exploration (epsilon-greedy or softmax) acts on ``Q(s, o) + cue_scale * b(o)``, the
-        values plus the cues' evidence for the option's binding (:meth:`_binding_bias`);
+        values plus the cues' evidence for the option's binding (:meth:`Grounding.bias`);
         Advise then multiplies by the feedback's probability that ``o`` is right.
         """
         p = self.params
         scores = self._q(state, options)
-        if p.cue_scale > 0 and (self.cues_ is not None or self._binding_evidence.any()):
-            scores = scores + self._cue_strength() * self._binding_bias(options)
+        if p.cue_scale > 0 and self.grounding_.active:
+            scores = scores + self.grounding_.strength() * self.grounding_.bias(options)
         probs = (
             softmax_probs(scores, p.temperature)
             if p.exploration == "softmax"
@@ -281,7 +164,7 @@ class SkillLearner(Learner):
         )
         if p.feedback == "policy_shaping":
             delta = np.array(
-                [self.advice_.get((_key_state(state, o.key), o.key), 0.0) for o in options]
+                [self.advice_.get((key_state(state, o.key), o.key), 0.0) for o in options]
             )
             probs = probs / (1.0 + np.exp(-delta * self._log_odds))  # Advise, Griffith et al. 2013
         total = probs.sum()
@@ -298,7 +181,7 @@ class SkillLearner(Learner):
             option = options[sample(self.option_probs(state, options), self.rng)]
         finally:
             self.epsilon_ = epsilon
-        self._run = _Running(option, state)
+        self._run = Running(option, state)
         self._ep["options"] += 1
 
     def _option_action(self, refs: list[Referent], cell: tuple[int, int]) -> int | None:
@@ -319,9 +202,9 @@ class SkillLearner(Learner):
     def _should_rebind(self) -> bool:
         """Interrupt when another referent of the same kind is far more likely than the bound one."""
         opt = self._run.option
-        if opt.referent is None or self._cue_strength() <= 0.0:
+        if opt.referent is None or self.grounding_.strength() <= 0.0:
             return False
-        g = self._grounding()
+        g = self.grounding_.belief()
         rivals = [
             g[r.index]
             for r in self._refs
@@ -340,13 +223,15 @@ class SkillLearner(Learner):
         ]
         if len(same) < 2:
             return
-        scores = self._q(self._state, same) + self._cue_strength() * self._binding_bias(same)
+        scores = self._q(self._state, same) + self.grounding_.strength() * self.grounding_.bias(
+            same
+        )
         best = same[int(np.argmax(scores))]
         if best.key == run.option.key:
             return
         self._ep["rebinds"] += 1
         self._finish(interrupted=True)
-        self._run = _Running(best, self._state)
+        self._run = Running(best, self._state)
 
     # -- the protocol -------------------------------------------------------------
     def start_episode(self, observation: dict[str, Any]) -> None:
@@ -354,11 +239,9 @@ class SkillLearner(Learner):
         self.episode_ += 1
         self.epsilon_ = DecaySchedule(p.epsilon, p.epsilon_decay, p.epsilon_min)(self.episode_)
         self.history.clear()
-        self._binding_evidence = np.zeros(self.n_referents)
-        if self.cues_ is not None:
-            self.cues_.reset()
+        self.grounding_.reset()
         self._perceive(observation)
-        self._run: _Running | None = None
+        self._run: Running | None = None
         self._proposed: int | None = None
         self._demo_steps: list[DemoStep] = []
         self._feats = [demo_features(observation)]
@@ -371,10 +254,7 @@ class SkillLearner(Learner):
         self._refs = grid_referents(observation)
         self._state = symbolic_state(observation, self._refs) + (self.task_,)
         self._cell = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
-        if self.cues_ is not None:
-            pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in self._refs]) + 0.5
-            known = np.array([r.cell is not None for r in self._refs])
-            self.cues_.update(pos, observation.get("point"), observation.get("gaze"), known)
+        self.grounding_.perceive(self._refs, observation.get("point"), observation.get("gaze"))
 
     def act(self, observation: dict[str, Any]) -> int:
         if self._run is not None and not self._run.done and self._should_rebind():
@@ -395,11 +275,11 @@ class SkillLearner(Learner):
         a = executed_action(observation, info, self._proposed)
         before = (self._state, self._refs, self._cell)
         if self._run is not None and not demonstrated_step(observation):
-            self._run.cued = self._cued() if self._cued() is not None else self._run.cued
-        if self.cues_ is not None and symbolic_held(observation) != before[0][0]:
+            cued = self.grounding_.cued()
+            self._run.cued = cued if cued is not None else self._run.cued
+        if self.grounding_.cues is not None and symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
-            self.cues_.reset()
-            self._binding_evidence[:] = 0.0
+            self.grounding_.reset()
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         demonstrated = int(observation.get("demonstrated", 0)) == 1
@@ -429,7 +309,7 @@ class SkillLearner(Learner):
             ended = (
                 opt.referent is None
                 or (opt.skill.end_action is not None and run.arrival is not None)
-                or _task_part(self._state) != _task_part(run.state)
+                or task_part(self._state) != task_part(run.state)
                 or run.tau >= self.params.option_timeout
             )
             if ended or terminated or truncated:
@@ -451,15 +331,14 @@ class SkillLearner(Learner):
                 if entry is None:
                     continue
                 state, okey, referent = entry
-                state = _key_state(state, okey)
                 if p.feedback == "policy_shaping":
-                    self.advice_[(state, okey)] = self.advice_.get((state, okey), 0.0) + sign * w
+                    key = (key_state(state, okey), okey)
+                    self.advice_[key] = self.advice_.get(key, 0.0) + sign * w
                 elif p.feedback == "reward_shaping":
-                    q = self.q_.get((state, okey), p.q_init)
-                    self.q_[(state, okey)] = q + p.alpha * p.beta * sign * w
+                    self.values_.nudge(state, okey, p.alpha * p.beta * sign * w)
                 if p.feedback != "none" and referent is not None:
                     # within this episode, feedback on what the robot went for is about the binding
-                    self._binding_evidence[referent.index] += sign * w * self._log_odds
+                    self.grounding_.add_feedback(referent.index, sign * w * self._log_odds)
 
     def end_episode(self) -> None:
         if self._run is not None and not self._run.done:
@@ -495,12 +374,7 @@ class SkillLearner(Learner):
         target = ret
         if not terminal and next_options:
             target += p.gamma**tau * float(self._q(next_state, next_options).max())
-        q = self._value(state, okey)
-        self.q_[(_key_state(state, okey), okey)] = q + p.alpha * (target - q)
-        about = _local_state(state, okey)
-        for table, key in ((self.q_local_, (about, okey)), (self.q_shared_, (about[:-1], okey))):
-            old = table.get(key, q)
-            table[key] = old + p.alpha * (target - old)
+        self.values_.update(state, okey, target, p.alpha)
 
     def _finish(self, terminal: bool = False, interrupted: bool = False) -> None:
         run, p = self._run, self.params
@@ -515,9 +389,7 @@ class SkillLearner(Learner):
             run.state, run.option.key, run.ret + shaping, run.tau, self._state, options, terminal
         )
         if run.cued is not None and run.option.referent is not None and abs(run.ret) > 0.5:
-            # a subgoal done (or undone): did the cues point at what paid off?
-            agreed = (run.ret > 0) == (run.cued == run.option.referent.index)
-            self.cue_agreement_[0 if agreed else 1] += 1.0
+            self.grounding_.record(run.cued, run.option.referent.index, run.ret)
         # intra-option learning: a skill that walked and then acted also teaches the walk and the act
         opt = run.option
         if not interrupted and opt.skill.learned and run.arrival is not None:
@@ -583,8 +455,8 @@ class SkillLearner(Learner):
                     if not others:
                         continue
                     best = float(self._q(state, others).max())
-                    if self._value(state, okey) < best + p.demo_margin:
-                        self.q_[(_key_state(state, okey), okey)] = best + p.demo_margin
+                    if self.values_.value(state, okey) < best + p.demo_margin:
+                        self.values_.set(state, okey, best + p.demo_margin)
 
     def _segment(self) -> list[np.ndarray | None]:
         from agents.imitation.segmentation import HMMSegmenter
@@ -670,21 +542,21 @@ class SkillLearner(Learner):
         out.update(
             {
                 "epsilon": float(self.epsilon_),
-                "n_values": float(len(self.q_)),
+                "n_values": float(len(self.values_)),
                 "n_skills": float(sum(s.learned for s in self.skills_)),
                 "n_demos": float(self.n_demos_loaded_ + len(self.demos_)),
                 "n_walls": float(self.walls_.n_walls()),
             }
         )
-        if self.cues_ is not None:
-            out["cue_confidence"] = self.cues_.confidence()
-            out["cue_trust"] = self.cue_trust()
+        if self.grounding_.cues is not None:
+            out["cue_confidence"] = self.grounding_.cues.confidence()
+            out["cue_trust"] = self.grounding_.trust()
         return out
 
     def describe(self) -> dict[str, Any]:
         """What was learned, for people: skills, the demonstrations' segments, the best options."""
         best: dict[Hashable, tuple[tuple, float]] = {}
-        for (state, okey), v in self.q_.items():
+        for (state, okey), v in self.values_.full.items():
             if state not in best or v > best[state][1]:
                 best[state] = (okey, v)
         return {
@@ -702,9 +574,10 @@ class SkillLearner(Learner):
             {
                 "params": self.params.model_dump(),
                 "skills": [s.to_dict() for s in self.skills_],
-                "q": [[s, o, v] for (s, o), v in self.q_.items()],
-                "q_local": [[s, o, v] for (s, o), v in self.q_local_.items()],
-                "q_shared": [[s, o, v] for (s, o), v in self.q_shared_.items()],
+                **{
+                    name: [[s, o, v] for (s, o), v in table.items()]
+                    for name, table in self.values_.tables().items()
+                },
                 "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
                 "walls": {"size": self.walls_.size, "blocked": blocked},
                 "task": self.task_,
@@ -712,7 +585,7 @@ class SkillLearner(Learner):
                 "carried": [[t, sorted(c)] for t, c in self.carried_.items()],
                 "episodes": self.episode_ + 1,
                 "n_demos": self.n_demos_loaded_ + len(self.demos_),
-                "cue_agreement": list(self.cue_agreement_),
+                "cue_agreement": list(self.grounding_.agreement),
             },
         )
 
@@ -726,9 +599,9 @@ class SkillLearner(Learner):
             )
         try:
             skills = [Skill(**s) for s in doc["skills"]]
-            q = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q"]}
-            q_local = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q_local"]}
-            q_shared = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["q_shared"]}
+            values = OptionValues(self.params.q_init)
+            for name, table in values.tables().items():
+                table.update({(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc[name]})
             relations = {to_tuples(t): {to_tuples(r) for r in rs} for t, rs in doc["relations"]}
             carried = {to_tuples(t): {to_tuples(c) for c in cs} for t, cs in doc["carried"]}
             advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
@@ -737,12 +610,12 @@ class SkillLearner(Learner):
                 blocked[y, x, a] = True
         except (TypeError, ValueError, IndexError) as exc:
             raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
-        self.skills_, self.q_, self.q_local_, self.advice_ = skills, q, q_local, advice
-        self.q_shared_, self.relations_, self.carried_ = q_shared, relations, carried
+        self.skills_, self.values_, self.advice_ = skills, values, advice
+        self.relations_, self.carried_ = relations, carried
         self.task_ = to_tuples(doc.get("task"))
         self.walls_.blocked = blocked
         self.walls_._dist.clear()
         self.episode_ = int(doc["episodes"]) - 1
         self.n_demos_loaded_ = int(doc.get("n_demos", 0))
-        self.cue_agreement_ = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
+        self.grounding_.agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
         return self

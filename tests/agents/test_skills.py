@@ -115,7 +115,8 @@ def test_save_then_load_gives_the_same_actions(tmp_path):
     assert json.loads(path.read_text())["format"] == "hri.skill-learner"
     sc = scenario({"target": "blue cup", "object_layout": "random"}, [POINTER], 0, 8)
     restored = set_up(sc, seed=1).load(path)
-    assert restored.q_ == learner.q_ and restored.skills_ == learner.skills_
+    assert restored.values_.tables() == learner.values_.tables()
+    assert restored.skills_ == learner.skills_
     learner.rng, restored.rng = np.random.default_rng(5), np.random.default_rng(5)
     a = run_scenario(sc, 2, learner=learner).rows
     b = run_scenario(sc, 2, learner=restored).rows
