@@ -555,8 +555,12 @@ class SkillLearner(Learner):
 
     def describe(self) -> dict[str, Any]:
         """What was learned, for people: skills, the demonstrations' segments, the best options."""
+        taught = {s.referent_kind for s in self.skills_ if s.learned}
+        hidden = {s.name for s in self.skills_ if not s.learned and s.referent_kind in taught}
         best: dict[Hashable, tuple[tuple, float]] = {}
         for (state, okey), v in self.values_.full.items():
+            if okey[0] in hidden:  # walks a learned skill replaces are never offered
+                continue
             if state not in best or v > best[state][1]:
                 best[state] = (okey, v)
         return {
