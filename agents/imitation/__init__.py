@@ -1,6 +1,10 @@
 """Imitation learning: segment demonstrations into skills and reproduce them.
 
-- :class:`HMMSegmenter` -- left-right Gaussian HMM segmentation (hmmlearn), states by ICL/BIC
+- :class:`HMMSegmenter` -- left-right Gaussian HMM segmentation (hmmlearn); features, floors and
+  the number of phases estimated from the demonstrations (continuous data) or by ICL/BIC (grid)
+- :class:`TPGMR` -- task-parameterised GMR (frames found from the data), :func:`imitation_cost`,
+  :func:`lqr_track` (a controller that minimises it)
+- :func:`make_set` -- outside-style demonstration sets with true phases (:mod:`~agents.imitation.synthetic`)
 - :mod:`~agents.imitation.metrics` -- boundary F1 within a tolerance, adjusted Rand index
 - :class:`GMR` -- Gaussian mixture regression (scikit-learn GMM on the joint, Gaussian conditioning)
 - :class:`BCPolicy` -- behavioural cloning, a torch MLP
@@ -20,6 +24,10 @@ _EXPORTS = {
     "GMR": "agents.imitation.gmr",
     "GridDemos": "agents.imitation.demos",
     "HMMSegmenter": "agents.imitation.segmentation",
+    "TPGMR": "agents.imitation.tpgmm",
+    "imitation_cost": "agents.imitation.tpgmm",
+    "lqr_track": "agents.imitation.lqr",
+    "make_set": "agents.imitation.synthetic",
     "adjusted_rand": "agents.imitation.metrics",
     "boundary_f1": "agents.imitation.metrics",
     "compounding_error_study": "agents.imitation.compounding",
