@@ -29,7 +29,7 @@ piecewise-constant Gaussian model pays states for. What a person calls a
 
 Discrete state columns (a holding flag) start a new phase wherever they
 change. The number of phases is the most common count over the
-demonstrations (the smaller on a tie); demonstrations with that count seed
+demonstrations (the larger on a tie); demonstrations with that count seed
 the HMM's first EM run with their event boundaries.
 """
 
@@ -55,7 +55,8 @@ REST_FACTOR = 3.0
 class EventSegmentation:
     """Per demonstration: ``units`` ``[(start, end, kind)]`` and the phase ``boundaries``.
 
-    ``counts``: ``(n_demos,)`` number of phases; ``n_phases``: their mode;
+    ``counts``: ``(n_demos,)`` number of phases; ``n_phases``: their mode (on a tie the larger:
+    a phase seen in half the demonstrations is kept);
     ``change_min``, ``rest_min``: the thresholds of rules 3 and 4 (samples),
     from the training demonstrations, used again by :meth:`apply`.
     """
@@ -67,7 +68,7 @@ class EventSegmentation:
         self.change_min, self.rest_min, self.prominence = change_min, rest_min, prominence
         self.counts = np.array([len(b) + 1 for b in boundaries])
         values, freq = np.unique(self.counts, return_counts=True)
-        self.n_phases = int(values[np.argmax(freq)])  # np.unique sorts: ties go to the smaller
+        self.n_phases = int(values[len(freq) - 1 - np.argmax(freq[::-1])])  # ties: the larger
 
     def apply(self, demo: np.ndarray) -> list[int]:
         """Phase boundaries of a new demonstration with the training thresholds."""
