@@ -15,7 +15,7 @@ from gymnasium import spaces
 
 from hri.errors import HRIError
 
-__all__ = ["ActionError", "check_box", "check_discrete", "check_tutor_action"]
+__all__ = ["ActionError", "check_box", "check_discrete", "check_tutor_action", "is_plain_action"]
 
 
 class ActionError(HRIError, ValueError):
@@ -73,3 +73,15 @@ def check_tutor_action(agent: str, action: Any, space: spaces.Dict) -> dict[str,
         missing, unknown = sorted(parts.keys() - action.keys()), sorted(action.keys() - parts)
         raise _fail(agent, None, action, space, f"missing keys {missing}, unknown keys {unknown}")
     return {key: check_discrete(agent, key, action[key], sub) for key, sub in parts.items()}
+
+
+def is_plain_action(action: Any, bounds: tuple[tuple[str, int], ...]) -> bool:
+    """Whether ``action`` is a dict of exactly the keys of ``bounds`` (``(key, n)`` pairs),
+    each a plain int in ``[0, n)``: the fast test a scene runs before the full check."""
+    if type(action) is not dict or len(action) != len(bounds):
+        return False
+    for key, n in bounds:
+        value = action.get(key)
+        if type(value) is not int or not 0 <= value < n:
+            return False
+    return True

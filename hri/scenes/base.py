@@ -39,7 +39,6 @@ A demonstration at step t is executed at step t, in the state the tutor saw.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -49,10 +48,11 @@ from pettingzoo import ParallelEnv
 
 from hri.cues import NormalStream, noisy_direction, noisy_ray_2d, ray_to
 from hri.scenes import channels as channel_registry
-from hri.scenes.actions import ActionError, check_discrete, check_tutor_action
+from hri.scenes.actions import ActionError, check_discrete, check_tutor_action, is_plain_action
 from hri.scenes.bodies import CHANNELS, TutorBody
 from hri.scenes.channels import CueChannel, RayChannel
 from hri.scenes.options import SceneOptions
+from hri.scenes.privileged import Oracle, tutor_observation, tutor_observation_space
 
 __all__ = [
     "CHANNELS",
@@ -73,24 +73,6 @@ def robot_id() -> str:
 
 def tutor_id(i: int) -> str:
     return f"tutor_{i}"
-
-
-@dataclass
-class Oracle:
-    """Ground truth of the current state, as a privileged tutor may know it.
-
-    ``optimal``: ``(n_robot_actions,)`` bool, the actions on a shortest path to
-    the current subgoal. ``target``: referent index of the current subgoal's
-    focus (``-1``: none). ``phase``: index of the ground-truth task phase.
-    ``goal``: ``(max_subgoals, 2)`` int, the task as (what, where) referent
-    pairs, ``-1``-padded.
-    """
-
-    optimal: np.ndarray
-    target: int
-    phase: int
-    phase_name: str
-    goal: np.ndarray
 
 
 class SocialScene(ParallelEnv):
@@ -130,6 +112,8 @@ class SocialScene(ParallelEnv):
         as executed (``last_action``, judged by the oracle), the command what
         :meth:`_robot_act` executes. Default: a checked ``Discrete`` index, both the same;
         None (no action) is action 0. Raise :class:`ActionError` for a wrong action."""
+        if type(action) is int and 0 <= action < self.n_robot_actions:  # the common case, fast
+            return action, action
         if action is None:
             return 0, 0
         a = check_discrete(ROBOT, None, action, self.action_space(ROBOT))
@@ -174,6 +158,7 @@ class SocialScene(ParallelEnv):
         return {}
 
     def _robot_world_obs(self) -> dict[str, Any]:
+        """The scene-specific part of the robot's observation, as a new dict."""
         return {}
 
     def _after_step(self) -> None:
@@ -202,7 +187,8 @@ class SocialScene(ParallelEnv):
         cues = [c for c in self.channels if isinstance(c, CueChannel)]
         self._cues_by_rank = sorted(cues, key=lambda c: c.emit_rank)
         self._cues = cues
-        self._delay = {c.name: int(getattr(options, c.delay_option)) for c in cues}
+        # (channel, delay) in emission order: read every step, so built once here
+        self._emitters = [(c, int(getattr(options, c.delay_option))) for c in self._cues_by_rank]
         # per-tutor body noise, read every cue: looked up once here, not through pydantic each step
         self._noise = {
             c.noise_option: [options.noise(c.noise_option, i) for i in range(options.n_tutors)]
@@ -243,21 +229,7 @@ class SocialScene(ParallelEnv):
                 }
             )
         self._check_agent(agent)
-        ext = self.extent
-        return spaces.Dict(
-            {
-                "target": spaces.Discrete(self.n_referents + 1),
-                "optimal_actions": spaces.MultiBinary(self.n_robot_actions),
-                "last_action": spaces.Discrete(self.n_robot_actions + 1),
-                "last_action_optimal": spaces.Discrete(3),
-                "demonstrated": spaces.Discrete(2),
-                "phase": spaces.Discrete(self.max_phases),
-                "goal": spaces.Box(-1, self.n_referents, (self.max_subgoals, 2), np.int64),
-                "robot_position": spaces.Box(-ext, ext, (self.dim,), np.float32),
-                "referents": spaces.Box(-ext, ext, (self.n_referents, self.dim), np.float32),
-                "hand": spaces.Box(-ext, ext, (self.dim,), np.float32),
-            }
-        )
+        return tutor_observation_space(self)
 
     def _check_agent(self, agent: str) -> None:
         if agent not in self.possible_agents:
@@ -275,6 +247,7 @@ class SocialScene(ParallelEnv):
         self._make_world(rng)
         self._world_ready = True
         self.agents = list(self.possible_agents)
+        self._agent_set = frozenset(self.agents)
         self._t = 0
         # cues in flight: due step -> [(channel, tutor, cue)]
         self._pending: dict[int, list[tuple[CueChannel, int, Any]]] = {}
@@ -290,7 +263,7 @@ class SocialScene(ParallelEnv):
                 )
             body.effort = dict.fromkeys(self.effort_columns, 0)
             self._bodies.append(body)
-        self._bodies_aim = any(b.aims for b in self._bodies)
+        self._moving_bodies = [b for b in self._bodies if b.moves]
         self._effort_sum = dict.fromkeys(self.effort_columns, 0)
         self._blanks = {c.name: c.blank(self) for c in self._cues}
         self._last_action = -1
@@ -298,6 +271,14 @@ class SocialScene(ParallelEnv):
         self._demonstrated = False
         self._success = False
         self._return = 0.0
+        self._tutor_bounds = (
+            tuple(
+                (name, int(space.n))
+                for name, space in self.action_space(tutor_id(0)).spaces.items()
+            )
+            if self.options.n_tutors
+            else ()
+        )
         self._clear_perceived()
         self._oracle_now = self._oracle()
         obs = {a: self._observe(a) for a in self.agents}
@@ -305,7 +286,8 @@ class SocialScene(ParallelEnv):
 
     def _clear_perceived(self) -> None:
         self._seen = {name: blank.copy() for name, blank in self._blanks.items()}
-        self._seen_out_of_bounds = False  # True once a perceived ray leaves the observation bounds
+        #: True once a perceived ray leaves the observation bounds this step (channels clip then)
+        self.rays_out_of_bounds = False
 
     def step(self, actions: dict[str, Any]):
         """One step of the fixed pipeline (see the module docstring); no scene overrides it."""
@@ -314,7 +296,7 @@ class SocialScene(ParallelEnv):
         tutor_actions = self._read_actions(actions)
         oracle_before = self._oracle_now
 
-        if tutor_actions and self._bodies_aim:
+        if tutor_actions and self._moving_bodies:
             self._aim_bodies(tutor_actions)
         executed, command = self._decode_robot_action(actions.get(ROBOT))
         demo = self._take_demonstration(tutor_actions)
@@ -331,7 +313,7 @@ class SocialScene(ParallelEnv):
         self._clear_perceived()
         if tutor_actions:
             self._emit_cues(tutor_actions)
-        for body in self._bodies:
+        for body in self._moving_bodies:
             body.rest()
         for channel, tutor, cue in self._pending.pop(self._t, ()):
             channel.perceive(self, self._seen[channel.name], tutor, cue)
@@ -345,21 +327,24 @@ class SocialScene(ParallelEnv):
             raise ActionError(
                 f"step() takes a dict of agent -> action, got {type(actions).__name__}"
             )
-        if len(actions) > len(self.agents) or not actions.keys() <= set(self.agents):
-            unknown = sorted(map(str, actions.keys() - set(self.agents)))
+        if not actions.keys() <= self._agent_set:
+            unknown = sorted(map(str, actions.keys() - self._agent_set))
             raise ActionError(f"actions for unknown agents {unknown}; agents now: {self.agents}")
         out = []
         for i, agent in enumerate(self._tutor_ids):
             act = actions.get(agent)
             if act is not None:
-                out.append((i, check_tutor_action(agent, act, self.action_space(agent))))
+                if not is_plain_action(act, self._tutor_bounds):  # else: say what is wrong
+                    act = check_tutor_action(agent, act, self.action_space(agent))
+                out.append((i, act))
         return out
 
     def _aim_bodies(self, tutor_actions: list[tuple[int, dict[str, int]]]) -> None:
         referents = np.asarray(self._referent_positions(), float)
         for i, act in tutor_actions:
+            body = self._bodies[i]
             for channel in self._cues_by_rank:
-                channel.aim(self, i, act[channel.name], referents)
+                channel.aim(self, body, act[channel.name], referents)
 
     def _take_demonstration(self, tutor_actions: list[tuple[int, dict[str, int]]]) -> int | None:
         """The action the first demonstrating tutor drives the robot with (None: nobody)."""
@@ -376,12 +361,17 @@ class SocialScene(ParallelEnv):
         if self.dim == 2:  # rows as float pairs for the scalar ray math
             referents = referents.tolist()
         t = self._t
+        bodies = self._bodies
         for i, act in tutor_actions:
-            for channel in self._cues_by_rank:
-                cue = channel.emit(self, i, act[channel.name], referents)
+            body = bodies[i]
+            for channel, delay in self._emitters:
+                value = act[channel.name]
+                if value == channel.rest:
+                    continue
+                cue = channel.emit(self, i, body, value, referents)
                 if cue is None:
                     continue
-                due = t + self._delay[channel.name]
+                due = t + delay
                 if due == t:  # no delay: perceived this very step
                     channel.perceive(self, self._seen[channel.name], i, cue)
                 else:
@@ -400,6 +390,7 @@ class SocialScene(ParallelEnv):
         infos = {a: self._info(a) for a in agents}
         if done or truncated:
             self.agents = []
+            self._agent_set = frozenset()
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terms, truncs, infos
@@ -426,38 +417,21 @@ class SocialScene(ParallelEnv):
         self._bodies[tutor].effort[column] += 1
         self._effort_sum[column] += 1
 
-    def note_out_of_bounds(self) -> None:
-        """A perceived ray left the observation bounds this step: observations clip it."""
-        self._seen_out_of_bounds = True
-
-    def out_of_bounds(self) -> bool:
-        return self._seen_out_of_bounds
-
     # -- observations and infos --------------------------------------------------
     def _observe(self, agent: str) -> dict[str, Any]:
         last = self._last_action + 1
         if agent == ROBOT:
+            obs = self._robot_world_obs()  # a fresh dict: filled in place (this runs every step)
             seen = self._seen
-            return {
-                **self._robot_world_obs(),
-                **{c.percept: c.observe(self, seen[c.name]) for c in self._cues},
-                "demonstrated": int(self._demonstrated),
-                "last_action": last,
-            }
-        i = self._tutor_index[agent]
-        o = self._oracle_now
-        return {
-            "target": o.target + 1,
-            "optimal_actions": o.optimal.astype(np.int8),
-            "last_action": last,
-            "last_action_optimal": self._last_optimal,
-            "demonstrated": int(self._demonstrated),
-            "phase": min(o.phase, self.max_phases - 1),
-            "goal": o.goal.astype(np.int64),
-            "robot_position": self._robot_position().astype(np.float32),
-            "referents": self._referent_positions().astype(np.float32),
-            "hand": self._bodies[i].hand.astype(np.float32),
-        }
+            for c in self._cues:
+                obs[c.percept] = c.observe(self, seen[c.name])
+            obs["demonstrated"] = int(self._demonstrated)
+            obs["last_action"] = last
+            return obs
+        hand = self._bodies[self._tutor_index[agent]].hand
+        return tutor_observation(
+            self, self._oracle_now, hand, last, self._last_optimal, self._demonstrated
+        )
 
     def effort(self) -> dict[str, int]:
         """Cues given so far this episode, summed over tutors, by effort column."""

@@ -26,26 +26,18 @@ CHANNELS = ("demos", "pointing", "gaze", "feedback_pos", "feedback_neg")
 class TutorBody:
     """Where a tutor's hand and head are and which way its head faces.
 
-    ``hand``, ``head``: ``(dim,)`` positions; ``heading``: ``(dim,)`` unit vector;
-    ``effort``: cues given this episode, by effort column.
+    ``hand``, ``head``: ``(dim,)`` positions, the body parts rays start from;
+    ``heading``: ``(dim,)`` unit vector; ``effort``: cues given this episode, by effort column.
     """
 
-    #: whether :meth:`aim` does anything (a fixed body lets the scene skip that phase)
-    aims: ClassVar[bool] = False
+    #: whether :meth:`aim` and :meth:`rest` do anything (a fixed body lets the scene skip them)
+    moves: ClassVar[bool] = False
 
     def __init__(self, hand: np.ndarray, head: np.ndarray, heading: np.ndarray) -> None:
         self.hand = hand
         self.head = head
         self.heading = heading
         self.effort: dict[str, int] = dict.fromkeys(effort_columns(), 0)
-
-    def part(self, name: str) -> np.ndarray:
-        """The position of body part ``name`` ("hand" or "head"): where its rays start."""
-        if name == "hand":
-            return self.hand
-        if name == "head":
-            return self.head
-        raise KeyError(f"a tutor body has a 'hand' and a 'head', not {name!r}")
 
     def aim(self, part: str, target: np.ndarray) -> None:
         """Before the world moves: turn ``part`` toward ``target`` (default: stays put)."""

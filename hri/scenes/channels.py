@@ -35,6 +35,7 @@ from hri.errors import PluginLoadError
 
 if TYPE_CHECKING:
     from hri.scenes.base import SocialScene
+    from hri.scenes.bodies import TutorBody
 
 __all__ = [
     "BUILTIN",
@@ -111,11 +112,15 @@ class CueChannel(Channel):
         space = self.percept_space(scene)
         return np.zeros(space.shape, space.dtype)
 
-    def aim(self, scene: SocialScene, tutor: int, value: int, referents: np.ndarray) -> None:
+    def aim(self, scene: SocialScene, body: TutorBody, value: int, referents: np.ndarray) -> None:
         """Before the world moves: the body may turn toward what it is about to cue."""
 
-    def emit(self, scene: SocialScene, tutor: int, value: int, referents: Any) -> Any | None:
-        """The cue ``tutor`` sends for action ``value`` (None: nothing); counts its effort."""
+    def emit(
+        self, scene: SocialScene, tutor: int, body: TutorBody, value: int, referents: Any
+    ) -> Any | None:
+        """The cue tutor ``tutor`` (its ``body``) sends for action ``value``, which is not the
+        rest value (None: nothing after all); counts its effort with ``scene.count_effort``.
+        ``referents``: the referents' positions after the world moved (rows)."""
         raise NotImplementedError
 
     def perceive(self, scene: SocialScene, seen: np.ndarray, tutor: int, cue: Any) -> None:
@@ -135,7 +140,7 @@ class RayChannel(CueChannel):
     ``[active, origin (dim), direction (dim)]``.
     """
 
-    #: the body part the ray starts from ("hand" or "head")
+    #: the body part the ray starts from: a position attribute of the body ("hand" or "head")
     part: ClassVar[str]
     #: the scene option (and ``Tutor.body_options`` key) of its angular noise
     noise_option: ClassVar[str]
@@ -146,17 +151,15 @@ class RayChannel(CueChannel):
     def percept_space(self, scene: SocialScene) -> spaces.Box:
         return cue_space(scene.options.n_tutors, scene.dim, scene.extent)
 
-    def aim(self, scene: SocialScene, tutor: int, value: int, referents: np.ndarray) -> None:
+    def aim(self, scene: SocialScene, body: TutorBody, value: int, referents: np.ndarray) -> None:
         if value > 0:
-            scene.tutor_bodies()[tutor].aim(self.part, referents[value - 1])
+            body.aim(self.part, referents[value - 1])
 
-    def emit(self, scene: SocialScene, tutor: int, value: int, referents: Any) -> Any | None:
-        if value <= 0:
-            return None
-        body = scene.tutor_bodies()[tutor]
-        origin, seen = scene.noisy_ray(
-            body.part(self.part), referents[value - 1], scene.body_noise(self.noise_option, tutor)
-        )
+    def emit(
+        self, scene: SocialScene, tutor: int, body: TutorBody, value: int, referents: Any
+    ) -> Any | None:
+        sigma = scene.body_noise(self.noise_option, tutor)
+        origin, seen = scene.noisy_ray(getattr(body, self.part), referents[value - 1], sigma)
         body.show(self.part, origin, seen)
         scene.count_effort(tutor, self.effort[0])
         return origin, seen
@@ -168,10 +171,10 @@ class RayChannel(CueChannel):
         # origin can leave the bounds (after the float32 cast a unit component is at most 1)
         ext = scene.extent
         if ext < 1.0 or max(origin) > ext or min(origin) < -ext:
-            scene.note_out_of_bounds()
+            scene.rays_out_of_bounds = True
 
     def observe(self, scene: SocialScene, seen: np.ndarray) -> np.ndarray:
-        if scene.out_of_bounds():
+        if scene.rays_out_of_bounds:
             return np.clip(seen, -scene.extent, scene.extent)
         return seen.copy()  # clipping would change nothing
 
@@ -215,7 +218,9 @@ class FeedbackChannel(CueChannel):
     def percept_space(self, scene: SocialScene) -> spaces.Box:
         return spaces.Box(-1.0, 1.0, (scene.options.n_tutors,), np.float32)
 
-    def emit(self, scene: SocialScene, tutor: int, value: int, referents: Any) -> Any | None:
+    def emit(
+        self, scene: SocialScene, tutor: int, body: TutorBody, value: int, referents: Any
+    ) -> Any | None:
         fb = FEEDBACK_VALUES[value]
         if fb == 0:
             return None

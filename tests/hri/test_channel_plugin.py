@@ -36,9 +36,7 @@ class Nod(CueChannel):
     def percept_space(self, scene):
         return spaces.Box(0.0, 1.0, (scene.options.n_tutors,), np.float32)
 
-    def emit(self, scene, tutor, value, referents):
-        if value == 0:
-            return None
+    def emit(self, scene, tutor, body, value, referents):
         scene.count_effort(tutor, "nods")
         return 1.0
 '''

@@ -21,7 +21,7 @@ class AvatarBody(TutorBody):
     pointing lowers the arm. The head always faces the body's heading.
     """
 
-    aims = True
+    moves = True
 
     def __init__(self, avatar: TutorAvatar) -> None:
         super().__init__(avatar.rest_hand, avatar.head, avatar.heading)
