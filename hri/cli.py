@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from hri import registry
-from hri.errors import HRIError, Terminated
+from hri.errors import HRIError, Terminated, interrupt_status
 
 EPILOG_RUN = """examples:
   hri run scenarios/default.toml                 # every seed of the file, results in runs/default/
@@ -128,7 +128,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 "run the same command again to resume",
                 file=sys.stderr,
             )
-            return 128 + getattr(exc, "signum", signal.SIGINT)
+            return interrupt_status(exc)
         bar.close()
         summary = summarise(rundir.rows, rundir.per_run)
         summary["scenario"] = sc.name
@@ -387,6 +387,7 @@ def main(argv: list[str] | None = None) -> int:
 
         os.environ[ALLOW_IMPORT_ENV] = "1"  # also for the pool's worker processes
     # SIGTERM unwinds like Ctrl-C: pools are shut down, locks released, results kept
+    Terminated.last_signum = None
     old = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return int(args.func(args) or 0)
@@ -395,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
         return exc.exit_code
     except KeyboardInterrupt as exc:
         print("interrupted", file=sys.stderr)
-        return 128 + getattr(exc, "signum", signal.SIGINT)
+        return interrupt_status(exc)
     finally:
         signal.signal(signal.SIGTERM, old)
 

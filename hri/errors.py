@@ -15,6 +15,7 @@ __all__ = [
     "ScenarioError",
     "Terminated",
     "UnknownPluginError",
+    "interrupt_status",
 ]
 
 
@@ -47,6 +48,17 @@ class Terminated(KeyboardInterrupt):
     """Raised by the CLI's SIGTERM handler: unwinds like Ctrl-C (pools shut down, locks
     released, finished results kept); the exit status is ``128 + signum``."""
 
+    #: the last signal a Terminated was raised for (a library such as Ray may turn the
+    #: exception into a plain KeyboardInterrupt on its way up)
+    last_signum: int | None = None
+
     def __init__(self, signum: int) -> None:
         super().__init__(signum)
         self.signum = signum
+        Terminated.last_signum = signum
+
+
+def interrupt_status(exc: BaseException) -> int:
+    """The exit status for an interrupt: 128 + the signal (SIGTERM 143, else SIGINT 130)."""
+    signum = getattr(exc, "signum", None) or Terminated.last_signum or 2
+    return 128 + signum

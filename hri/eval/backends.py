@@ -13,13 +13,14 @@ import re
 import signal
 import socket
 import sys
+import threading
 import traceback
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from hri.errors import OptionError
+from hri.errors import OptionError, Terminated
 from hri.eval.worker import execute_run, failed_outcome
 
 __all__ = [
@@ -247,10 +248,23 @@ def _ray(
         raise OptionError("backend 'ray' needs Ray: pip install 'hri-sim[ray]'") from None
     started = False
     if not ray.is_initialized():
-        if address is not None:
-            ray.init(address=address, logging_level="WARNING", log_to_driver=True)
-        else:
-            _init_local_ray(ray, workers)
+        # ray.init installs its own SIGTERM handlers (sys.exit(15) while it connects, a crash
+        # report after): give back the caller's afterwards (hri's CLI turns SIGTERM into an
+        # orderly stop that shuts Ray down), and turn a SIGTERM during the init into one
+        sigterm = signal.getsignal(signal.SIGTERM)
+        try:
+            if address is not None:
+                ray.init(address=address, logging_level="WARNING", log_to_driver=True)
+            else:
+                _init_local_ray(ray, workers)
+        except SystemExit as exc:
+            if exc.code != signal.SIGTERM:
+                raise
+            ray.shutdown()  # whatever the init had started
+            raise Terminated(signal.SIGTERM) from None
+        finally:
+            if callable(sigterm) and threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGTERM, sigterm)
         started = True
     try:
         remote = ray.remote(num_cpus=1, max_retries=1)(execute_run)

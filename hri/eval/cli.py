@@ -10,7 +10,7 @@ import sqlite3
 import sys
 from pathlib import Path
 
-from hri.errors import HRIError
+from hri.errors import HRIError, interrupt_status
 
 __all__ = ["EVAL_HELP", "REPORT_HELP", "cli_eval", "cli_report"]
 
@@ -78,7 +78,7 @@ def cli_eval(
             "run the same command again to resume",
             file=sys.stderr,
         )
-        return 128 + getattr(exc, "signum", 2)
+        return interrupt_status(exc)
     print(f"report: {paths[0]} and {paths[1]}")
     return result.exit_code
 

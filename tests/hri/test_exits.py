@@ -137,6 +137,46 @@ def test_a_signal_stops_the_pool_releases_the_lock_and_leaves_no_orphan(
     assert lock_is_free(out / "study.lock")
 
 
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
+
+
+def test_sigterm_stops_a_ray_study_and_shuts_ray_down(tmp_path):
+    pytest.importorskip("ray")
+    (tmp_path / "long.toml").write_text(LONG)
+    spec = tmp_path / "study.toml"
+    spec.write_text('name = "s"\nscenarios = ["long.toml"]\nseeds = { n = 2 }\n')
+    out = tmp_path / "out"
+    args = ["eval", str(spec), "--out", str(out), "--workers", "2", "--backend", "ray"]
+    proc, log = start(args, tmp_path)
+    try:
+        # a Ray worker runs one of the study's runs: ray.init has returned (it replaced
+        # SIGTERM's handler; hri restored its own)
+        wait_for(
+            lambda: any("execute_run" in _cmdline(p) for p in descendants(proc.pid)),
+            proc,
+            log,
+            seconds=120,
+        )
+        time.sleep(1.0)
+        below = descendants(proc.pid)
+        os.kill(proc.pid, signal.SIGTERM)
+        rc = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    err = log.read_text()
+    assert rc == 143, err[-2000:]
+    assert "interrupted" in err and "Traceback" not in err
+    left = all_gone(below, seconds=30)
+    assert left == set(), [_cmdline(p)[:120] for p in left]
+    assert lock_is_free(out / "study.lock")
+
+
 def test_sigterm_to_hri_run_releases_its_lock_and_a_second_run_is_refused(tmp_path, capsys):
     sc = tmp_path / "long.toml"
     sc.write_text(LONG)
