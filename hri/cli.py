@@ -75,7 +75,14 @@ def _preflight(sc) -> None:
         raise ScenarioError(f"{sc.source}: scene.options: {exc}") from None
     except (ValueError, TypeError, KeyError) as exc:
         raise ScenarioError(f"{sc.source}: scene.options: {type(exc).__name__}: {exc}") from None
+    has_model = hasattr(scene, "model_arrays")
     scene.close()
+    learner = registry.load("hri.learners", sc.learner.id)
+    if getattr(learner, "requires_model", False) and not has_model:
+        raise ScenarioError(
+            f"{sc.source}: learner.id: learner {sc.learner.id!r} plans on an exact model, which "
+            f"scene {sc.scene.id!r} does not have (the classic/ scenes do)"
+        )
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -119,7 +119,11 @@ class RunDir:
 
     @contextmanager
     def lock(self) -> Iterator[None]:
-        """Hold ``DIR/.hri-run.lock``: a second ``hri run`` on this directory is refused."""
+        """Hold ``DIR/.hri-run.lock``: a second ``hri run`` on this directory is refused.
+
+        A directory this call created and that holds nothing but the lock when it ends
+        (the first run failed or was interrupted) is removed again."""
+        made = [p for p in [self.out, *self.out.parents] if not p.exists()]
         try:
             self.out.mkdir(parents=True, exist_ok=True)
             fh = (self.out / LOCK).open("w")
@@ -141,6 +145,13 @@ class RunDir:
             try:
                 yield
             finally:
+                if made and [p.name for p in self.out.iterdir()] == [LOCK]:
+                    (self.out / LOCK).unlink()
+                    for p in made:  # deepest first
+                        try:
+                            p.rmdir()
+                        except OSError:
+                            break
                 if fcntl is not None:
                     fcntl.flock(fh, fcntl.LOCK_UN)
 

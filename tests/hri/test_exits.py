@@ -199,8 +199,8 @@ def test_sigterm_to_hri_run_releases_its_lock_and_a_second_run_is_refused(tmp_pa
             proc.wait()
     err = log.read_text()
     assert rc == 143 and "Traceback" not in err and "interrupted: 0 finished run(s) kept" in err
-    assert lock_is_free(out / ".hri-run.lock")
-    assert not (out / "episodes.csv").exists()  # no run finished: nothing half-written
+    # no run finished: the directory it made holds nothing, so it is gone with its lock
+    assert not out.exists()
 
 
 def test_an_address_that_does_not_answer_fails_within_the_timeout(tmp_path, capsys, monkeypatch):

@@ -106,3 +106,35 @@ def test_rows_an_interrupt_left_beyond_run_json_are_dropped(tmp_path, capsys):
     assert (out / "episodes.csv").read_text().startswith(recorded)
     manifest = json.loads((out / "run.json").read_text())
     assert manifest["csv_bytes"] == (out / "episodes.csv").stat().st_size
+
+
+def test_a_run_that_fails_at_once_leaves_no_directory(tmp_path, capsys):
+    import pytest
+
+    from hri import registry
+    from hri.learner_api import Learner
+
+    class Broken(Learner):
+        def act(self, observation):
+            raise RuntimeError("broken learner")
+
+    registry.register("hri.learners", "test_broken", Broken)
+    try:
+        sc = tmp_path / "b.toml"
+        sc.write_text(TINY.replace('id = "random"', 'id = "test_broken"'))
+        out = tmp_path / "a" / "b" / "out"
+        with pytest.raises(RuntimeError, match="broken learner"):
+            _run(str(sc), "--out", str(out))
+        assert not (tmp_path / "a").exists()  # what it made for nothing is gone again
+    finally:
+        registry.unregister("hri.learners", "test_broken")
+
+
+def test_a_learner_that_needs_a_model_is_refused_before_anything_runs(tmp_path, capsys):
+    sc = tmp_path / "vi.toml"
+    sc.write_text(TINY.replace('id = "random"', 'id = "value_iteration"'))
+    assert _run(str(sc), "--out", str(tmp_path / "out")) == 2
+    assert (
+        "learner.id: learner 'value_iteration' plans on an exact model" in capsys.readouterr().err
+    )
+    assert not (tmp_path / "out").exists()
