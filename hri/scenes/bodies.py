@@ -14,13 +14,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from hri.scenes.channels import effort_columns
+from hri.scenes.channels import BUILTIN, effort_columns
 
 __all__ = ["CHANNELS", "TutorBody"]
 
-#: the built-in effort columns, in order (kept for older imports; scenes use
+#: the built-in effort columns, in order (the standard CSV columns; scenes use
 #: ``scene.effort_columns``, which adds plugin channels)
-CHANNELS = ("demos", "pointing", "gaze", "feedback_pos", "feedback_neg")
+CHANNELS = effort_columns(BUILTIN)
 
 
 class TutorBody:

@@ -144,3 +144,12 @@ def test_a_scenario_may_mask_a_plugin_channel_by_name(toy_channel):
     assert sum(r["nods"] for r in run_scenario(scenario_from_dict(data, "m"), 0).rows) == 0
     data["tutors"] = [{"id": "nodder", "practice_channels": ["nod"]}]
     assert sum(r["nods"] for r in run_scenario(scenario_from_dict(data, "m"), 0).rows) > 0
+
+
+def test_a_scene_with_the_channel_passes_the_checkers(toy_channel):
+    from pettingzoo.test import parallel_api_test
+
+    from hri.testing import check_determinism
+
+    parallel_api_test(hri.make("grid/fetch-v0", layout="open", cue_delay=1), num_cycles=100)
+    check_determinism(lambda: hri.make("grid/fetch-v0", layout="open", cue_delay=1), n_steps=120)

@@ -258,3 +258,18 @@ def test_a_fixed_layout_places_objects_whatever_the_other_options(layout, task):
                 continue
             assert objects(**{key: value}) == base, (key, value)
     assert base[0] == base[1]  # fixed: the reset seed does not move them either
+
+
+@pytest.mark.parametrize("scene_id", ["grid/fetch-v0", "classic/cliff-walking-v0"])
+def test_spaces_are_per_instance_and_do_not_keep_a_scene_alive(scene_id):
+    import gc
+    import weakref
+
+    a, b = hri.make(scene_id, n_tutors=1), hri.make(scene_id, n_tutors=1)
+    # cached, as PettingZoo asks, but on the instance
+    assert a.observation_space("robot") is a.observation_space("robot")
+    assert a.action_space("tutor_0") is not b.action_space("tutor_0")
+    ref = weakref.ref(a)
+    del a
+    gc.collect()
+    assert ref() is None
