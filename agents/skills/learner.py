@@ -277,7 +277,7 @@ class SkillLearner(Learner):
         if self._run is not None and not demonstrated_step(observation):
             cued = self.grounding_.cued()
             self._run.cued = cued if cued is not None else self._run.cued
-        if self.grounding_.cues is not None and symbolic_held(observation) != before[0][0]:
+        if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
         self._perceive(observation)
