@@ -216,3 +216,76 @@ def test_a_malformed_curriculum_names_the_stage_and_key():
         curriculum_from_dict({**base, "curriculum": [{}, {"epsiodes": 3}]}, "cur.toml")
     with pytest.raises(ScenarioError, match="non-empty array"):
         curriculum_from_dict({**base, "curriculum": []}, "cur.toml")
+
+
+def test_values_back_off_to_what_the_option_is_about_then_to_any_task():
+    from agents.skills.values import OptionValues
+
+    cup, home, ball = ("object", 2, 2), ("place", 3), ("object", 0, 0)
+    fetch, put = ((cup, home),), ((cup, ("place", 1)),)
+    values = OptionValues(q_init=0.0)
+    pick_cup = ("object:a5:empty", cup)
+    values.update((None, (), (), fetch), pick_cup, target=1.0, alpha=0.5)
+    assert values.value((None, (), (), fetch), pick_cup) == 0.5
+    # a state never met, the same about the cup (nothing lies anywhere relevant): local value
+    unseen = (None, (), ((ball, home),), fetch)
+    assert values.value(unseen, pick_cup) == 0.5
+    # another task reads the task-free level (transfer), and writing it leaves fetch's alone
+    assert values.value((None, (), (), put), pick_cup) == 0.5
+    values.update((None, (), (), put), pick_cup, target=-1.0, alpha=1.0)
+    assert values.value((None, (), (), put), pick_cup) == -1.0
+    assert values.value((None, (), (), fetch), pick_cup) == 0.5
+
+
+def test_cue_trust_grows_when_the_cued_referent_pays_off_and_sets_the_strength():
+    from agents.skills.grounding import Grounding
+
+    g = Grounding(8, cues=None, reliability=0.8, scale=1.0)
+    assert g.trust() == pytest.approx(2 / 3) and g.strength() == pytest.approx(1 / 3)
+    for _ in range(8):
+        g.record(cued=2, referent=2, ret=1.0)  # pointed at what paid off
+    assert g.trust() == pytest.approx(10 / 11) and g.strength() > 0.8
+    for _ in range(20):
+        g.record(cued=1, referent=2, ret=1.0)  # pointed elsewhere, the other paid off
+    assert g.trust() < 0.5 and g.strength() == 0.0
+
+
+def test_cues_rank_bindings_within_a_skill_never_the_skills():
+    from agents.rl.cues import ReferentPosterior
+    from agents.skills.grounding import Grounding
+    from agents.skills.library import Skill
+    from agents.skills.symbols import Referent
+    from agents.skills.values import Option
+
+    refs = [
+        Referent(("object", 0, 0), "object", 0, (1, 1)),
+        Referent(("object", 1, 1), "object", 1, (5, 1)),
+    ]
+    g = Grounding(2, ReferentPosterior(2, 0.05, 0.15, 0.9), reliability=0.8, scale=1.0)
+    ray = np.array([[1.0, 3.5, 5.5, 0.0, -1.0]])  # from (3.5, 5.5) straight up: toward neither
+    ray[0, 3:] = (np.array([1.5, 1.5]) - ray[0, 1:3]) / np.linalg.norm(
+        np.array([1.5, 1.5]) - ray[0, 1:3]
+    )
+    for _ in range(3):
+        g.perceive(refs, ray, None)
+    assert g.belief()[0] > 0.99
+    pick = Skill("object:a5:empty", "object", 5, "empty", learned=True)
+    wait = Skill("act:a0", None, 0)
+    options = [Option(pick, refs[0]), Option(pick, refs[1]), Option(wait, None)]
+    bias = g.bias(options)
+    assert bias[0] == 0.0 and bias[2] == 0.0  # the cued binding and the primitive: untouched
+    assert bias[1] < -2.0  # the other binding of the same skill is pushed down
+    g.reset()
+    assert g.belief() == pytest.approx([0.5, 0.5])
+
+
+def test_a_reminder_demonstration_brings_a_task_back():
+    sort = scenario({"object_layout": "random"}, [DEMONSTRATOR], demos=1, practice=0, task="sort")
+    learner = taught_fetch()
+    fetch_task = learner.task_
+    assert fetch_task == ((("object", 2, 2), ("place", 3)),)  # the blue cup at home
+    run_scenario(sort, 1, learner=learner)
+    assert learner.task_ != fetch_task and len(learner.task_) == 3  # every object in its bin
+    reminder = scenario({"target": "blue cup", "object_layout": "random"}, [DEMONSTRATOR], 1, 0)
+    run_scenario(reminder, 2, learner=learner)
+    assert learner.task_ == fetch_task
