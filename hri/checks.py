@@ -7,13 +7,14 @@ it. :func:`check_determinism` compares whole trajectories.
 
 from __future__ import annotations
 
+import random
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from pettingzoo import ParallelEnv
 
-__all__ = ["DeterminismError", "check_determinism", "rollout"]
+__all__ = ["DeterminismError", "check_determinism", "global_random_state", "rollout"]
 
 
 class DeterminismError(AssertionError):
@@ -94,3 +95,10 @@ def check_determinism(
         raise DeterminismError(
             f"seeds {seed} and {other_seed} gave identical trajectories over {n_steps} steps"
         )
+
+
+def global_random_state() -> tuple[tuple, Any]:
+    """``numpy.random``'s and ``random``'s global states, comparable with ``==`` (a plugin
+    checker takes one before and after each call into the plugin: they must not change)."""
+    kind, keys, pos, has_gauss, cached = np.random.get_state()
+    return (kind, tuple(keys.tolist()), pos, has_gauss, cached), random.getstate()

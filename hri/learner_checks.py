@@ -7,7 +7,6 @@ The learner twin of :func:`hri.testing.check_tutor` (public as
 from __future__ import annotations
 
 import copy
-import random
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
+from hri.checks import global_random_state
 from hri.errors import PluginLoadError
 from hri.learner_api import Learner
 from hri.scenes.actions import ActionError
@@ -137,12 +137,11 @@ def check_learner(
 
     def run() -> tuple[list[Any], Learner]:
         obj = fresh()
-        np_state, py_state = np.random.get_state(), random.getstate()
+        before = global_random_state()
 
         def call(method: str, *args: Any) -> Any:
             out = getattr(obj, method)(*args)
-            same_np = _same_np_state(np.random.get_state(), np_state)
-            if random.getstate() != py_state or not same_np:
+            if global_random_state() != before:
                 raise _fail(
                     name,
                     f"{method}() used the global random state (numpy.random or random); "
@@ -206,7 +205,3 @@ def _check_save_load(name: str, trained: Learner, blank: Learner, scene: Any) ->
         restored = blank.load(path)
     if not isinstance(restored, Learner):
         raise _fail(name, f"load() must return the learner (self), got {restored!r}")
-
-
-def _same_np_state(a: tuple, b: tuple) -> bool:
-    return a[0] == b[0] and np.array_equal(a[1], b[1]) and tuple(a[2:]) == tuple(b[2:])

@@ -15,7 +15,6 @@ session ``hri run`` and :func:`hri.as_gymnasium` use.
 
 from __future__ import annotations
 
-import random
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,7 +23,7 @@ import numpy as np
 from gymnasium import spaces
 from pydantic import ValidationError
 
-from hri.checks import DeterminismError, check_determinism
+from hri.checks import DeterminismError, check_determinism, global_random_state
 from hri.cues import FEEDBACK_VALUES
 from hri.errors import PluginLoadError
 from hri.learner_checks import LearnerCheckError, check_learner
@@ -310,10 +309,10 @@ def check_tutor(
             body_options_of(tutor, name)
         except PluginLoadError as exc:
             raise _fail(name, str(exc).removeprefix(f"tutor {name!r}: ")) from None
-        np_state, py_state = np.random.get_state(), random.getstate()
+        before = global_random_state()
 
         def watch(method: str) -> None:
-            if random.getstate() != py_state or not _same_np_state(np.random.get_state(), np_state):
+            if global_random_state() != before:
                 raise _fail(
                     name,
                     f"{method}() used the global random state (numpy.random or random); "
@@ -346,7 +345,3 @@ def check_tutor(
         raise _fail(
             name, "is not deterministic: two runs with the same seeds had different lengths"
         )
-
-
-def _same_np_state(a: tuple, b: tuple) -> bool:
-    return a[0] == b[0] and np.array_equal(a[1], b[1]) and tuple(a[2:]) == tuple(b[2:])
