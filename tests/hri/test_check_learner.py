@@ -42,7 +42,7 @@ def test_a_good_double_and_its_instance_pass():
     check_learner(Good())
 
 
-@pytest.mark.parametrize("learner", ["random", "tabular", "combined_cells"])
+@pytest.mark.parametrize("learner", ["random", "tabular", "combined_cells", "combined"])
 def test_shipped_learners_pass(learner):
     check_learner(registry.load("hri.learners", learner), n_steps=25)
 

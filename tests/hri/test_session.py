@@ -169,3 +169,16 @@ def test_skipping_episodes_gives_the_tutor_generators_of_running_them():
     b = TutorSession.make("grid/fetch-v0", ["feedback"], layout="open", max_steps=30)
     b.seed(3)
     assert np.array_equal(first_feedback(b, 2), ran[2])
+
+
+def test_as_gymnasium_passes_box_actions_to_the_tabletop_velocity_mode():
+    env = hri.as_gymnasium("tabletop/pick-place-v0", tutors=["pointer"], action_mode="velocity")
+    try:
+        obs, _ = env.reset(seed=0)
+        before = obs["ee"].copy()
+        for _ in range(3):
+            obs, _, _, _, info = env.step(np.array([0.0, 0.0, 1.0, -1.0], np.float32))
+        assert obs["ee"][2] > before[2] + 0.01  # the hand rose: the command was executed
+        assert set(info) == {"executed_action", "step", "demo_path"}
+    finally:
+        env.close()
