@@ -198,7 +198,7 @@ class AdaptiveFeatures:
                 1e-12,
             )
             self._changing[int(c)] = (r0, _TwoModes(np.log(np.abs(rates) + r0), self.random_state))
-        raw = [self._raw(d) for d in demos]
+        raw = [self.raw(d) for d in demos]
         flat = np.concatenate(raw)
         self.mean_ = flat.mean(axis=0)
         scale = flat.std(axis=0)
@@ -211,7 +211,9 @@ class AdaptiveFeatures:
         v = central_rate(demo[:, self.pos_], self.half_width_)
         return np.log(np.linalg.norm(v, axis=1) + self.speed_noise_)
 
-    def _raw(self, demo: np.ndarray) -> np.ndarray:
+    def raw(self, demo: np.ndarray) -> np.ndarray:
+        """``(n_steps, n_derived)`` derived features of one demonstration, not standardised
+        (activities are probabilities in [0, 1]); columns named by ``names_``."""
         cols, kinds, names = [], [], []
         if self.pos_.size:
             v = central_rate(demo[:, self.pos_], self.half_width_)
@@ -244,7 +246,7 @@ class AdaptiveFeatures:
 
     def transform(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps, n_derived)`` standardised features of one demonstration."""
-        return (self._raw(np.asarray(demo, dtype=float)) - self.mean_) / self.scale_
+        return (self.raw(np.asarray(demo, dtype=float)) - self.mean_) / self.scale_
 
     def floors(self, min_covar: float, heading_min_covar: float = 1.0) -> np.ndarray:
         """``(n_derived,)`` variance floors, standardised units (see the module docstring)."""

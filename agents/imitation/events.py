@@ -73,7 +73,7 @@ class EventSegmentation:
     def apply(self, demo: np.ndarray) -> list[int]:
         """Phase boundaries of a new demonstration with the training thresholds."""
         demo = np.asarray(demo, dtype=float)
-        raw = self.features._raw(demo)
+        raw = self.features.raw(demo)
         units = _split_drifts(
             _units(raw, self.features.names_, self.prominence),
             demo[:, self.features.pos_],
@@ -222,7 +222,7 @@ def event_phases(
     rest_factor: float = REST_FACTOR,
 ) -> EventSegmentation:
     """Phases of every demonstration from its movement events (see the module docstring)."""
-    raws = [features._raw(np.asarray(d, dtype=float)) for d in demos]
+    raws = [features.raw(np.asarray(d, dtype=float)) for d in demos]
     units = [_units(r, features.names_, prominence) for r in raws]
     positions = [np.asarray(d, dtype=float)[:, features.pos_] for d in demos]
     moves = [b - a for us in units for a, b, k in us if k == "move"]
