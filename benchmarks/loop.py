@@ -1,0 +1,132 @@
+"""The whole interaction loop against the loop a user would write instead, in one process.
+
+1. Cliff walking, tabular Q-learning (alpha 0.5, epsilon 0.1): a bare Gymnasium loop
+   (``gymnasium.make("CliffWalking-v1")`` and a numpy Q table, 20 lines) against
+   ``run_scenario`` on ``scenarios/classic/cliff_walking_q_learning.toml``. The two run
+   in alternating slices so that a load change on a shared machine hits both.
+   Target (issue 12): ratio >= 1.0; goal 2.0.
+2. The default scenario's full loop (scene, human-model tutor, combined learner):
+   steps/s, beside the scene alone stepped with the same tutor and a random robot.
+   Target: >= 20,000 steps/s; goal 50,000.
+3. Start-up: ``import hri`` and ``hri list`` (median of 5) beside ``python -c pass``.
+   Targets: <= 0.3 s and <= 0.5 s.
+
+    python benchmarks/loop.py [--slices 6] [--episodes 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def bare_cliff(episodes: int, seed: int) -> int:
+    """Tabular Q-learning on Gymnasium's CliffWalking: the loop a user would write."""
+    import gymnasium as gym
+
+    env = gym.make("CliffWalking-v1")
+    rng = np.random.default_rng(seed)
+    q = np.zeros((env.observation_space.n, env.action_space.n))
+    steps = 0
+    for ep in range(episodes):
+        s, _ = env.reset(seed=seed + ep)
+        done = False
+        while not done:
+            if rng.random() < 0.1:
+                a = int(rng.integers(4))
+            else:
+                row = q[s]
+                a = int(rng.choice(np.flatnonzero(row == row.max())))
+            s2, r, term, trunc, _ = env.step(a)
+            q[s, a] += 0.5 * (r + (0.0 if term else q[s2].max()) - q[s, a])
+            s, done = s2, term or trunc
+            steps += 1
+    return steps
+
+
+def hri_cliff(episodes: int, seed: int) -> int:
+    from hri.runner import run_scenario
+    from hri.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "classic" / "cliff_walking_q_learning.toml")
+    data = sc.model_dump(exclude={"source"})
+    data["budget"]["practice_episodes"] = episodes
+    from hri.scenario import scenario_from_dict
+
+    rows = run_scenario(scenario_from_dict(data, "loop"), seed).rows
+    return sum(r["steps"] for r in rows)
+
+
+def alternate(slices: int, episodes: int) -> tuple[float, float]:
+    """Steps/s of the bare loop and of run_scenario, alternating slices."""
+    totals = {"bare": [0, 0.0], "hri": [0, 0.0]}
+    for k in range(slices):
+        for name, fn in (("bare", bare_cliff), ("hri", hri_cliff)):
+            t0 = time.perf_counter()
+            n = fn(episodes, k)
+            totals[name][0] += n
+            totals[name][1] += time.perf_counter() - t0
+    return totals["bare"][0] / totals["bare"][1], totals["hri"][0] / totals["hri"][1]
+
+
+def default_loop(seeds: int) -> float:
+    from hri.runner import run_scenario
+    from hri.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "default.toml")
+    steps, took = 0, 0.0
+    for seed in range(seeds):
+        t0 = time.perf_counter()
+        steps += sum(r["steps"] for r in run_scenario(sc, seed).rows)
+        took += time.perf_counter() - t0
+    return steps / took
+
+
+def startup(command: list[str], n: int = 5) -> float:
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--slices", type=int, default=6)
+    ap.add_argument("--episodes", type=int, default=100, help="cliff-walking episodes per slice")
+    args = ap.parse_args()
+    bare, ours = alternate(args.slices, args.episodes)
+    print(
+        f"cliff walking Q-learning: bare Gymnasium loop {bare:,.0f} steps/s, run_scenario {ours:,.0f} steps/s"
+    )
+    print(
+        f"  ratio {ours / bare:.2f} (target >= 1.0, goal 2.0) -> {'MET' if ours >= bare else 'NOT MET'}"
+    )
+    full = default_loop(3)
+    print(
+        f"default scenario, full loop: {full:,.0f} steps/s (target >= 20,000, goal 50,000) -> "
+        f"{'MET' if full >= 20_000 else 'NOT MET'}"
+    )
+    py = [sys.executable]
+    base = startup(py + ["-c", "pass"])
+    imp = startup(py + ["-c", "import hri"])
+    hri_list = startup([str(Path(sys.executable).with_name("hri")), "list"])
+    print(
+        f"start-up (median of 5): python -c pass {base:.2f} s; import hri {imp:.2f} s (target <= 0.3); "
+        f"hri list {hri_list:.2f} s (target <= 0.5)"
+    )
+
+
+if __name__ == "__main__":
+    main()
