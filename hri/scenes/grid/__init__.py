@@ -42,7 +42,8 @@ Version history
     objects are placed where no tutor of the layout can stand, so ``n_tutors`` no
     longer moves a fixed layout: every tutor count now gets the placement 4 tutors
     had (unchanged: 4 tutors, and ``two_rooms`` with 1 or 3; e.g. ``open`` with 1
-    tutor moves the blue cup from cell (5, 6) to (4, 6)); tutor and robot actions
+    tutor moves the blue cup from cell (5, 6) to (4, 6); ``object_layout="random"``
+    draws from the same cells, so its placements changed too); tutor and robot actions
     are checked (``ActionError``) instead of cast.
 """
 
