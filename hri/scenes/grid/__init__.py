@@ -38,7 +38,7 @@ Phases
     state: with k placements done, ``2k`` reach the next object, ``2k+1`` carry it, ``2n`` done.
 
 Version history
-    v0: initial release. Changed in place before any published result (issue 11):
+    v0: initial release. Changed in place by issue 11 (the id was kept):
     objects are placed where no tutor of the layout can stand, so ``n_tutors`` no
     longer moves a fixed layout: every tutor count now gets the placement 4 tutors
     had (unchanged: 4 tutors, and ``two_rooms`` with 1 or 3; e.g. ``open`` with 1
