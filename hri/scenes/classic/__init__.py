@@ -6,6 +6,7 @@ against published results.
 ``classic/windy-gridworld-v0`` Sutton & Barto Example 6.5 (:mod:`.windy`)
 ``classic/random-walk-v0``     Sutton & Barto Example 6.2 (:mod:`.random_walk`)
 ``classic/gridworld-4x3-v0``   Russell & Norvig / CS188 (:mod:`.gridworld`)
+``classic/short-corridor-v0``  Sutton & Barto Example 13.1 (:mod:`.short_corridor`)
 =============================  ==============================================
 
 Each module docstring is the scene's spec (states, actions, rewards, discount);
@@ -55,12 +56,14 @@ from hri.scenes.classic.cliff import CliffWalking, cliff_walking_v0
 from hri.scenes.classic.gridworld import Gridworld4x3, gridworld_4x3_v0
 from hri.scenes.classic.mdp import model_arrays, policy_evaluation, value_iteration
 from hri.scenes.classic.random_walk import RandomWalk, random_walk_v0, true_values
+from hri.scenes.classic.short_corridor import ShortCorridor, short_corridor_v0
 from hri.scenes.classic.windy import WindyGridworld, windy_gridworld_v0
 
 __all__ = [
     "CliffWalking",
     "Gridworld4x3",
     "RandomWalk",
+    "ShortCorridor",
     "TabularOptions",
     "TabularScene",
     "WindyGridworld",
@@ -69,6 +72,7 @@ __all__ = [
     "model_arrays",
     "policy_evaluation",
     "random_walk_v0",
+    "short_corridor_v0",
     "true_values",
     "value_iteration",
     "windy_gridworld_v0",
