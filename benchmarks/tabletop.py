@@ -160,10 +160,9 @@ def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
 
     from agents.imitation.metrics import boundary_f1
     from agents.tabletop import (
-        FRAMES,
         PickPlaceImitation,
-        _default_gmr,
         _default_segmenter,
+        _default_tpgmr,
         segmentation_features,
     )
 
@@ -183,14 +182,16 @@ def bench_imitation(n_demos: int, trials: int) -> dict[str, float]:
         _default_segmenter(5, 0).fit(feats)
         t_hmm = time.process_time() - t0
         t0 = time.process_time()
-        for k, frame in enumerate(FRAMES):  # the same per-phase GMR fits, timed alone
-            rows = []
+        for k in range(learner.n_phases):  # the same per-phase TP-GMR fits, timed alone
+            trajs, frames = [], []
             for d, labels in zip(demos, learner.labels_, strict=True):
                 idx = np.flatnonzero(labels == k)
-                origin = d.object_pos if frame == "object" else d.bin_pos
+                if len(idx) < 2:
+                    continue
                 s = np.linspace(0.0, 1.0, len(idx))
-                rows.append(np.column_stack([s, d.ee_pos[idx] - origin, d.gripper[idx]]))
-            _default_gmr(3, k).fit(rows)
+                trajs.append(np.column_stack([s, d.ee_pos[idx]]))
+                frames.append(PickPlaceImitation._frames(d.object_pos, d.bin_pos, d.ee_pos[0]))
+            _default_tpgmr(learner.n_components, k).fit(trajs, frames)
         t_gmr = time.process_time() - t0
     t0 = time.process_time()
     pred = [learner.segmenter_.boundaries(f) for f in feats]
@@ -259,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"  segmentation      {m['hmm_s']:7.3f} s to fit the HMM on {args.demos} demos, {1000 * m['label_s']:.1f} ms to label one;"
         f" boundary F1 {m['f1']:.3f} (tol 0.1 s)\n"
-        f"  GMR learning      {m['gmr_s']:7.3f} s for the 5 phase GMRs (whole fit {m['fit_s']:.3f} s)"
+        f"  GMR learning      {m['gmr_s']:7.3f} s for the 5 phase TP-GMRs (whole fit {m['fit_s']:.3f} s)"
     )
     print(
         f"  reproduction      {1000 * m['plan_s']:7.1f} ms to plan, {m['exec_s']:.3f} s to execute in pybullet; success {100 * m['success']:.0f} %  (target >= 90 %)"
