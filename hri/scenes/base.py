@@ -188,7 +188,9 @@ class SocialScene(ParallelEnv):
         self._cues_by_rank = sorted(cues, key=lambda c: c.emit_rank)
         self._cues = cues
         # (channel, delay) in emission order: read every step, so built once here
-        self._emitters = [(c, int(getattr(options, c.delay_option))) for c in self._cues_by_rank]
+        self._emitters = [
+            (c, c.name, c.rest, int(getattr(options, c.delay_option))) for c in self._cues_by_rank
+        ]
         # per-tutor body noise, read every cue: looked up once here, not through pydantic each step
         self._noise = {
             c.noise_option: [options.noise(c.noise_option, i) for i in range(options.n_tutors)]
@@ -360,22 +362,20 @@ class SocialScene(ParallelEnv):
         referents = np.asarray(self._referent_positions(), float)
         if self.dim == 2:  # rows as float pairs for the scalar ray math
             referents = referents.tolist()
-        t = self._t
-        bodies = self._bodies
+        t, bodies, seen = self._t, self._bodies, self._seen
         for i, act in tutor_actions:
             body = bodies[i]
-            for channel, delay in self._emitters:
-                value = act[channel.name]
-                if value == channel.rest:
+            for channel, name, rest, delay in self._emitters:
+                value = act[name]
+                if value == rest:
                     continue
                 cue = channel.emit(self, i, body, value, referents)
                 if cue is None:
                     continue
-                due = t + delay
-                if due == t:  # no delay: perceived this very step
-                    channel.perceive(self, self._seen[channel.name], i, cue)
+                if delay == 0:  # perceived this very step
+                    channel.perceive(self, seen[name], i, cue)
                 else:
-                    self._pending.setdefault(due, []).append((channel, i, cue))
+                    self._pending.setdefault(t + delay, []).append((channel, i, cue))
 
     def _finish_step(self, reward: float):
         done = bool(self._task_done())
