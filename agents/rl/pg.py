@@ -243,6 +243,7 @@ class PolicyGradientLearner(Learner):
         self._ep: dict[str, float] = {"return": 0.0, "steps": 0.0, "loss": float("nan")}
 
     def act(self, observation: dict[str, Any]) -> int:
+        self._x = self.flatten(observation)  # the step's state is the observation acted on
         probs = self._probs(self._x)
         cum = np.cumsum(probs)
         a = int(np.searchsorted(cum, self.rng.random() * cum[-1], side="right"))
