@@ -17,7 +17,9 @@ learner (and everything it has learned) carries from stage to stage::
     budget = { demo_episodes = 1, practice_episodes = 60 }
 
 Stage ``k`` of seed ``s`` runs with the scene seed ``s + STAGE_SEED_STRIDE * k``, so
-stages see fresh layouts, and the whole curriculum is a pure function of the seed.
+stages see fresh layouts, and the whole curriculum is a pure function of the seed. Rows
+carry ``seed = s``, ``stage`` and ``stage_seed``. ``hri run`` runs a curriculum file and
+writes each stage's results to ``OUT/STAGE/``.
 """
 
 from __future__ import annotations
@@ -111,5 +113,13 @@ def run_curriculum(stages: list[Stage], seed: int) -> list[RunResult]:
                 f"curriculum stage {stage.name!r}: the robot's observation space differs from the "
                 "first stage's (keep the layout, n_objects and n_tutors the same across stages)"
             )
-        results.append(run_scenario(stage.scenario, seed + STAGE_SEED_STRIDE * k, learner=learner))
+        stage_seed = seed + STAGE_SEED_STRIDE * k
+        res = run_scenario(
+            stage.scenario, stage_seed, run_id=f"{stage.scenario.name}-s{seed}", learner=learner
+        )
+        for (
+            row
+        ) in res.rows:  # rows name the curriculum's seed; the stage's own scene seed beside it
+            row.update(seed=seed, stage=stage.name, stage_seed=stage_seed)
+        results.append(res)
     return results

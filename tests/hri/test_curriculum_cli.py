@@ -1,0 +1,61 @@
+"""hri run on a curriculum: every stage by one learner, per-stage results, resume without rerunning."""
+
+from __future__ import annotations
+
+import csv
+
+from hri.cli import main
+
+CURRICULUM = """
+name = "cur"
+[scene]
+id = "grid/fetch-v0"
+options = { layout = "open", target = "blue cup", object_layout = "random" }
+[[tutors]]
+id = "demonstrator"
+when = "demo"
+[learner]
+id = "combined"
+[budget]
+demo_episodes = 2
+practice_episodes = 4
+max_steps = 60
+[seeds]
+n = 2
+[[curriculum]]
+name = "fetch"
+[[curriculum]]
+name = "put"
+scene = { id = "grid/put-v0" }
+budget = { demo_episodes = 1, practice_episodes = 3 }
+"""
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_hri_run_writes_each_stage_and_resumes(tmp_path, capsys):
+    spec = tmp_path / "cur.toml"
+    spec.write_text(CURRICULUM)
+    out = tmp_path / "out"
+    assert main(["run", str(spec), "--out", str(out), "--quiet"]) == 0
+    fetch, put = rows(out / "fetch" / "episodes.csv"), rows(out / "put" / "episodes.csv")
+    assert len(fetch) == 2 * 6 and len(put) == 2 * 4
+    assert {r["seed"] for r in put} == {"0", "1"}
+    assert all(r["n_skills"] == "2.0" for r in put)  # put starts with fetch's skills
+    assert (out / "put" / "summary.json").is_file()
+    # again: every stage of every seed is done, nothing is rerun or duplicated
+    assert main(["run", str(spec), "--out", str(out), "--quiet"]) == 0
+    assert rows(out / "put" / "episodes.csv") == put
+
+
+def test_a_malformed_curriculum_is_one_line_and_writes_nothing(tmp_path, capsys):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(CURRICULUM.replace('name = "put"', 'name = "put"\nepisodes = 3'))
+    out = tmp_path / "out"
+    assert main(["run", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "curriculum[1]" in err and "unknown key" in err and "Traceback" not in err
+    assert not out.exists()
