@@ -22,6 +22,7 @@ about it.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from typing import Any, Literal
 
@@ -77,8 +78,18 @@ def direction_loglik(angles: np.ndarray, kappa: float, dim: int = 2) -> np.ndarr
     """Log density of a ray at ``angles`` ``(n,)`` (rad) from each mean direction."""
     cos_m1 = np.cos(np.asarray(angles, float)) - 1.0
     if dim == 2:
-        return kappa * cos_m1 - np.log(2.0 * np.pi * special.i0e(kappa))
-    return np.log(kappa) - np.log(2.0 * np.pi) - np.log1p(-np.exp(-2.0 * kappa)) + kappa * cos_m1
+        return kappa * cos_m1 - _log_norm(kappa, dim)
+    return _log_norm(kappa, dim) + kappa * cos_m1
+
+
+@functools.lru_cache(maxsize=64)
+def _log_norm(kappa: float, dim: int) -> float:
+    """The density's constant part: ``log(2 pi I0e(kappa))`` in 2-D (subtracted), the
+    von Mises-Fisher ``log kappa - log 2 pi - log(1 - exp(-2 kappa))`` in 3-D (added).
+    A pure function of ``kappa``, so computed once per concentration, not per ray."""
+    if dim == 2:
+        return np.log(2.0 * np.pi * special.i0e(kappa))
+    return np.log(kappa) - np.log(2.0 * np.pi) - np.log1p(-np.exp(-2.0 * kappa))
 
 
 def _uniform_loglik(dim: int) -> float:
@@ -141,9 +152,7 @@ class ReferentPosterior:
         rays = np.atleast_2d(np.asarray(rays, float))
         total = np.zeros(self.n_referents)
         d = self.dim
-        for row in rays:
-            if row[0] < 0.5:
-                continue
+        for row in rays[rays[:, 0] >= 0.5]:  # the active rows only
             origin, direction = row[1 : 1 + d], row[1 + d : 1 + 2 * d]
             if np.linalg.norm(direction) < 1e-9:
                 continue

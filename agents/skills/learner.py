@@ -117,6 +117,7 @@ class SkillLearner(Learner):
         self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
         self.episode_ = -1
+        self._views: dict[tuple, tuple] = {}  # observation -> (referents, symbolic state, cell)
 
     # -- options ------------------------------------------------------------------
     def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
@@ -251,9 +252,25 @@ class SkillLearner(Learner):
         )
 
     def _perceive(self, observation: dict[str, Any]) -> None:
-        self._refs = grid_referents(observation)
-        self._state = symbolic_state(observation, self._refs) + (self.task_,)
-        self._cell = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
+        objects = np.asarray(observation["objects"])
+        position = np.asarray(observation["position"])
+        holding = int(np.asarray(observation["holding"]).ravel()[0])
+        # what is seen changes only when something moves: parse each distinct view once
+        key = (
+            objects.tobytes(),
+            np.asarray(observation["places"]).tobytes(),
+            position.tobytes(),
+            holding,
+        )
+        seen = self._views.get(key)
+        if seen is None:
+            if len(self._views) >= 4096:
+                self._views.clear()
+            refs = grid_referents(observation)
+            cell = tuple(int(v) for v in position.ravel()[:2])
+            seen = self._views[key] = (refs, symbolic_state(observation, refs), cell)
+        self._refs, state, self._cell = seen
+        self._state = state + (self.task_,)
         self.grounding_.perceive(self._refs, observation.get("point"), observation.get("gaze"))
 
     def act(self, observation: dict[str, Any]) -> int:
