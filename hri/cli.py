@@ -452,7 +452,35 @@ def _on_sigterm(signum: int, frame: Any) -> None:
     raise Terminated(signum)
 
 
+#: the exit status when stdout is closed early (``hri list -v | head -2``): 128 + SIGPIPE,
+#: what a tool killed by SIGPIPE reports, so ``set -o pipefail`` sees the output was cut
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``hri`` command; return its exit status.
+
+    A reader that closes the pipe early (``| head``) ends the command quietly with
+    status :data:`EXIT_BROKEN_PIPE` (141, as for any tool killed by SIGPIPE) and no
+    traceback; stdout is pointed at ``os.devnull`` so the interpreter's final flush
+    cannot fail again. What the command wrote to files (results, locks) is as after
+    any other ending."""
+    try:
+        try:
+            return _main(argv)
+        finally:  # also after --help's SystemExit
+            sys.stdout.flush()  # a buffered write to a closed pipe fails here, not at exit
+    except BrokenPipeError:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):  # pragma: no cover - stdout without a descriptor
+            pass
+        return EXIT_BROKEN_PIPE
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "allow_import", False):
