@@ -21,7 +21,6 @@ from collections.abc import Hashable
 from typing import Literal
 
 import numpy as np
-from scipy import stats
 
 __all__ = ["CREDIT_KINDS", "StepHistory", "credit_weights"]
 
@@ -55,6 +54,8 @@ def credit_weights(
         if shape <= 1.0:
             raise ValueError(f"gamma credit needs shape > 1 (a mode at the lag), got {shape}")
         scale = max(lag, 0.5) / (shape - 1.0)
+        from scipy import stats  # here, not at import: scipy.stats costs ~0.5 s to import
+
         dist = stats.gamma(a=shape, scale=scale)
         last = max(int(np.ceil(dist.ppf(0.99))), lag + 1)
         edges = np.concatenate([[0.0], np.arange(last + 1) + 0.5])

@@ -27,7 +27,7 @@ from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
-from scipy import optimize, special
+from scipy import special
 
 from hri.cues import referent_angles
 
@@ -71,6 +71,8 @@ def kappa_from_sigma(sigma: float, dim: int = 2) -> float:
         return KAPPA_MAX
     if target <= _mean_resultant(lo, dim):
         return lo
+    from scipy import optimize  # here, not at import: scipy.optimize is slow to import
+
     return float(optimize.brentq(lambda k: _mean_resultant(k, dim) - target, lo, hi, xtol=1e-9))
 
 
