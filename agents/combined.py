@@ -81,7 +81,8 @@ class CombinedLearner(TabularLearner):
     """Demonstrations -> HMM skills + imitation prior -> interactive Q-learning with feedback and cues."""
 
     description: ClassVar[str] = (
-        "HMM-segmented imitation prior + Q-learning shaped by feedback (Advise) and cues; parts switchable"
+        "first-round combined learner, Q keyed on absolute cells (memorises one layout): "
+        "HMM imitation prior + Q-learning shaped by feedback and cues"
     )
     Params: ClassVar[type] = CombinedParams
     params: CombinedParams
