@@ -94,7 +94,7 @@ class SkillLearner(Learner):
         size = int(np.ceil(float(np.max(observation_space["position"].high))))
         self.walls_ = WallMap(size)
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
-        self.values_ = OptionValues(p.q_init)
+        self.values_ = OptionValues(p.q_init, p.transfer)
         self.advice_: dict[tuple, float] = {}
         # per task (the relations its demonstrations ended with): the final relations and the
         # objects carried, for shaping
@@ -620,7 +620,7 @@ class SkillLearner(Learner):
             )
         try:
             skills = [Skill(**s) for s in doc["skills"]]
-            values = OptionValues(self.params.q_init)
+            values = OptionValues(self.params.q_init, self.params.transfer)
             for name, table in values.tables().items():
                 table.update({(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc[name]})
             relations = {to_tuples(t): {to_tuples(r) for r in rs} for t, rs in doc["relations"]}

@@ -83,4 +83,9 @@ class SkillParams(LearnerParams):
     subgoal_bonus: float = Field(
         0.2, ge=0.0, description="potential per demonstrated relation reached (shaping)"
     )
+    transfer: bool = Field(
+        False,
+        description="a task never demonstrated before starts from the values other tasks learned "
+        "about the same options (off: from q_init; skills and walls carry over either way)",
+    )
     option_timeout: int = Field(60, ge=1, le=10_000, description="steps before an option gives up")

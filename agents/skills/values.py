@@ -68,11 +68,14 @@ def local_state(state: tuple, okey: tuple) -> tuple:
 
 class OptionValues:
     """``Q(state, option)`` with back-off: a state never met reads the value learned where the
-    option was about the same thing in this task (``local``), then in any task (``shared``,
-    what transfers), then ``q_init``. Every update writes all three levels."""
+    option was about the same thing in this task (``local``), then, with ``transfer``, in any
+    task (``shared``), then ``q_init``. Every update writes all three levels. Transfer is off
+    by default: on the curriculum fetch -> put -> sort it made sort fail 16.4 practice
+    episodes against 2.2 from scratch (5 seeds), and 1.4 without it."""
 
-    def __init__(self, q_init: float = 0.0) -> None:
+    def __init__(self, q_init: float = 0.0, transfer: bool = False) -> None:
         self.q_init = q_init
+        self.transfer = transfer  # False: a new task starts from q_init, not other tasks' values
         self.full: dict[tuple, float] = {}
         self.local: dict[tuple, float] = {}
         self.shared: dict[tuple, float] = {}
@@ -86,7 +89,11 @@ class OptionValues:
             about = local_state(state, okey)
             v = self.local.get((about, okey))
             if v is None:
-                v = self.shared.get((about[:-1], okey), self.q_init)
+                v = (
+                    self.shared.get((about[:-1], okey), self.q_init)
+                    if self.transfer
+                    else self.q_init
+                )
         return v
 
     def update(self, state: tuple, okey: tuple, target: float, alpha: float) -> None:

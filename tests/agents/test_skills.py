@@ -223,7 +223,7 @@ def test_values_back_off_to_what_the_option_is_about_then_to_any_task():
 
     cup, home, ball = ("object", 2, 2), ("place", 3), ("object", 0, 0)
     fetch, put = ((cup, home),), ((cup, ("place", 1)),)
-    values = OptionValues(q_init=0.0)
+    values = OptionValues(q_init=0.0, transfer=True)
     pick_cup = ("object:a5:empty", cup)
     values.update((None, (), (), fetch), pick_cup, target=1.0, alpha=0.5)
     assert values.value((None, (), (), fetch), pick_cup) == 0.5
@@ -235,6 +235,10 @@ def test_values_back_off_to_what_the_option_is_about_then_to_any_task():
     values.update((None, (), (), put), pick_cup, target=-1.0, alpha=1.0)
     assert values.value((None, (), (), put), pick_cup) == -1.0
     assert values.value((None, (), (), fetch), pick_cup) == 0.5
+    # without transfer a task never met starts from q_init
+    closed = OptionValues(q_init=0.0)
+    closed.update((None, (), (), fetch), pick_cup, target=1.0, alpha=0.5)
+    assert closed.value((None, (), (), put), pick_cup) == 0.0
 
 
 def test_cue_trust_grows_when_the_cued_referent_pays_off_and_sets_the_strength():
