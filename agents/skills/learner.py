@@ -11,8 +11,9 @@ Pipeline (every part switchable for ablations, :class:`~agents.skills.params.Ski
             + potential-based shaping by the demonstrations' relations reached
     feedback: lands on the option that was running at the credited step
               (Advise policy shaping or reward shaping) and, within the episode, on its binding
-    cues: the pointing/gaze posterior over referents multiplies the option policy; when another
-          referent becomes far more likely, the running option is interrupted (re-binding)
+    cues: the pointing/gaze posterior ranks the referents a chosen skill may bind to, weighted
+          by how often cued referents paid off (agents.skills.grounding); when another referent
+          becomes far more likely, the running skill is re-bound
     navigation: a wall map learned from every move (agents.skills.navigation)
 
 What it keeps (values, advice, skills, walls) is the same whichever cells the objects occupy,
@@ -54,6 +55,16 @@ REQUIRED_KEYS = frozenset({"position", "holding", "objects", "places"})
 
 def demonstrated_step(observation: dict[str, Any]) -> bool:
     return int(observation.get("demonstrated", 0)) == 1
+
+
+def walk_key(kind: str, referent: tuple) -> tuple:
+    """The option key of the innate walk to ``referent`` (of ``kind`` object or place)."""
+    return (f"walk:{kind}", referent)
+
+
+def act_key(action: int) -> tuple:
+    """The option key of the primitive ``action`` done where the robot stands."""
+    return (f"act:a{action}", None)
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -109,7 +120,6 @@ class SkillLearner(Learner):
         self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
         self.history = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
-        self.n_referents = int(n_ref)
         cues = None
         if p.use_cues:
             dim = (observation_space["point"].shape[1] - 1) // 2
@@ -120,14 +130,23 @@ class SkillLearner(Learner):
         self._views: dict[tuple, tuple] = {}  # observation -> (referents, symbolic state, cell)
 
     # -- options ------------------------------------------------------------------
+    def _replaced_walks(self) -> set[str]:
+        """Innate walks a learned skill of their kind replaces: that skill walks to its referent
+        and acts, while a bare walk changes nothing the values see (its value is ever close to
+        the best, so any bias would make the robot wander)."""
+        taught = {s.referent_kind for s in self.skills_ if s.learned}
+        return {
+            s.name
+            for s in self.skills_
+            if not s.learned and s.end_action is None and s.referent_kind in taught
+        }
+
     def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
         held = state[0]
-        # a learned skill walks to its referent and acts: it replaces the innate walk of its kind
-        # (a bare walk changes nothing the values see, so its value is ever close to the best)
-        taught = {s.referent_kind for s in self.skills_ if s.learned}
+        replaced = self._replaced_walks()
         out = []
         for skill in self.skills_:
-            if not skill.learned and skill.end_action is None and skill.referent_kind in taught:
+            if skill.name in replaced:
                 continue
             if (skill.needs == "empty" and held is not None) or (
                 skill.needs == "holding" and held is None
@@ -147,6 +166,13 @@ class SkillLearner(Learner):
     def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
         return np.array([self.values_.value(state, o.key) for o in options])
 
+    def _scores(self, state: tuple, options: list[Option]) -> np.ndarray:
+        """``Q(s, o)`` plus the cues' evidence for each option's binding."""
+        scores = self._q(state, options)
+        if self.params.cue_scale > 0 and self.grounding_.active:
+            scores = scores + self.grounding_.strength() * self.grounding_.bias(options)
+        return scores
+
     def option_probs(self, state: tuple, options: list[Option]) -> np.ndarray:
         """``(len(options),)`` the distribution an option is drawn from in ``state``.
 
@@ -155,9 +181,7 @@ class SkillLearner(Learner):
         Advise then multiplies by the feedback's probability that ``o`` is right.
         """
         p = self.params
-        scores = self._q(state, options)
-        if p.cue_scale > 0 and self.grounding_.active:
-            scores = scores + self.grounding_.strength() * self.grounding_.bias(options)
+        scores = self._scores(state, options)
         probs = (
             softmax_probs(scores, p.temperature)
             if p.exploration == "softmax"
@@ -224,10 +248,7 @@ class SkillLearner(Learner):
         ]
         if len(same) < 2:
             return
-        scores = self._q(self._state, same) + self.grounding_.strength() * self.grounding_.bias(
-            same
-        )
-        best = same[int(np.argmax(scores))]
+        best = same[int(np.argmax(self._scores(self._state, same)))]
         if best.key == run.option.key:
             return
         self._ep["rebinds"] += 1
@@ -291,7 +312,8 @@ class SkillLearner(Learner):
     def observe(self, observation, reward, terminated, truncated, info) -> None:
         a = executed_action(observation, info, self._proposed)
         before = (self._state, self._refs, self._cell)
-        if self._run is not None and not demonstrated_step(observation):
+        demonstrated = demonstrated_step(observation)
+        if self._run is not None and not demonstrated:
             cued = self.grounding_.cued()
             self._run.cued = cued if cued is not None else self._run.cued
         if symbolic_held(observation) != before[0][0]:
@@ -299,9 +321,9 @@ class SkillLearner(Learner):
             self.grounding_.reset()
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
-        demonstrated = int(observation.get("demonstrated", 0)) == 1
         r = float(reward)
         if demonstrated:
+            self._feats.append(demo_features(observation))  # what the HMM will segment
             self._demo_steps.append(
                 DemoStep(
                     before[2],
@@ -331,7 +353,6 @@ class SkillLearner(Learner):
             )
             if ended or terminated or truncated:
                 self._finish(terminal=bool(terminated))
-        self._feats.append(demo_features(observation))
         self._learn_from_feedback(observation)
         self._ep["return"] += r
         self._ep["steps"] += 1
@@ -363,7 +384,7 @@ class SkillLearner(Learner):
         if self._demo_steps:
             self._recognise_task(self._demo_steps)
             self.demos_.append(self._demo_steps)
-            self.demo_features_.append(np.array(self._feats[: len(self._demo_steps) + 1]))
+            self.demo_features_.append(np.array(self._feats))
             self._learn_from_demos()
 
     def _recognise_task(self, steps: list[DemoStep]) -> None:
@@ -412,23 +433,25 @@ class SkillLearner(Learner):
         if not interrupted and opt.skill.learned and run.arrival is not None:
             a_state, a_refs, a_cell, a_ret, a_tau = run.arrival
             if a_tau > 0:
-                walk = self._walk_key(opt)
                 self._update(
                     run.state,
-                    walk,
+                    walk_key(opt.skill.referent_kind, opt.referent.key),
                     a_ret,
                     a_tau,
                     a_state,
                     self._available(a_state, a_refs, a_cell),
                     False,
                 )
-            act = (f"act:a{opt.skill.end_action}", None)
             step_ret = (run.ret - a_ret) / p.gamma**a_tau
-            self._update(a_state, act, step_ret, run.tau - a_tau, self._state, options, terminal)
-
-    @staticmethod
-    def _walk_key(opt: Option) -> tuple:
-        return (f"walk:{opt.skill.referent_kind}", opt.referent.key)
+            self._update(
+                a_state,
+                act_key(opt.skill.end_action),
+                step_ret,
+                run.tau - a_tau,
+                self._state,
+                options,
+                terminal,
+            )
 
     # -- imitation ----------------------------------------------------------------
     def _learn_from_demos(self) -> None:
@@ -527,11 +550,10 @@ class SkillLearner(Learner):
             at_ref = self._available(last.state, last.refs, last.cell)
             if walk_tau > 0:
                 walk_ret = ret - g**walk_tau * last.reward
-                walk = (f"walk:{seg.referent_kind}", seg.referent)
                 out.append(
                     (
                         first.state,
-                        walk,
+                        walk_key(seg.referent_kind, seg.referent),
                         walk_ret,
                         walk_tau,
                         last.state,
@@ -541,9 +563,17 @@ class SkillLearner(Learner):
                         skill is None,
                     )
                 )
-            act = (f"act:a{seg.end_action}", None)
             out.append(
-                (last.state, act, last.reward, 1, *nxt, last.terminated, at_ref, skill is None)
+                (
+                    last.state,
+                    act_key(seg.end_action),
+                    last.reward,
+                    1,
+                    *nxt,
+                    last.terminated,
+                    at_ref,
+                    skill is None,
+                )
             )
         return out
 
@@ -572,8 +602,7 @@ class SkillLearner(Learner):
 
     def describe(self) -> dict[str, Any]:
         """What was learned, for people: skills, the demonstrations' segments, the best options."""
-        taught = {s.referent_kind for s in self.skills_ if s.learned}
-        hidden = {s.name for s in self.skills_ if not s.learned and s.referent_kind in taught}
+        hidden = self._replaced_walks()
         best: dict[Hashable, tuple[tuple, float]] = {}
         for (state, okey), v in self.values_.full.items():
             if okey[0] in hidden:  # walks a learned skill replaces are never offered
@@ -634,8 +663,7 @@ class SkillLearner(Learner):
         self.skills_, self.values_, self.advice_ = skills, values, advice
         self.relations_, self.carried_ = relations, carried
         self.task_ = to_tuples(doc.get("task"))
-        self.walls_.blocked = blocked
-        self.walls_._dist.clear()
+        self.walls_.restore(blocked)
         self.episode_ = int(doc["episodes"]) - 1
         self.n_demos_loaded_ = int(doc.get("n_demos", 0))
         self.grounding_.agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]

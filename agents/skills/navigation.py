@@ -49,6 +49,11 @@ class WallMap:
                 self.blocked[y, x, action] = True
                 self._dist.clear()  # a new wall changes paths to every goal
 
+    def restore(self, blocked: np.ndarray) -> None:
+        """Take the blocked moves ``(size, size, 5)`` of a saved map (paths recomputed)."""
+        self.blocked = np.asarray(blocked, dtype=bool)
+        self._dist.clear()
+
     def distances(self, goal: tuple[int, int]) -> np.ndarray:
         """``(size, size)`` steps from each cell to ``goal`` over known-open moves (-1: no path)."""
         goal = (int(goal[0]), int(goal[1]))
