@@ -28,13 +28,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from hri import registry
 from hri.errors import ScenarioError
-from hri.make import scene_factory
-from hri.runner import RunResult, run_scenario
+from hri.runner import RunResult, make_learner, run_scenario
 from hri.scenario import Scenario, read_toml, scenario_from_dict
+from hri.session import TutorSession
 
 __all__ = [
     "STAGE_SEED_STRIDE",
@@ -94,20 +91,18 @@ def load_curriculum(path: str | Path) -> list[Stage]:
 
 
 def run_curriculum(stages: list[Stage], seed: int) -> list[RunResult]:
-    """Run every stage in order with one learner; one :class:`RunResult` per stage."""
-    first = stages[0].scenario
-    learner = registry.load("hri.learners", first.learner.id)(**first.learner.params)
-    scene = scene_factory(first.scene.id)(**{**first.scene.options, "n_tutors": len(first.tutors)})
-    root = np.random.SeedSequence(seed).spawn(3)[2]  # the learner's stream, as run_scenario's
-    learner.setup(
-        scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(root)
-    )
-    scene.close()
+    """Run every stage in order with one learner; one :class:`RunResult` per stage.
+
+    The learner is set up as ``run_scenario`` sets up the first stage's own (the same seed
+    stream), so a one-stage curriculum is that stage's ``hri run``."""
+    session = TutorSession.from_scenario(stages[0].scenario)
+    learner = make_learner(stages[0].scenario, session.scene, session.seed(seed))
+    session.close()
     results = []
     for k, stage in enumerate(stages):
-        space = scene_factory(stage.scenario.scene.id)(
-            **{**stage.scenario.scene.options, "n_tutors": len(stage.scenario.tutors)}
-        ).observation_space("robot")
+        probe = TutorSession.from_scenario(stage.scenario)
+        space = probe.scene.observation_space("robot")
+        probe.close()
         if space != learner.observation_space:
             raise ScenarioError(
                 f"curriculum stage {stage.name!r}: the robot's observation space differs from the "

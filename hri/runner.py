@@ -102,7 +102,7 @@ def run_scenario(
     session = TutorSession.from_scenario(scenario, **render)
     learner_seed = session.seed(seed)
     if learner is None:
-        learner = _make_learner(scenario, session.scene, learner_seed)
+        learner = make_learner(scenario, session.scene, learner_seed)
     _give_model(learner, scenario, session.scene)
     budget = scenario.budget
     rows: list[dict[str, Any]] = []
@@ -127,7 +127,7 @@ def run_scenario(
     return RunResult(rows, summary, demos)
 
 
-def _make_learner(scenario: Scenario, scene: Any, seed: np.random.SeedSequence) -> Learner:
+def make_learner(scenario: Scenario, scene: Any, seed: np.random.SeedSequence) -> Learner:
     """The scenario's learner, set up on the robot's spaces."""
     learner = registry.load("hri.learners", scenario.learner.id)(**scenario.learner.params)
     learner.setup(
