@@ -59,7 +59,7 @@ def ppo(steps: int, seed: int) -> float | None:
             action, _ = model.predict(obs, deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
-        successes += bool(info.get("success", terminated))
+        successes += bool(terminated)  # the grid terminates only when the task is done
         obs, info = env.reset()
     print(f"PPO seed {seed}: {steps} steps in {took:.0f} s; test success {successes}/100")
     return successes / 100

@@ -48,9 +48,10 @@ def spec_with_seeds(n: int, out: Path) -> Path:
     return path
 
 
-def score(run) -> int:
-    etc = episodes_to_criterion(run.numeric("success"))
-    return run.budget + 1 if etc is None else etc
+def score(successes, budget: int) -> int:
+    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
+    etc = episodes_to_criterion(successes)
+    return budget + 1 if etc is None else etc
 
 
 def study_table(out: Path) -> None:
@@ -62,7 +63,7 @@ def study_table(out: Path) -> None:
         layout = str(cell["params"].get("scene.options.layout", "?"))
         entry = cells.setdefault((task, layout), {})
         entry[cell["condition"]] = [
-            [score(r) for r in runs],
+            [score(r.numeric("success"), r.budget) for r in runs],
             [float(np.mean(r.numeric("success")[-20:])) for r in runs],
             np.mean([[np.nansum(r.numeric(c)) for c in EFFORT_COLUMNS] for r in runs], axis=0),
             runs[0].budget,
@@ -121,14 +122,16 @@ def curriculum_table(n_seeds: int) -> None:
     for seed in range(n_seeds):
         results = run_curriculum(stages, seed)
         for name, res in zip(names, results, strict=True):
-            after[name].append(_etc(res.rows))
+            after[name].append(score([r["success"] for r in res.rows], len(res.rows)))
             fails_after[name].append(_practice_failures(res.rows))
         revisit.append(
             float(np.mean([r["success"] for r in results[-1].rows if r["kind"] == "practice"]))
         )
         for k, stage in enumerate(stages[1:3], start=1):  # put and sort from scratch
             alone = run_curriculum([stage], seed + 7919 * k)
-            scratch[stage.name].append(_etc(alone[0].rows))
+            scratch[stage.name].append(
+                score([r["success"] for r in alone[0].rows], len(alone[0].rows))
+            )
             fails_scratch[stage.name].append(_practice_failures(alone[0].rows))
     print(f"\ncurriculum {' -> '.join(names)} ({n_seeds} seeds; medians)")
     for name in names[1:3]:
@@ -151,11 +154,6 @@ def curriculum_table(n_seeds: int) -> None:
 
 def _practice_failures(rows) -> int:
     return sum(1 for r in rows if r["kind"] == "practice" and not r["success"])
-
-
-def _etc(rows) -> int:
-    etc = episodes_to_criterion([r["success"] for r in rows])
-    return len(rows) + 1 if etc is None else etc
 
 
 def main() -> None:
