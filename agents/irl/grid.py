@@ -31,13 +31,14 @@ from gymnasium import spaces
 from pydantic import Field
 from scipy.special import logsumexp
 
+from agents.rl.cues import GRID_MOVES
 from agents.rl.learner import executed_action
 from hri.learner_api import Learner, LearnerParams
 
 __all__ = ["GridAbstraction", "GridMaxEntIRLLearner", "GridMaxEntIRLParams"]
 
 WAIT, NORTH, SOUTH, WEST, EAST, PICK, PLACE = range(7)
-MOVES = {NORTH: (0, -1), SOUTH: (0, 1), WEST: (-1, 0), EAST: (1, 0)}
+MOVES = GRID_MOVES  # the one table of grid moves (agents.rl.cues)
 
 
 class GridAbstraction:

@@ -17,10 +17,12 @@ from collections import deque
 
 import numpy as np
 
+from agents.rl.cues import GRID_MOVES
+
 __all__ = ["MOVES", "WallMap"]
 
 #: grid move actions -> cell displacement (x, y), y growing downward (hri.scenes.grid.ACTIONS)
-MOVES: dict[int, tuple[int, int]] = {1: (0, -1), 2: (0, 1), 3: (-1, 0), 4: (1, 0)}
+MOVES = GRID_MOVES
 UNREACHABLE = -1
 
 
