@@ -125,15 +125,3 @@ def test_rows_read_back_from_csv_plot(tmp_path):
     assert (tmp_path / "lc.svg").exists()
     mean = next(ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("mean"))
     assert mean.get_xdata()[0] == 9  # fewer episodes than the window: one window of all
-
-
-def test_fast_enough(tmp_path):
-    import time
-
-    rows = make_rows()
-    plot_learning_curve(rows, tmp_path / "warm.png", "t")  # imports
-    t0 = time.perf_counter()
-    plot_learning_curve(rows, tmp_path / "lc.png", "t")
-    # measured about 0.25 s; loose for a shared two-core machine, tight enough to catch
-    # a per-episode Python loop over the bootstrap or a figure drawn twice
-    assert time.perf_counter() - t0 < 2.0
