@@ -22,6 +22,7 @@ __all__ = [
     "angle_between",
     "cue_space",
     "feedback_index",
+    "feedback_value",
     "noisy_direction",
     "noisy_ray_2d",
     "ray_to",
@@ -35,9 +36,35 @@ FEEDBACK_VALUES = (-1, 0, +1)
 NO_REFERENT = 0
 
 
-def feedback_index(value: int) -> int:
-    """The tutor-action index of an evaluative value in {-1, 0, +1}."""
-    return FEEDBACK_VALUES.index(int(np.sign(value)))
+def feedback_index(value: float, levels: int = 1) -> int:
+    """The tutor-action index of an evaluative value in [-1, 1] (intensity ``|value|``).
+
+    ``levels`` (the scene's ``feedback_levels``) is how many magnitudes each sign has:
+    1 is binary feedback (indices 0: -1, 1: none, 2: +1; any nonzero value becomes its
+    sign). With ``L`` levels the magnitude is rounded to ``k / L``, ``k = 1..L`` (at least
+    ``1 / L``): ``k = L`` keeps the binary indices, ``k < L`` is index ``3 + 2 (k - 1)``
+    (positive) or ``4 + 2 (k - 1)`` (negative), so a binary tutor's actions mean the same
+    in every scene (see :func:`feedback_value`).
+    """
+    v = float(value)
+    if v == 0.0:
+        return 1
+    if levels <= 1:
+        return 2 if v > 0 else 0
+    k = min(levels, max(1, round(abs(v) * levels)))
+    if k == levels:
+        return 2 if v > 0 else 0
+    return 3 + 2 * (k - 1) + (0 if v > 0 else 1)
+
+
+def feedback_value(index: int, levels: int = 1) -> float:
+    """The evaluative value in [-1, 1] of a feedback action index (inverse of
+    :func:`feedback_index`); the action space has ``2 * levels + 1`` indices."""
+    if index < 3:
+        return float(FEEDBACK_VALUES[index])
+    j = index - 3
+    k = j // 2 + 1
+    return (k if j % 2 == 0 else -k) / levels
 
 
 def cue_space(n_tutors: int, dim: int, extent: float) -> spaces.Box:

@@ -139,6 +139,7 @@ class TutorSession:
             options["max_cycles"] = max_steps
         factory = scene_factory(scene_id)
         options.update(_body_noise(factory, options, seats))
+        options.update(_feedback_levels(options, seats))
         return cls(factory(**options), seats, demo_episodes=demo_episodes)
 
     @classmethod
@@ -288,3 +289,20 @@ def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) ->
             per = base if isinstance(base, list) else [base] * len(seats)
             out[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]
     return out
+
+
+def _feedback_levels(options: dict[str, Any], seats: Sequence[Seat]) -> dict[str, Any]:
+    """The scene's ``feedback_levels`` where a tutor grades its feedback: every graded tutor
+    and the scene must agree (an index means ``k / L``); binary tutors work with any ``L``."""
+    graded = [(s.name, int(s.tutor.feedback_levels())) for s in seats]
+    graded = [(name, n) for name, n in graded if n > 1]
+    levels = {n for _, n in graded}
+    if "feedback_levels" in options and int(options["feedback_levels"]) > 1:
+        levels.add(int(options["feedback_levels"]))
+    if len(levels) > 1:
+        raise OptionError(
+            f"feedback_levels: tutors {graded} and the scene option "
+            f"{options.get('feedback_levels', 1)} disagree; graded tutors and the scene must "
+            "use one number of levels"
+        )
+    return {"feedback_levels": levels.pop()} if levels and graded else {}

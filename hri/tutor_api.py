@@ -120,6 +120,15 @@ class Tutor:
         """
         return {}
 
+    def feedback_levels(self) -> int:
+        """Magnitudes per sign of this tutor's graded feedback (1: binary, the default).
+
+        A tutor that grades its feedback (prosody-like intensity) writes it with
+        ``hri.cues.feedback_index(value, levels)``; the tutor session gives the scene
+        ``feedback_levels = levels`` so that the indices mean the same to both.
+        """
+        return 1
+
 
 def body_options_of(tutor: Any, name: str | None = None) -> dict[str, float]:
     """A tutor's :meth:`Tutor.body_options`, validated (``{}`` if it has none).

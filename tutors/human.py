@@ -45,6 +45,12 @@ Feedback (what is said)
     of (recent optimality - expected optimality), see
     :class:`tutors.teacher_model.ImprovementTracker`.
 
+    ``feedback_levels`` and ``intensity_*``: graded, prosody-like feedback -- how
+    strongly "good" or "bad" is said, with a right label said with more conviction
+    than a mistaken one and praise louder than blame; sources in
+    :mod:`tutors.intensity`. ``feedback_levels = 1`` (the default) is binary feedback
+    and draws nothing.
+
 Attention (whether anything is shown)
     ``attention_initial``, ``fatigue_tau``, ``attention_floor``: the chance of
     attending at a step is ``max(floor, initial * exp(-session_steps / tau))``,
@@ -98,6 +104,7 @@ from pydantic import Field, model_validator
 
 from hri.tutor_api import Tutor, TutorParams, no_cue
 from tutors.demonstrator import PathFollower
+from tutors.intensity import Intensity
 from tutors.observation import evaluation, feedback_action, next_referent, other_referent
 from tutors.schedule import CueSchedule
 from tutors.teacher_model import DelayedLabels, ImprovementTracker, attention, draw_delay, label
@@ -146,6 +153,27 @@ class HumanParams(TutorParams):
     guidance_feedback: bool = Field(
         False,
         description="on a guidance step also say +1 about the referent shown (future-directed reward, Thomaz & Breazeal 2008)",
+    )
+    feedback_levels: int = Field(
+        1,
+        ge=1,
+        le=20,
+        description="magnitudes per sign of graded feedback (1: binary; the scene gets the same)",
+    )
+    intensity_right: float = Field(
+        0.8, **_P, description="mean magnitude of a right label (Brennan & Williams 1995)"
+    )
+    intensity_wrong: float = Field(
+        0.4, **_P, description="mean magnitude of a mistaken label (Brennan & Williams 1995)"
+    )
+    intensity_noise: float = Field(
+        0.2, ge=0.0, le=2.0, description="std of a label's magnitude around its mean"
+    )
+    intensity_positive_bias: float = Field(
+        0.1,
+        ge=0.0,
+        le=1.0,
+        description="praise this much louder, blame this much softer (Thomaz & Breazeal 2008)",
     )
     policy_dependent: bool = Field(
         False,
@@ -254,10 +282,20 @@ class HumanTutor(Tutor):
         self._improvement = ImprovementTracker(
             p.policy_fast_rate, p.policy_slow_rate, p.policy_margin
         )
+        self._intensity = Intensity(
+            p.feedback_levels,
+            p.intensity_right,
+            p.intensity_wrong,
+            p.intensity_noise,
+            p.intensity_positive_bias,
+        )
         #: steps acted over the whole run (drives fatigue); persists across episodes
         self.session_steps = 0
         self._t = 0
         self._referent = 0
+
+    def feedback_levels(self) -> int:
+        return self.params.feedback_levels
 
     def body_options(self) -> dict[str, float]:
         return {"point_noise": self.params.point_noise, "gaze_noise": self.params.gaze_noise}
@@ -276,13 +314,15 @@ class HumanTutor(Tutor):
         self._t = 0
         self._referent = 0
 
-    def _decide_label(self, value: int) -> int:
-        """From the true evaluation (+1/-1) to what the person decides to say (0: nothing)."""
+    def _decide_label(self, value: int) -> float:
+        """From the true evaluation (+1/-1) to what the person decides to say (0: nothing),
+        with its intensity when feedback is graded."""
         p, rng = self.params, self.rng
+        truth = value
         value = label(value, p.consistency, p.likelihood, rng)
         if value < 0 and rng.random() < p.positive_bias:
             value = 0 if p.bias_mode == "suppress" else 1
-        return value
+        return self._intensity.say(value, value == truth, rng)
 
     def act(self, observation: dict[str, Any]) -> dict[str, int]:
         p, rng = self.params, self.rng
@@ -323,7 +363,7 @@ class HumanTutor(Tutor):
         if guiding and p.guidance_feedback:
             action["feedback"] = feedback_action(+1)  # future-directed; queued labels wait a step
         else:
-            action["feedback"] = feedback_action(self._labels.pop(self._t))
+            action["feedback"] = feedback_action(self._labels.pop(self._t), p.feedback_levels)
 
         self._t += 1
         self.session_steps += 1

@@ -37,9 +37,10 @@ def evaluation(observation: dict[str, Any]) -> int:
     return {NONE: 0, OPTIMAL: +1, NOT_OPTIMAL: -1}[flag]
 
 
-def feedback_action(value: int) -> int:
-    """The ``feedback`` action index of an evaluative value in {-1, 0, +1}."""
-    return feedback_index(value)
+def feedback_action(value: float, levels: int = 1) -> int:
+    """The ``feedback`` action index of an evaluative value in [-1, 1] (``levels``: the
+    scene's ``feedback_levels``; 1 is binary, every nonzero value its sign)."""
+    return feedback_index(value, levels)
 
 
 def next_referent(observation: dict[str, Any]) -> int:

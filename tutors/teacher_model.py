@@ -82,10 +82,10 @@ class DelayedLabels:
     def __len__(self) -> int:
         return len(self._queue)
 
-    def push(self, value: int, due: int) -> None:
+    def push(self, value: float, due: int) -> None:
         self._queue.append((due, value))
 
-    def pop(self, now: int) -> int:
+    def pop(self, now: int) -> float:
         for i, (due, value) in enumerate(self._queue):
             if due <= now:
                 del self._queue[i]

@@ -241,7 +241,7 @@ class DQNLearner(Learner):
         ring (capacity smaller than the lag) or from before this episode is skipped.
         """
         p = self.params
-        h = float(np.sum(np.sign(np.asarray(observation.get("feedback", ()), float))))
+        h = float(np.sum(np.clip(np.asarray(observation.get("feedback", ()), float), -1.0, 1.0)))
         if h != 0.0 and len(self._slots) > p.feedback_lag and len(self.buffer) > p.feedback_lag:
             self.buffer.r[self._slots[-1 - p.feedback_lag]] += p.feedback_beta * h
 

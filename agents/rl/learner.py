@@ -270,7 +270,8 @@ class TabularLearner(Learner):
                 self._ep["feedback_received"] += 1
                 credited = self.history.credited(self.credit_)
                 if credited:
-                    self.strategy.give(credited, float(np.sign(h)), self.td)
+                    # the signal with its intensity (graded feedback); binary: exactly +-1
+                    self.strategy.give(credited, float(np.clip(h, -1.0, 1.0)), self.td)
         if self.cues_ is not None:
             self._update_cues(observation)
         self._ep["return"] += float(reward)

@@ -364,7 +364,7 @@ class SkillLearner(Learner):
             if h == 0.0:
                 continue
             self._ep["feedback_received"] += 1
-            sign = float(np.sign(h))
+            sign = float(np.clip(h, -1.0, 1.0))  # graded feedback keeps its intensity
             for entry, _, w in self.history.credited(self.credit_):
                 if entry is None:
                     continue

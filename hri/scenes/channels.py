@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from hri.cues import FEEDBACK_VALUES, cue_space
+from hri.cues import cue_space, feedback_value
 from hri.errors import PluginLoadError
 
 if TYPE_CHECKING:
@@ -198,10 +198,13 @@ class GazeChannel(RayChannel):
 
 
 class FeedbackChannel(CueChannel):
-    """Evaluative feedback: index into :data:`~hri.cues.FEEDBACK_VALUES` (0: -1, 1: none, 2: +1).
+    """Evaluative feedback with an intensity: index -> value by :func:`~hri.cues.feedback_value`.
 
-    It judges the robot action the tutor saw; the robot perceives one value
-    in {-1, 0, +1} per tutor after ``feedback_delay`` steps.
+    With the scene's ``feedback_levels = 1`` (the default) it is binary: 0 is -1, 1 none,
+    2 +1. With ``L`` levels the space has ``2 L + 1`` indices and a value is ``+-k / L``
+    (prosody-like graded feedback, :func:`~hri.cues.feedback_index`). It judges the robot
+    action the tutor saw; the robot perceives one value in [-1, 1] per tutor after
+    ``feedback_delay`` steps (0: none); effort counts one label by its sign.
     """
 
     name = "feedback"
@@ -213,7 +216,7 @@ class FeedbackChannel(CueChannel):
     emit_rank = 2
 
     def action_space(self, scene: SocialScene) -> spaces.Discrete:
-        return spaces.Discrete(len(FEEDBACK_VALUES))
+        return spaces.Discrete(2 * scene.options.feedback_levels + 1)
 
     def percept_space(self, scene: SocialScene) -> spaces.Box:
         return spaces.Box(-1.0, 1.0, (scene.options.n_tutors,), np.float32)
@@ -221,7 +224,7 @@ class FeedbackChannel(CueChannel):
     def emit(
         self, scene: SocialScene, tutor: int, body: TutorBody, value: int, referents: Any
     ) -> Any | None:
-        fb = FEEDBACK_VALUES[value]
+        fb = feedback_value(value, scene.options.feedback_levels)
         if fb == 0:
             return None
         scene.count_effort(tutor, "feedback_pos" if fb > 0 else "feedback_neg")

@@ -29,6 +29,12 @@ class SceneOptions(BaseModel):
         0, ge=0, le=50, description="steps before a pointing/gaze cue is perceived"
     )
     feedback_delay: int = Field(0, ge=0, le=50, description="steps before feedback is perceived")
+    feedback_levels: int = Field(
+        1,
+        ge=1,
+        le=20,
+        description="magnitudes per sign of graded feedback (1: binary +-1; L: +-k/L, k = 1..L)",
+    )
     max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
     render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
         None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"

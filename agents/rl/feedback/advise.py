@@ -8,7 +8,9 @@ teacher's consistency ``C`` (probability a label is right) give::
     P(a optimal | feedback) = C**delta / (C**delta + (1 - C)**delta)       (eq. 2)
                             = sigmoid(delta * log(C / (1 - C)))
 
-and the action distribution is the product with the RL policy,
+Graded feedback (an intensity ``|h| <= 1``) counts as ``|h|`` of a label: the teacher's
+confidence (binary feedback counts 1, as in the paper). The action distribution is the
+product with the RL policy,
 ``pi(a) ∝ pi_Q(a) * P(a optimal | feedback)`` (eq. 3; pi_Q is Boltzmann of Q
 in the paper, here whatever exploration rule the learner uses).
 
@@ -98,8 +100,13 @@ class PolicyShaping(FeedbackStrategy):
         return float(np.clip(rate, C_MIN, C_MAX))
 
     def give(self, credited: Credited, h: float, td: TDControl) -> None:
+        """One label ``h`` in [-1, 1]: its sign says right or wrong, its magnitude how sure
+        the teacher was (graded feedback as confidence), so it counts ``|h|`` labels in
+        ``delta``; binary feedback counts one."""
         super().give(credited, h, td)
         sign = float(np.sign(h))
+        weight_h = abs(float(h))
+        credited = [(s, a, w * weight_h) for s, a, w in credited]
         for state, action, weight in credited:
             if self.estimate == "self_agreement":
                 same, other = (self.pos_, self.neg_) if sign > 0 else (self.neg_, self.pos_)

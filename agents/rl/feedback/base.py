@@ -1,6 +1,7 @@
 """The interface every feedback strategy implements, and the plain baseline.
 
-A strategy turns evaluative feedback ``h in {-1, 0, +1}`` into learning and
+A strategy turns evaluative feedback ``h in [-1, 1]`` (binary: +-1; graded: the sign and
+an intensity, see :mod:`hri.cues`) into learning and
 into action selection. The learner owns the Q table, the exploration rule and
 a :class:`~agents.rl.credit.StepHistory`; each nonzero feedback signal is
 delivered to :meth:`FeedbackStrategy.give` together with the past
