@@ -105,6 +105,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
         seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
     out = Path(args.out) if args.out else sc.out_dir()
+    step_log = _step_log_plan(args, out)
     _preflight(sc)
     rundir = RunDir(out, sc, force=args.force)
     rundir.check()
@@ -129,7 +130,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                     bar.set_postfix(seed=row["seed"], success=row["success"])
 
                 run_id = f"{sc.name}-s{seed}"
-                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick)
+                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
                 rundir.add(run_id, seed, result.rows, result.summary)
         except KeyboardInterrupt as exc:
             bar.close()
@@ -153,6 +154,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _step_log_plan(args: argparse.Namespace, out: Path):
+    """``--log-steps [EPISODES]``: the episodes to log, into ``OUT/steps/`` (hri.steplog)."""
+    if args.log_steps is None:
+        return None
+    from hri.steplog import StepLogPlan, parse_episodes
+
+    return StepLogPlan(out / "steps", parse_episodes(args.log_steps))
+
+
 def _run_curriculum(args: argparse.Namespace) -> int:
     """``hri run`` on a curriculum: each seed runs every stage with one learner
     (:mod:`hri.curriculum`); each stage's results go to ``OUT/STAGE/`` as a scenario's would.
@@ -163,6 +173,8 @@ def _run_curriculum(args: argparse.Namespace) -> int:
     from hri.scenario import MAX_SEEDS
 
     stages = load_curriculum(args.scenario)
+    if args.log_steps is not None:
+        raise HRIError("--log-steps: not supported for curricula yet (run a stage's scenario)")
     first = stages[0].scenario
     if args.seeds is not None and not 1 <= args.seeds <= MAX_SEEDS:
         raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
@@ -295,6 +307,16 @@ def cmd_report(args: argparse.Namespace) -> int:
     return hri_eval.cli_report(args.dir)
 
 
+def cmd_export_minari(args: argparse.Namespace) -> int:
+    from hri.steplog import KINDS, read_step_logs
+    from hri.steplog_minari import export_minari
+
+    kinds = KINDS if args.kind == "all" else (args.kind,)
+    ds = export_minari(read_step_logs(args.logs), args.id, kinds=kinds)
+    print(f"wrote Minari dataset {args.id!r}: {ds.total_episodes} episodes, {ds.total_steps} steps")
+    return 0
+
+
 def _allow_import(s: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--allow-import",
@@ -348,6 +370,15 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="replace results of another scenario in the output directory (default: refuse; "
         "results of the same scenario are resumed)",
+    )
+    s.add_argument(
+        "--log-steps",
+        nargs="?",
+        const="all",
+        default=None,
+        metavar="EPISODES",
+        help="write every step of these episodes ('all', or e.g. '0-4,60') to OUT/steps/RUN.npz "
+        "(docs/teaching.md)",
     )
     _allow_import(s)
     s.set_defaults(func=cmd_run)
@@ -445,6 +476,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("dir")
     s.set_defaults(func=cmd_report)
+
+    s = sub.add_parser(
+        "export-minari",
+        help="export step logs as a Minari dataset (the robot's view)",
+        description="Write the episodes of step logs (hri run --log-steps, hri teach) as a Minari "
+        "dataset in MINARI_DATASETS_PATH (default ~/.minari/datasets); needs hri-sim[minari].",
+    )
+    s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
+    s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
+    s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
+    s.set_defaults(func=cmd_export_minari)
     return p
 
 

@@ -89,6 +89,7 @@ def run_scenario(
     frame_sink: list[np.ndarray] | None = None,
     film_episode: int | None = None,
     learner: Learner | None = None,
+    step_log: Any = None,
 ) -> RunResult:
     """Run every episode of ``scenario`` with ``seed``; deterministic in both.
 
@@ -96,6 +97,7 @@ def run_scenario(
     ``frame_sink`` collects ``rgb_array`` frames of episode ``film_episode``.
     ``learner``: an already set-up learner to go on training (a curriculum's next stage,
     :mod:`hri.curriculum`); None builds and sets up the scenario's own.
+    ``step_log``: a :class:`hri.steplog.StepLogPlan` -- the episodes to log and where.
     """
     run_id = run_id or f"{scenario.name}-s{seed}"
     render = {"render_mode": "rgb_array"} if frame_sink is not None else {}
@@ -107,9 +109,13 @@ def run_scenario(
     budget = scenario.budget
     rows: list[dict[str, Any]] = []
     demos: list[dict[str, np.ndarray]] = []
+    writer = step_log.writer(session, scenario, seed, run_id) if step_log else None
     for episode in range(budget.demo_episodes + budget.practice_episodes):
         film = frame_sink if episode == film_episode else None
-        row, demo = _run_episode(session, learner, episode, film)
+        rec = writer.recorder() if writer and step_log.wants(episode) else None
+        row, demo = _run_episode(session, learner, episode, film, rec)
+        if rec is not None:
+            writer.add(rec.finish(session), flush=False)
         rows.append(_row(scenario, run_id, seed, episode, session.kind(episode), row, learner))
         if demo is not None:
             demos.append(demo)
@@ -119,6 +125,8 @@ def run_scenario(
         if budget.stop_at_criterion and reached_criterion(rows):
             break
     session.close()
+    if writer is not None:
+        writer.flush()
     seg = _score_segmentation(learner, demos)
     for row in rows:
         row.update(seg)
@@ -148,10 +156,17 @@ def _give_model(learner: Learner, scenario: Scenario, scene: Any) -> None:
 
 
 def _run_episode(
-    session: TutorSession, learner: Learner, episode: int, film: list[np.ndarray] | None
+    session: TutorSession,
+    learner: Learner,
+    episode: int,
+    film: list[np.ndarray] | None,
+    rec: Any = None,
 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """One episode: the episode's figures, and what a demonstration episode recorded."""
+    """One episode: the episode's figures, and what a demonstration episode recorded;
+    ``rec`` (a :class:`hri.steplog.EpisodeRecorder`) records every step."""
     obs, _ = session.start_episode(episode)
+    if rec is not None:
+        rec.start(session)
     learner.start_episode(obs)
     if film is not None:
         film.append(session.scene.render())
@@ -165,6 +180,8 @@ def _run_episode(
         ret += reward
         steps += 1
         learner.observe(obs, reward, terminated, truncated, info)
+        if rec is not None:
+            rec.step(session, reward, terminated, truncated)
         if film is not None:
             film.append(session.scene.render())
         if recording:

@@ -251,6 +251,7 @@ class TutorSession:
         every agent's observations and infos stay in :attr:`observations`, :attr:`infos`.
         """
         actions = {ROBOT: robot_action, **self.tutor_actions()}
+        self.actions = actions  # every agent's action of the last step (step logs read it)
         try:
             obs, rewards, terms, truncs, infos = self.scene.step(actions)
         except ActionError as exc:  # say which tutor plugin it was
