@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from pettingzoo import AECEnv, ParallelEnv
-from pettingzoo.utils import parallel_to_aec
+from typing import TYPE_CHECKING, Any
 
 from hri import registry
+
+if TYPE_CHECKING:  # PettingZoo is imported with the first scene, not with ``import hri``
+    from pettingzoo import AECEnv, ParallelEnv
 
 __all__ = ["make", "make_aec", "scene_ids", "scene_factory"]
 
@@ -34,4 +34,6 @@ def make(scene_id: str, **options: Any) -> ParallelEnv:
 
 def make_aec(scene_id: str, **options: Any) -> AECEnv:
     """The same scene through PettingZoo's standard Parallel-to-AEC converter."""
+    from pettingzoo.utils import parallel_to_aec
+
     return parallel_to_aec(make(scene_id, **options))

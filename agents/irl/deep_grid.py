@@ -22,13 +22,15 @@ import math
 from typing import ClassVar
 
 import numpy as np
-import torch
 from gymnasium import spaces
 from pydantic import Field
 
 from agents.irl.grid import GridMaxEntIRLLearner, GridMaxEntIRLParams
 from agents.rl.pg import network
+from hri.lazy import lazy_module
 from hri.learner_api import LearnerParams
+
+torch = lazy_module("torch")  # imported at first use (listing never imports torch)
 
 __all__ = ["DeepGridMaxEntIRLLearner", "DeepGridMaxEntIRLParams", "key_inputs"]
 

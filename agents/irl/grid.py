@@ -29,7 +29,6 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 from pydantic import Field
-from scipy.special import logsumexp
 
 from agents.rl.cues import GRID_MOVES
 from agents.rl.learner import executed_action
@@ -109,6 +108,8 @@ class GridAbstraction:
     ) -> np.ndarray:
         """Expected feature counts ``(K,)`` of the MaxEnt policy of ``reward`` ``(S, A)``
         from ``start`` over ``horizon`` steps (the done state stops the count)."""
+        from scipy.special import logsumexp  # here: listing learners never needs scipy
+
         V = np.zeros(self.n_states)
         policies = []
         for _ in range(horizon):

@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import logsumexp
 
 __all__ = ["MaxEntResult", "absorbing_states", "feature_tensor", "maxent_irl", "soft_passes"]
 
@@ -76,6 +75,8 @@ def soft_passes(
     ``reward``: ``(S, A)``; ``p0``: ``(S,)`` start distribution; absorbing states end
     the count (the mass that reaches them is no longer counted).
     """
+    from scipy.special import logsumexp  # here: listing learners never needs scipy
+
     absorbing = absorbing_states(T)
     V = np.zeros(T.shape[0])
     policies = []

@@ -28,12 +28,14 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
-import torch
 from gymnasium import spaces
 from pydantic import Field
 
 from agents.rl.pg import PolicyGradientLearner, PolicyGradientParams, network
+from hri.lazy import lazy_module
 from hri.learner_api import LearnerParams
+
+torch = lazy_module("torch")  # imported at first use (listing never imports torch)
 
 __all__ = ["ActorCriticLearner", "ActorCriticParams", "PPOLearner", "PPOParams", "gae"]
 

@@ -27,7 +27,6 @@ from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
-from scipy import special
 
 from hri.cues import referent_angles
 
@@ -52,6 +51,8 @@ GRID_MOVES: dict[int, tuple[int, int]] = {1: (0, -1), 2: (0, 1), 3: (-1, 0), 4: 
 
 def _mean_resultant(kappa: float, dim: int) -> float:
     if dim == 2:
+        from scipy import special  # here, not at import: listing learners never needs scipy
+
         return float(special.i1e(kappa) / special.i0e(kappa))
     return float(1.0 / np.tanh(kappa) - 1.0 / kappa)
 
@@ -90,6 +91,8 @@ def _log_norm(kappa: float, dim: int) -> float:
     von Mises-Fisher ``log kappa - log 2 pi - log(1 - exp(-2 kappa))`` in 3-D (added).
     A pure function of ``kappa``, so computed once per concentration, not per ray."""
     if dim == 2:
+        from scipy import special
+
         return np.log(2.0 * np.pi * special.i0e(kappa))
     return np.log(kappa) - np.log(2.0 * np.pi) - np.log1p(-np.exp(-2.0 * kappa))
 

@@ -24,13 +24,16 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
-import torch
 from gymnasium import spaces
 from pydantic import Field
-from torch import nn
 
 from agents.rl.learner import executed_action
+from hri.lazy import lazy_module
 from hri.learner_api import Learner, LearnerParams
+
+# imported at first use, so that listing the learners never imports torch
+torch = lazy_module("torch")
+nn = lazy_module("torch.nn")
 
 __all__ = ["DQNLearner", "ObservationFlattener", "ReplayBuffer", "mlp"]
 

@@ -38,14 +38,17 @@ from __future__ import annotations
 from typing import Any, ClassVar, Literal
 
 import numpy as np
-import torch
 from gymnasium import spaces
 from pydantic import Field
-from torch import nn
 
 from agents.rl.dqn import ObservationFlattener
 from agents.rl.learner import executed_action
+from hri.lazy import lazy_module
 from hri.learner_api import Learner, LearnerParams
+
+# imported at first use, so that listing the learners never imports torch
+torch = lazy_module("torch")
+nn = lazy_module("torch.nn")
 
 __all__ = [
     "PolicyGradientLearner",
@@ -62,17 +65,6 @@ __all__ = [
 MAX_REPORTED_ACTIONS = 16
 
 
-class _Preferences(nn.Module):
-    """A network of no input: one learned output per unit, the same for every row."""
-
-    def __init__(self, n_out: int) -> None:
-        super().__init__()
-        self.bias = nn.Parameter(torch.zeros(n_out))
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.bias.expand(x.shape[0], -1)
-
-
 def network(
     n_in: int,
     n_out: int,
@@ -86,7 +78,9 @@ def network(
     ``out_bias``: the output layer starts with zero weights and these biases.
     """
     if n_in == 0 and not hidden:  # the policy sees nothing: action preferences only
-        pref = _Preferences(n_out)
+        from agents.rl.torch_layers import Preferences
+
+        pref = Preferences(n_out)
         with torch.no_grad():
             pref.bias.copy_(torch.tensor(out_bias if out_bias is not None else [0.0] * n_out))
         if out_bias is not None and len(out_bias) != n_out:

@@ -96,7 +96,6 @@ from typing import Any
 from pettingzoo.utils import parallel_to_aec
 
 from hri.scenes.spec import SceneFactory
-from hri.scenes.tabletop import _quiet_pybullet  # noqa: F401  (first: silences pybullet's banner)
 from hri.scenes.tabletop.demo import (
     Demonstration,
     Demonstrator,

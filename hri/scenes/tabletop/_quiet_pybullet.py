@@ -4,7 +4,8 @@ pybullet prints the banner from C when it is imported (to stderr, buffered by C
 stdio), which lands in the middle of ``hri list`` and of every run's output.
 Importing it once here, with file descriptors 1 and 2 pointed at /dev/null,
 leaves the module cached for every later ``import pybullet``. An import error
-still raises as usual.
+still raises as usual. The scene's modules use :data:`pybullet`, which imports
+quietly at first use, so that listing scenes never imports pybullet.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+
+from hri.lazy import lazy_module
 
 
 def import_quietly() -> None:
@@ -34,4 +37,5 @@ def import_quietly() -> None:
             os.close(copy)
 
 
-import_quietly()
+#: pybullet, imported (quietly) at first use
+pybullet = lazy_module("pybullet", before=import_quietly)

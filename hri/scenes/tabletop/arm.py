@@ -14,8 +14,8 @@ import os
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as pb
 
+from hri.scenes.tabletop._quiet_pybullet import pybullet as pb
 from hri.scenes.tabletop.errors import ModelFileError
 
 if TYPE_CHECKING:

@@ -11,12 +11,14 @@ from the same physical state (Bullet keeps contact caches across a bare
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as pb
-import pybullet_data
-from pybullet_utils import bullet_client
+import pybullet_data  # a data folder: importing it does not import pybullet
 
+from hri.lazy import lazy_module
+from hri.scenes.tabletop._quiet_pybullet import import_quietly
+from hri.scenes.tabletop._quiet_pybullet import pybullet as pb
 from hri.scenes.tabletop.arm import PandaArm
 from hri.scenes.tabletop.errors import PhysicsError
 from hri.scenes.tabletop.layout import (
@@ -30,13 +32,19 @@ from hri.scenes.tabletop.layout import (
     ObjectSpec,
 )
 
+if TYPE_CHECKING:
+    from pybullet_utils.bullet_client import BulletClient
+
 __all__ = ["DEFAULT_MODEL_ROOT", "SIM_HZ", "TabletopWorld"]
+
+# imports pybullet (quietly) at first use, so that listing scenes never does
+bullet_client = lazy_module("pybullet_utils.bullet_client", before=import_quietly)
 
 DEFAULT_MODEL_ROOT = pybullet_data.getDataPath()
 SIM_HZ = 240  # physics steps per simulated second
 
 
-def connect() -> bullet_client.BulletClient:
+def connect() -> BulletClient:
     """A new DIRECT-mode client, or :class:`PhysicsError` saying why not."""
     try:
         client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
