@@ -39,6 +39,7 @@ from hri.learner_api import ROBOT_INFO_KEYS
 from hri.make import scene_factory
 from hri.scenes.actions import ActionError
 from hri.scenes.base import ROBOT, SocialScene, tutor_id
+from hri.scenes.robot_signals import ASK_DEMO
 from hri.scenes.spec import validation_message
 from hri.tutor_api import body_options_of
 
@@ -230,7 +231,10 @@ class TutorSession:
         """Every tutor's action this step: acting tutors' allowed channels, the rest at rest."""
         out = dict.fromkeys(self.scene.possible_agents[1:], self._rest)
         for agent, seat, allowed in self._live:
-            proposed = seat.tutor.act(self.observations[agent])
+            seen = self.observations[agent]
+            proposed = seat.tutor.act(seen)
+            if seen.get("robot_ask") == ASK_DEMO:  # the robot asked to be shown this step
+                allowed = allowed | ({"demo"} & seat.tutor.channels)
             if not isinstance(proposed, dict) or not proposed.keys() <= self._names:
                 raise ActionError(
                     f"tutor {seat.name!r} ({agent}) returned {proposed!r}: expected a dict with "

@@ -86,7 +86,10 @@ def random_robot(space: spaces.Space) -> RobotPolicy:
     if isinstance(space, spaces.Box):
         low, high = space.low, space.high
         return lambda observation, rng: rng.uniform(low, high).astype(space.dtype)
-    raise TypeError(f"random_robot supports Discrete and Box robot actions, got {space}")
+    if isinstance(space, spaces.Dict):  # a move with robot signals (hri.scenes.robot_signals)
+        parts = {k: random_robot(s) for k, s in space.spaces.items()}
+        return lambda observation, rng: {k: f(observation, rng) for k, f in parts.items()}
+    raise TypeError(f"random_robot supports Discrete, Box and Dict robot actions, got {space}")
 
 
 def tutor_generator(seed: int) -> np.random.Generator:
@@ -267,7 +270,10 @@ def check_tutor(
     included) and only declared channels used; a feedback tutor does not
     mistake ``feedback=0`` (negative) for "no feedback"; the run leaves ``numpy.random``'s and ``random``'s
     global state untouched; and a second fresh instance run with the same
-    seeds returns the same actions (determinism).
+    seeds returns the same actions (determinism). In a scene with robot signals
+    (:mod:`hri.scenes.robot_signals`) the action checks run once more with a robot
+    that looks and asks at random, so a tutor reading ``robot_look`` / ``robot_ask``
+    is checked too.
     """
     name = name or getattr(cls, "__name__", repr(cls))
     try:
@@ -345,3 +351,7 @@ def check_tutor(
         raise _fail(
             name, "is not deterministic: two runs with the same seeds had different lengths"
         )
+    if type(scene).has_robot_signals and "robot_signals" not in scene_options:
+        # again with a robot that looks and asks: the observation has robot_look / robot_ask
+        scene = make(scene_id, **scene_options, robot_signals=True)
+        run()

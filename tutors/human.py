@@ -51,6 +51,15 @@ Feedback (what is said)
     :mod:`tutors.intensity`. ``feedback_levels = 1`` (the default) is binary feedback
     and draws nothing.
 
+Answering the robot and adapting to it
+    ``responsiveness``, ``correction_rate``, ``request_attention*``, ``adapt_rate``,
+    ``feedback_thinning``, ``guidance_growth``: answering the robot's requests,
+    correcting its gaze when it looks at the wrong referent, attending more after a
+    request, and feedback that thins out as the robot succeeds while guidance grows
+    when it fails; sources and the exact rules in :mod:`tutors.answering`. They act only
+    in a scene with robot signals (``robot_signals = true``), except the adaptation,
+    which is off by default (``feedback_thinning = guidance_growth = 0``).
+
 Attention (whether anything is shown)
     ``attention_initial``, ``fatigue_tau``, ``attention_floor``: the chance of
     attending at a step is ``max(floor, initial * exp(-session_steps / tau))``,
@@ -103,6 +112,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from hri.tutor_api import Tutor, TutorParams, no_cue
+from tutors.answering import Answering
 from tutors.demonstrator import PathFollower
 from tutors.intensity import Intensity
 from tutors.observation import evaluation, feedback_action, next_referent, other_referent
@@ -190,6 +200,36 @@ class HumanParams(TutorParams):
     )
     judge_demonstrations: bool = Field(
         False, description="also label actions the tutor demonstrated"
+    )
+    # -- answering the robot and adapting to it (tutors/answering.py) -----------
+    responsiveness: float = Field(
+        0.8, **_P, description="probability of answering a robot's request (Cakmak & Thomaz 2012)"
+    )
+    correction_rate: float = Field(
+        0.7,
+        **_P,
+        description="probability of pointing at the right referent when the robot looks at a "
+        "wrong one (Thomaz & Breazeal 2008)",
+    )
+    request_attention: float = Field(
+        1.0, **_P, description="attention at least this high after a request (Li et al. 2013)"
+    )
+    request_attention_steps: int = Field(
+        10, ge=0, le=1000, description="steps the raised attention lasts after a request"
+    )
+    adapt_rate: float = Field(
+        0.05, gt=0.0, le=1.0, description="update rate of the tutor's record of the robot"
+    )
+    feedback_thinning: float = Field(
+        0.0,
+        **_P,
+        description="L falls to L (1 - thinning * record) as the robot succeeds (Knox et al. 2012)",
+    )
+    guidance_growth: float = Field(
+        0.0,
+        ge=0.0,
+        le=20.0,
+        description="guidance rises to g (1 + growth (1 - record)) while the robot fails",
     )
     # -- attention and fatigue -------------------------------------------------
     attention_initial: float = Field(
@@ -289,6 +329,15 @@ class HumanTutor(Tutor):
             p.intensity_noise,
             p.intensity_positive_bias,
         )
+        self._answers = Answering(
+            p.responsiveness,
+            p.correction_rate,
+            p.request_attention,
+            p.request_attention_steps,
+            p.adapt_rate,
+            p.feedback_thinning,
+            p.guidance_growth,
+        )
         #: steps acted over the whole run (drives fatigue); persists across episodes
         self.session_steps = 0
         self._t = 0
@@ -311,6 +360,7 @@ class HumanTutor(Tutor):
         self._gaze.reset()
         self._point.reset()
         self._labels.clear()  # labels not said by the end of an episode are lost
+        self._answers.reset()
         self._t = 0
         self._referent = 0
 
@@ -319,15 +369,30 @@ class HumanTutor(Tutor):
         with its intensity when feedback is graded."""
         p, rng = self.params, self.rng
         truth = value
-        value = label(value, p.consistency, p.likelihood, rng)
+        value = label(value, p.consistency, self._answers.likelihood(p.likelihood), rng)
         if value < 0 and rng.random() < p.positive_bias:
             value = 0 if p.bias_mode == "suppress" else 1
         return self._intensity.say(value, value == truth, rng)
 
+    def _judgement(self, observation: dict[str, Any]) -> int | None:
+        """The feedback index of a label asked for: on the last action, right with
+        probability C, said whatever L (None: nothing to judge)."""
+        p, rng = self.params, self.rng
+        value = evaluation(observation)
+        if value == 0:
+            return None
+        said = label(value, p.consistency, 1.0, rng)
+        return feedback_action(self._intensity.say(said, said == value, rng), p.feedback_levels)
+
+    def answer_counts(self) -> dict[str, int]:
+        """Requests seen and answered, wrong looks seen and corrected, over the run."""
+        return dict(self._answers.counts)
+
     def act(self, observation: dict[str, Any]) -> dict[str, int]:
         p, rng = self.params, self.rng
         action = no_cue()
-        attending = rng.random() < self.attention()
+        self._answers.see(observation)
+        attending = rng.random() < self._answers.attention(self.attention())
 
         action["demo"] = self._path.action(observation, rng) + 1
 
@@ -351,7 +416,10 @@ class HumanTutor(Tutor):
             if target > 0 and p.wrong_referent_rate and rng.random() < p.wrong_referent_rate:
                 self._referent = other_referent(target - 1, len(observation["referents"]), rng) + 1
         guiding = (
-            attending and target > 0 and p.guidance_rate > 0 and rng.random() < p.guidance_rate
+            attending
+            and target > 0
+            and p.guidance_rate > 0
+            and rng.random() < self._answers.guidance(p.guidance_rate)
         )
         if guiding:
             ahead = next_referent(observation)
@@ -360,7 +428,12 @@ class HumanTutor(Tutor):
             action["gaze"] = self._referent if look else 0
             action["point"] = self._referent if point else 0
 
-        if guiding and p.guidance_feedback:
+        answered = self._answers.answer(
+            observation, action, lambda: self._judgement(observation), rng
+        )
+        if answered:
+            pass  # the asked-for label is said now; labels already decided wait a step
+        elif guiding and p.guidance_feedback:
             action["feedback"] = feedback_action(+1)  # future-directed; queued labels wait a step
         else:
             action["feedback"] = feedback_action(self._labels.pop(self._t), p.feedback_levels)

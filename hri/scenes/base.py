@@ -53,6 +53,7 @@ from hri.scenes.bodies import CHANNELS, TutorBody
 from hri.scenes.channels import CueChannel, RayChannel
 from hri.scenes.options import SceneOptions
 from hri.scenes.privileged import Oracle, tutor_observation, tutor_observation_space
+from hri.scenes.robot_signals import RobotSignals, check_supported
 
 __all__ = [
     "CHANNELS",
@@ -92,6 +93,9 @@ class SocialScene(ParallelEnv):
     Options: ClassVar[type[SceneOptions]] = SceneOptions
     #: spatial dimension of cue geometry (2 or 3)
     dim: ClassVar[int] = 2
+    #: whether the scene has the robot-to-tutor channels (option ``robot_signals``,
+    #: :mod:`hri.scenes.robot_signals`)
+    has_robot_signals: ClassVar[bool] = False
 
     # -- hooks for subclasses -------------------------------------------------
     n_robot_actions: int
@@ -116,7 +120,7 @@ class SocialScene(ParallelEnv):
             return action, action
         if action is None:
             return 0, 0
-        a = check_discrete(ROBOT, None, action, self.action_space(ROBOT))
+        a = check_discrete(ROBOT, None, action, self.robot_move_space())
         return a, a
 
     def _robot_act(self, command: Any) -> float:
@@ -177,6 +181,8 @@ class SocialScene(ParallelEnv):
         elif kwargs:
             options = options.model_copy(update=kwargs)
         self.options = options
+        check_supported(self)
+        self._signals: RobotSignals | None = None
         self.render_mode = options.render_mode
         self.possible_agents = [ROBOT] + [tutor_id(i) for i in range(options.n_tutors)]
         self._tutor_ids = self.possible_agents[1:]
@@ -214,11 +220,18 @@ class SocialScene(ParallelEnv):
         if space is None:
             if agent == ROBOT:
                 space = self._robot_action_space()
+                if self.options.robot_signals:
+                    space = RobotSignals(self).action_space(space)
             else:
                 self._check_agent(agent)
                 space = spaces.Dict({c.name: c.action_space(self) for c in self.channels})
             self._spaces["act", agent] = space
         return space
+
+    def robot_move_space(self) -> spaces.Space:
+        """The robot's moves: its action space, or its ``move`` part with robot signals."""
+        space = self.action_space(ROBOT)
+        return space["move"] if self.options.robot_signals else space
 
     def _make_observation_space(self, agent: str) -> spaces.Space:
         if agent == ROBOT:
@@ -231,7 +244,10 @@ class SocialScene(ParallelEnv):
                 }
             )
         self._check_agent(agent)
-        return tutor_observation_space(self)
+        space = tutor_observation_space(self)
+        if self.options.robot_signals:
+            space = spaces.Dict({**space.spaces, **RobotSignals(self).observation_space()})
+        return space
 
     def _check_agent(self, agent: str) -> None:
         if agent not in self.possible_agents:
@@ -248,6 +264,8 @@ class SocialScene(ParallelEnv):
         rng = self.np_random
         self._make_world(rng)
         self._world_ready = True
+        if self.options.robot_signals:
+            self._signals = RobotSignals(self)
         self.agents = list(self.possible_agents)
         self._agent_set = frozenset(self.agents)
         self._t = 0
@@ -300,7 +318,10 @@ class SocialScene(ParallelEnv):
 
         if tutor_actions and self._moving_bodies:
             self._aim_bodies(tutor_actions)
-        executed, command = self._decode_robot_action(actions.get(ROBOT))
+        robot_action = actions.get(ROBOT)
+        if self._signals is not None:  # look / ask beside the move
+            robot_action = self._signals.read(robot_action)
+        executed, command = self._decode_robot_action(robot_action)
         demo = self._take_demonstration(tutor_actions)
         if demo is None:
             reward = float(self._robot_act(command))
@@ -429,12 +450,17 @@ class SocialScene(ParallelEnv):
             obs["last_action"] = last
             return obs
         hand = self._bodies[self._tutor_index[agent]].hand
-        return tutor_observation(
+        obs = tutor_observation(
             self, self._oracle_now, hand, last, self._last_optimal, self._demonstrated
         )
+        if self._signals is not None:
+            obs.update(self._signals.observe())
+        return obs
 
     def effort(self) -> dict[str, int]:
         """Cues given so far this episode, summed over tutors, by effort column."""
+        if self._signals is not None:  # the robot's own signals, beside the tutors' cues
+            return {**self._effort_sum, **self._signals.effort}
         return dict(self._effort_sum)  # kept equal to the sum of the bodies' counters
 
     def _info(self, agent: str) -> dict[str, Any]:
@@ -444,7 +470,7 @@ class SocialScene(ParallelEnv):
             "phase_name": o.phase_name,
             "success": self._success,
             "step": self._t,
-            "effort": dict(self._effort_sum),
+            "effort": self.effort(),
         }
         if agent == ROBOT:
             info["executed_action"] = self._last_action

@@ -35,6 +35,11 @@ class SceneOptions(BaseModel):
         le=20,
         description="magnitudes per sign of graded feedback (1: binary +-1; L: +-k/L, k = 1..L)",
     )
+    robot_signals: bool = Field(
+        False,
+        description="the robot may look at a referent and ask for a demo, a point or a "
+        "judgement beside its moves (hri.scenes.robot_signals; grid scenes only)",
+    )
     max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
     render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
         None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"

@@ -61,6 +61,7 @@ class GridScene(SocialScene):
     metadata = {**SocialScene.metadata, "name": "grid"}
     Options = GridOptions
     options: GridOptions
+    has_robot_signals = True  # look / ask beside the moves (hri.scenes.robot_signals)
 
     def __init__(self, options: GridOptions | None = None, **kwargs) -> None:
         super().__init__(options, **kwargs)
