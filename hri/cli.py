@@ -89,7 +89,7 @@ def _preflight(sc) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from hri.results import RunDir, plot_learning_curve, summarise
+    from hri.results import RunDir, plot_metric, summarise
     from hri.runner import run_scenario
     from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario, read_toml
 
@@ -140,16 +140,12 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         bar.close()
-        summary = summarise(rundir.rows, rundir.per_run)
+        summary = summarise(rundir.rows, rundir.per_run, sc.metric)
         summary["scenario"] = sc.name
         summary["seconds"] = round(time.perf_counter() - t0, 2)
         rundir.write_summary(summary)
-        plot_learning_curve(
-            rundir.rows,
-            out / "learning_curve.png",
-            f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}",
-        )
-    _print_summary(sc, summary, out)
+        plot_metric(rundir.rows, sc.metric, out / "learning_curve.png")
+    _print_summary(sc, summary, out, rundir.rows)
     return 0
 
 
@@ -159,7 +155,7 @@ def _run_curriculum(args: argparse.Namespace) -> int:
     A seed whose stages are not all done reruns from the first stage (the same seed gives the
     same episodes), and only the missing stages' rows are added."""
     from hri.curriculum import load_curriculum, run_curriculum
-    from hri.results import RunDir, plot_learning_curve, summarise
+    from hri.results import RunDir, plot_metric, summarise
     from hri.scenario import MAX_SEEDS
 
     stages = load_curriculum(args.scenario)
@@ -205,38 +201,19 @@ def _run_curriculum(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         for st, d in zip(stages, dirs, strict=True):
-            summary = summarise(d.rows, d.per_run)
+            summary = summarise(d.rows, d.per_run, st.scenario.metric)
             summary["scenario"] = st.scenario.name
             summary["seconds"] = round(time.perf_counter() - t0, 2)
             d.write_summary(summary)
-            plot_learning_curve(
-                d.rows, d.out / "learning_curve.png", f"{st.scenario.name}: {first.learner.id}"
-            )
-            _print_summary(st.scenario, summary, d.out)
+            plot_metric(d.rows, st.scenario.metric, d.out / "learning_curve.png")
+            _print_summary(st.scenario, summary, d.out, d.rows)
     return 0
 
 
-def _print_summary(sc, summary: dict[str, Any], out: Path) -> None:
-    print(
-        f"\n{sc.name}: {summary['runs']} run(s), {summary['episodes']} episodes in {summary['seconds']} s"
-    )
-    print(
-        f"{'run':28s} {'final success':>13s} {'episodes to criterion':>22s} {'demos':>6s} {'points':>6s} "
-        f"{'gazes':>6s} {'fb+':>5s} {'fb-':>5s}"
-    )
-    for run_id, s in summary["per_run"].items():
-        e = s["effort"]
-        etc = s["episodes_to_criterion"]
-        print(
-            f"{run_id:28s} {s['final_success_rate']:13.2f} {('not reached' if etc is None else etc):>22} "
-            f"{e['demos']:6d} {e['pointing']:6d} {e['gaze']:6d} {e['feedback_pos']:5d} {e['feedback_neg']:5d}"
-        )
-    med = summary["episodes_to_criterion_median"]
-    print(
-        f"mean final success rate {summary['final_success_rate_mean']:.2f}; median episodes to criterion "
-        f"{'not reached' if med is None else med} ({summary['runs_reaching_criterion']}/{summary['runs']} runs reached it)"
-    )
-    print(f"results: {out}/episodes.csv, {out}/summary.json, {out}/learning_curve.png")
+def _print_summary(sc, summary: dict[str, Any], out: Path, rows: list[dict[str, Any]]) -> None:
+    from hri.run_summary import print_summary
+
+    print_summary(sc, summary, out, rows)
 
 
 def cmd_render(args: argparse.Namespace) -> int:

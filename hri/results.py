@@ -30,14 +30,16 @@ from typing import Any
 import numpy as np
 
 from hri.errors import HRIError
+from hri.plots import STYLE, bootstrap_band, plot_learning_curve, plot_metric
 from hri.runner import COLUMNS
 
 __all__ = [
     "MANIFEST",
-    "PLOT_STYLE",
+    "STYLE",
     "RunDir",
     "bootstrap_band",
     "plot_learning_curve",
+    "plot_metric",
     "scenario_digest",
     "summarise",
     "write_atomic",
@@ -63,8 +65,9 @@ def write_atomic(path: Path, data: str | bytes) -> None:
 
 
 def scenario_digest(scenario: Any) -> str:
-    """A digest of what changes a run's episodes: the scenario without ``seeds`` and ``output``."""
-    data = scenario.model_dump(mode="json", exclude={"seeds", "output"})
+    """A digest of what changes a run's episodes: the scenario without ``seeds``, ``output``
+    and ``metric`` (how results are judged, not what they are)."""
+    data = scenario.model_dump(mode="json", exclude={"seeds", "output", "metric"})
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -277,8 +280,20 @@ class RunDir:
         )
 
 
-def summarise(rows: list[dict[str, Any]], run_summaries: dict[str, dict]) -> dict[str, Any]:
-    """Across seeds: mean final success, median episodes to criterion, total effort."""
+def summarise(
+    rows: list[dict[str, Any]], run_summaries: dict[str, dict], metric: Any = None
+) -> dict[str, Any]:
+    """Across seeds: mean final success, median episodes to criterion, and the scenario's
+    figure of merit (``metric``, a :class:`hri.merit.Metric`; default: success) with its
+    references (``hri.merit.evaluate``)."""
+    from hri.merit import Metric, evaluate
+    from hri.run_summary import EFFORT_UNITS, effort_of
+
+    per_run_rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        per_run_rows[str(r.get("run_id", ""))].append(r)
+    for run_rows in per_run_rows.values():
+        run_rows.sort(key=lambda r: int(r["episode"]))
     finals = [s["final_success_rate"] for s in run_summaries.values()]
     etcs = [s["episodes_to_criterion"] for s in run_summaries.values()]
     reached = [e for e in etcs if e is not None]
@@ -290,153 +305,7 @@ def summarise(rows: list[dict[str, Any]], run_summaries: dict[str, dict]) -> dic
         "runs_reaching_criterion": len(reached),
         "criterion": "success rate >= 0.95 over a 20-episode window (demonstration episodes count)",
         "per_run": run_summaries,
+        "metric": evaluate(metric or Metric(), dict(per_run_rows)),
+        "effort": effort_of(rows),
+        "effort_units": EFFORT_UNITS,
     }
-
-
-#: one place for the look of ``hri run``'s figures (a :func:`matplotlib.style.context`):
-#: 6.4 x 4 inches, so 1280 x 800 px at 200 dpi; text kept as text in the SVG
-PLOT_STYLE: dict[str, Any] = {
-    "figure.figsize": (6.4, 4.0),
-    "figure.dpi": 100,
-    "savefig.dpi": 200,
-    "font.size": 10,
-    "axes.titlesize": 10,
-    "axes.labelsize": 10,
-    "legend.fontsize": 8,
-    "legend.frameon": False,
-    "xtick.labelsize": 9,
-    "ytick.labelsize": 9,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "axes.grid": True,
-    "grid.alpha": 0.3,
-    "lines.linewidth": 1.8,
-    "svg.fonttype": "none",
-    "svg.hashsalt": "hri",
-}
-
-
-def bootstrap_band(
-    scores: np.ndarray,
-    *,
-    level: float = 0.95,
-    n_boot: int = 1000,
-    rng: np.random.Generator | int = 0,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The mean over runs and a percentile bootstrap band across runs.
-
-    ``scores``: ``(n_runs, n_points)``, e.g. one success curve per seed. Runs (rows)
-    are resampled with replacement ``n_boot`` times from ``rng`` (a Generator, or a
-    seed for one: the same seed gives the same band); the band is the central
-    ``level`` interval of the resampled means. Returns ``(mean, low, high)``, each
-    ``(n_points,)``. One run gives a band of width 0."""
-    x = np.asarray(scores, dtype=float)
-    if x.ndim != 2 or x.shape[0] == 0:
-        raise ValueError(f"scores: expected shape (n_runs, n_points), got {x.shape}")
-    if not 0 < level < 1:
-        raise ValueError(f"level {level}: expected a fraction in (0, 1)")
-    gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-    idx = gen.integers(0, x.shape[0], size=(n_boot, x.shape[0]))
-    means = x[idx].mean(axis=1)  # (n_boot, n_points)
-    tail = (1 - level) / 2 * 100
-    low, high = np.percentile(means, [tail, 100 - tail], axis=0)
-    return x.mean(axis=0), low, high
-
-
-def _success_by_run(rows: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray, int]:
-    """Success ``(n_runs, n_episodes)`` (runs with fewer episodes padded with NaN), the
-    episode numbers (from 0, as the CSV's ``episode``) and the number of demonstration
-    episodes (the first episode that is practice)."""
-    by_run: dict[str, dict[int, float]] = defaultdict(dict)
-    n_demo = 0
-    for r in rows:
-        ep = int(r["episode"])
-        by_run[str(r.get("run_id", r.get("seed", "")))][ep] = float(r["success"])
-        if r.get("kind") == "demo":
-            n_demo = max(n_demo, ep + 1)
-    n_eps = 1 + max((ep for eps in by_run.values() for ep in eps), default=-1)
-    x = np.full((len(by_run), n_eps), np.nan)
-    for i, eps in enumerate(by_run.values()):
-        for ep, v in eps.items():
-            x[i, ep] = v
-    return x, np.arange(n_eps), n_demo
-
-
-def plot_learning_curve(
-    rows: list[dict[str, Any]],
-    path: Path,
-    title: str | None = None,
-    *,
-    criterion: float = 0.95,
-    window: int = 20,
-    seed: int = 0,
-) -> Any:
-    """Write the learning curve to ``path`` (PNG, 200 dpi) and beside it as SVG.
-
-    Per run, the success rate over a trailing ``window``-episode window (the
-    quantity the criterion is judged on; the curve starts once a window is
-    full); the mean over runs with a 95% bootstrap band across runs
-    (:func:`bootstrap_band`, seeded by ``seed``); a dashed line at ``criterion``;
-    a marker where demonstrations end. The y axis is fitted to the band and the
-    criterion. ``title`` (default: scenario, learner and tutors from the rows)
-    gets a second line with the number of runs. Returns the matplotlib Figure.
-    """
-    import matplotlib.style
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    x, eps, n_demo = _success_by_run(rows)
-    n_runs, n_eps = x.shape
-    if title is None and rows:
-        r = rows[0]
-        title = f"{r.get('scenario', '?')}: {r.get('learner', '?')} with {r.get('tutor') or 'none'}"
-    k = max(1, min(window, n_eps))
-    if n_eps:
-        kernel = np.ones(k) / k
-        rolling = np.array([np.convolve(run, kernel, mode="valid") for run in x])
-        valid = ~np.isnan(rolling).any(axis=0)  # only episodes every run has
-        rolling, xs = rolling[:, valid], eps[k - 1 :][valid]
-    else:
-        rolling, xs = np.zeros((max(n_runs, 1), 0)), eps
-    with matplotlib.style.context(PLOT_STYLE):
-        fig = Figure(layout="constrained")
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        if xs.size:
-            mean, low, high = bootstrap_band(rolling, rng=np.random.default_rng(seed))
-            ax.fill_between(
-                xs,
-                low,
-                high,
-                color="C0",
-                alpha=0.25,
-                lw=0,
-                label=f"95% bootstrap band across {n_runs} seed(s)",
-            )
-            ax.plot(xs, mean, color="C0", label=f"mean success rate, trailing {k}-episode window")
-            lo, hi = min(low.min(), criterion), max(high.max(), criterion)
-        else:
-            lo, hi = criterion, criterion
-        ax.axhline(criterion, color="C3", ls="--", lw=1.2, label=f"criterion {criterion:g}")
-        if 0 < n_demo < n_eps:
-            ax.axvline(
-                n_demo - 0.5,
-                color="C2",
-                ls=":",
-                lw=1.5,
-                label=f"demonstrations end, practice begins (episode {n_demo})",
-            )
-        pad = max(0.05 * (hi - lo), 0.02)
-        ax.set_ylim(max(lo - pad, -0.01), min(hi + pad, 1.01))  # success lies in 0-1
-        ax.set_xlim(-0.5, max(n_eps - 0.5, 0.5))
-        ax.set_xlabel("episode (from 0)")
-        ax.set_ylabel("success rate")
-        ax.set_title(f"{title or 'learning curve'}\n{n_runs} seed(s) x {n_eps} episodes")
-        fig.legend(loc="outside lower center", ncols=2)
-        png, svg = io.BytesIO(), io.BytesIO()
-        fig.savefig(png, format="png")
-        fig.savefig(svg, format="svg", metadata={"Date": None})
-    path = Path(path)
-    write_atomic(path, png.getvalue())
-    write_atomic(path.with_suffix(".svg"), svg.getvalue())
-    return fig

@@ -27,6 +27,7 @@ from pydantic_core import PydanticCustomError
 
 from hri import registry
 from hri.errors import HRIError, ScenarioError
+from hri.merit import Metric
 from hri.scenes.spec import validation_message
 
 __all__ = [
@@ -198,6 +199,9 @@ class Scenario(_Strict):
     budget: Budget = Field(default_factory=Budget)
     seeds: Seeds = Field(default_factory=Seeds)
     output: Output = Field(default_factory=Output)
+    metric: Metric = Field(
+        default_factory=Metric, description="the figure of merit and its references (hri.merit)"
+    )
     #: where the scenario was read from (not a TOML key)
     source: str = Field("<dict>", exclude=True)
 

@@ -48,7 +48,7 @@ __all__ = [
 #: what turns a resolved scenario dict into the object the run function takes
 DEFAULT_SCENARIO_FN = "hri.scenario:scenario_from_dict"
 #: tables of a scenario that do not change its episodes (left out of run ids)
-_NOT_HASHED = ("seeds", "output")
+_NOT_HASHED = ("seeds", "output", "metric")  # none of them changes what a run does
 
 
 def resolve_target(target: str) -> Callable[..., Any]:

@@ -5,10 +5,15 @@ from __future__ import annotations
 
 import struct
 
+import matplotlib
 import numpy as np
 import pytest
 
-from hri.results import PLOT_STYLE, bootstrap_band, plot_learning_curve
+from hri.plots import STYLE
+from hri.results import bootstrap_band, plot_learning_curve
+
+#: the style file every figure is drawn with (hri/styles/hri.mplstyle)
+PLOT_STYLE = matplotlib.rc_params_from_file(str(STYLE), use_default_template=False)
 
 SEED = 3
 
@@ -81,7 +86,7 @@ def test_band_refuses_a_wrong_shape(bad):
 def test_png_and_svg_at_200_dpi(tmp_path):
     path = tmp_path / "learning_curve.png"
     fig = plot_learning_curve(make_rows(), path, "tiny: bc with demonstrator+pointer")
-    w, h = PLOT_STYLE["figure.figsize"]
+    w, h = PLOT_STYLE["figure.figsize"]  # from the style file, not set by hand
     assert PLOT_STYLE["savefig.dpi"] == 200
     assert png_size(path.read_bytes()) == (round(w * 200), round(h * 200)) == (1280, 800)
     svg = (tmp_path / "learning_curve.svg").read_text()
