@@ -24,13 +24,16 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
-import torch
 from gymnasium import spaces
 from pydantic import Field
-from torch import nn
 
 from agents.rl.learner import executed_action
+from hri.lazy import lazy_module
 from hri.learner_api import Learner, LearnerParams
+
+# imported at first use, so that listing the learners never imports torch
+torch = lazy_module("torch")
+nn = lazy_module("torch.nn")
 
 __all__ = ["DQNLearner", "ObservationFlattener", "ReplayBuffer", "mlp"]
 
@@ -241,7 +244,7 @@ class DQNLearner(Learner):
         ring (capacity smaller than the lag) or from before this episode is skipped.
         """
         p = self.params
-        h = float(np.sum(np.sign(np.asarray(observation.get("feedback", ()), float))))
+        h = float(np.sum(np.clip(np.asarray(observation.get("feedback", ()), float), -1.0, 1.0)))
         if h != 0.0 and len(self._slots) > p.feedback_lag and len(self.buffer) > p.feedback_lag:
             self.buffer.r[self._slots[-1 - p.feedback_lag]] += p.feedback_beta * h
 
