@@ -257,6 +257,10 @@ class HumanParams(TutorParams):
     point_repeat_every: int = Field(
         8, ge=0, description="point again every this many steps (0: once per target)"
     )
+    unprompted_cues: bool = Field(
+        True,
+        description="look and point on one's own schedule (off: only in answer to the robot)",
+    )
     wrong_referent_rate: float = Field(
         0.05, **_P, description="probability of referring to a wrong referent (per target)"
     )
@@ -417,6 +421,7 @@ class HumanTutor(Tutor):
                 self._referent = other_referent(target - 1, len(observation["referents"]), rng) + 1
         guiding = (
             attending
+            and p.unprompted_cues
             and target > 0
             and p.guidance_rate > 0
             and rng.random() < self._answers.guidance(p.guidance_rate)
@@ -424,7 +429,7 @@ class HumanTutor(Tutor):
         if guiding:
             ahead = next_referent(observation)
             action["gaze"] = action["point"] = ahead + 1 if ahead >= 0 else self._referent
-        elif attending and target > 0:
+        elif attending and target > 0 and p.unprompted_cues:
             action["gaze"] = self._referent if look else 0
             action["point"] = self._referent if point else 0
 

@@ -34,6 +34,7 @@ from agents.rl.credit import StepHistory, credit_weights
 from agents.rl.cues import ReferentPosterior
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
 from agents.rl.learner import executed_action
+from agents.skills.asking import Asker, silence_value
 from agents.skills.grounding import Grounding
 from agents.skills.library import DemoStep, Skill, learn_skills, segment_demo
 from agents.skills.navigation import MOVES, WallMap
@@ -45,6 +46,7 @@ from agents.skills.symbols import (
     symbolic_state,
 )
 from agents.skills.symbols import held_key as symbolic_held
+from agents.skills.trust import TutorTrust, referent_positions
 from agents.skills.values import Option, OptionValues, Running, key_state, task_part
 from hri.learner_api import Learner, demo_features
 
@@ -96,12 +98,21 @@ class SkillLearner(Learner):
                 f"{type(self).__name__} needs a grid observation with {sorted(REQUIRED_KEYS)}; "
                 f"got keys {sorted(keys)} (use 'tabular', 'dqn' or the tabletop pipeline elsewhere)"
             )
-        if not isinstance(action_space, spaces.Discrete):
-            raise TypeError(
-                f"{type(self).__name__} needs a Discrete action space, got {action_space}"
-            )
         p = self.params
-        self.n_actions = int(action_space.n)
+        #: the robot can look and ask beside its moves (hri.scenes.robot_signals)
+        self.signals_ = isinstance(action_space, spaces.Dict) and "move" in action_space.spaces
+        moves = action_space["move"] if self.signals_ else action_space
+        if not isinstance(moves, spaces.Discrete):
+            raise TypeError(f"{type(self).__name__} needs Discrete moves, got {action_space}")
+        if p.ask != "never" and not self.signals_:
+            raise ValueError(
+                f"ask={p.ask!r} needs a scene with robot signals (scene option robot_signals = true)"
+            )
+        self.asker_ = Asker(
+            p.ask_budget, p.ask_per_episode, p.ask_confidence, p.ask_gap, p.ask_novelty
+        )
+        self._silence = silence_value(p.silence, p.silence_weight)
+        self.n_actions = int(moves.n)
         size = int(np.ceil(float(np.max(observation_space["position"].high))))
         self.walls_ = WallMap(size)
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
@@ -125,6 +136,12 @@ class SkillLearner(Learner):
             dim = (observation_space["point"].shape[1] - 1) // 2
             cues = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
+        n_tutors = int(observation_space["feedback"].shape[0]) if "feedback" in keys else 0
+        self.trust_ = (
+            TutorTrust(n_tutors, p.consistency, p.trust_min_pairs, p.trust_min_cue)
+            if p.trust and n_tutors
+            else None
+        )
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
         self.episode_ = -1
         self._views: dict[tuple, tuple] = {}  # observation -> (referents, symbolic state, cell)
@@ -191,7 +208,8 @@ class SkillLearner(Learner):
             delta = np.array(
                 [self.advice_.get((key_state(state, o.key), o.key), 0.0) for o in options]
             )
-            probs = probs / (1.0 + np.exp(-delta * self._log_odds))  # Advise, Griffith et al. 2013
+            # Advise, Griffith et al. 2013 (clipped: trust-weighted advice can grow large)
+            probs = probs / (1.0 + np.exp(np.clip(-delta * self._log_odds, -700.0, 700.0)))
         total = probs.sum()
         return probs / total if total > 0 else np.full(len(options), 1.0 / len(options))
 
@@ -208,6 +226,26 @@ class SkillLearner(Learner):
             self.epsilon_ = epsilon
         self._run = Running(option, state)
         self._ep["options"] += 1
+        if self.signals_ and self.params.ask != "never":
+            self._ask = self._what_to_ask(state, options, option)
+
+    def _what_to_ask(self, state: tuple, options: list[Option], chosen: Option) -> int:
+        """The request (agents.skills.asking) on choosing ``chosen`` among ``options``."""
+        belief = None
+        if chosen.referent is not None:
+            g = self.grounding_.belief()
+            idx = [o.referent.index for o in options if o.skill.name == chosen.skill.name]
+            belief = g[idx] if len(idx) > 1 else None
+        return self.asker_.decide(task_part(state), belief, self._scores(state, options))
+
+    def _signals(self, move: int) -> dict[str, int]:
+        """The move with the robot's look (its running option's referent) and request."""
+        opt = self._run.option if self._run is not None else None
+        if self.params.look and opt is not None and opt.referent is not None:
+            self._look = opt.referent.index + 1
+        out = {"move": move, "look": self._look, "ask": self._ask}
+        self._ask = 0
+        return out
 
     def _option_action(self, refs: list[Referent], cell: tuple[int, int]) -> int | None:
         """The running option's next primitive; None when it has nothing left to do."""
@@ -265,6 +303,8 @@ class SkillLearner(Learner):
         self._perceive(observation)
         self._run: Running | None = None
         self._proposed: int | None = None
+        self._ask, self._look = 0, 0
+        self.asker_.start_episode()
         self._demo_steps: list[DemoStep] = []
         self._feats = [demo_features(observation)]
         self._ep = dict.fromkeys(
@@ -292,7 +332,10 @@ class SkillLearner(Learner):
             seen = self._views[key] = (refs, symbolic_state(observation, refs), cell)
         self._refs, state, self._cell = seen
         self._state = state + (self.task_,)
-        self.grounding_.perceive(self._refs, observation.get("point"), observation.get("gaze"))
+        point, gaze = observation.get("point"), observation.get("gaze")
+        if self.trust_ is not None:  # note whom each ray came from; drop distrusted tutors'
+            point, gaze = self.trust_.filter_rays(*referent_positions(self._refs), point, gaze)
+        self.grounding_.perceive(self._refs, point, gaze)
 
     def act(self, observation: dict[str, Any]) -> int:
         if self._run is not None and not self._run.done and self._should_rebind():
@@ -307,6 +350,8 @@ class SkillLearner(Learner):
         else:
             a = 0
         self._proposed = int(a)
+        if self.signals_:
+            return self._signals(self._proposed)
         return self._proposed
 
     def observe(self, observation, reward, terminated, truncated, info) -> None:
@@ -319,6 +364,11 @@ class SkillLearner(Learner):
         if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
+            if self.trust_ is not None:  # whose labels and cues led here, and did it pay?
+                here = [r.index for r in before[1] if r.cell == before[2]]
+                held = symbolic_held(observation)
+                took = next((r.index for r in self._refs if r.key == held), None) if held else None
+                self.trust_.trip_ended(float(reward) > 0.5, here, took)
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         r = float(reward)
@@ -359,28 +409,41 @@ class SkillLearner(Learner):
         self._ep["demonstrated_steps"] += float(demonstrated)
 
     def _learn_from_feedback(self, observation: dict[str, Any]) -> None:
-        p = self.params
-        for h in np.asarray(observation.get("feedback", ()), float).ravel():
-            if h == 0.0:
-                continue
+        labels = np.asarray(observation.get("feedback", ()), float).ravel()
+        heard = [(i, float(h)) for i, h in enumerate(labels) if h != 0.0]
+        if self.trust_ is not None:
+            self.trust_.see_labels(heard)
+        for tutor, h in heard:
             self._ep["feedback_received"] += 1
-            sign = float(np.clip(h, -1.0, 1.0))  # graded feedback keeps its intensity
-            for entry, _, w in self.history.credited(self.credit_):
-                if entry is None:
-                    continue
-                state, okey, referent = entry
-                if p.feedback == "policy_shaping":
-                    key = (key_state(state, okey), okey)
-                    self.advice_[key] = self.advice_.get(key, 0.0) + sign * w
-                elif p.feedback == "reward_shaping":
-                    self.values_.nudge(state, okey, p.alpha * p.beta * sign * w)
-                if p.feedback != "none" and referent is not None:
-                    # within this episode, feedback on what the robot went for is about the binding
-                    self.grounding_.add_feedback(referent.index, sign * w * self._log_odds)
+            weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
+            self._credit_feedback(float(np.clip(h, -1.0, 1.0)) * weight, cue_evidence=True)
+        if not heard and self._silence and not demonstrated_step(observation):
+            self._credit_feedback(
+                self._silence, cue_evidence=False
+            )  # silence, as the model reads it
+
+    def _credit_feedback(self, sign: float, cue_evidence: bool) -> None:
+        """One label of value ``sign`` (its intensity and tutor weight included) on the options
+        running at the credited steps."""
+        p = self.params
+        for entry, _, w in self.history.credited(self.credit_):
+            if entry is None:
+                continue
+            state, okey, referent = entry
+            if p.feedback == "policy_shaping":
+                key = (key_state(state, okey), okey)
+                self.advice_[key] = self.advice_.get(key, 0.0) + sign * w
+            elif p.feedback == "reward_shaping":
+                self.values_.nudge(state, okey, p.alpha * p.beta * sign * w)
+            if cue_evidence and p.feedback != "none" and referent is not None:
+                # within this episode, feedback on what the robot went for is about the binding
+                self.grounding_.add_feedback(referent.index, sign * w * self._log_odds)
 
     def end_episode(self) -> None:
         if self._run is not None and not self._run.done:
             self._finish()
+        if self.trust_ is not None:
+            self.trust_.episode_ended()
         if self._demo_steps:
             self._recognise_task(self._demo_steps)
             self.demos_.append(self._demo_steps)
@@ -595,6 +658,11 @@ class SkillLearner(Learner):
                 "n_walls": float(self.walls_.n_walls()),
             }
         )
+        if self.trust_ is not None:
+            out.update(self.trust_.stats())
+        if self.signals_:
+            out["asked_point"] = float(self.asker_.asked_["point"])
+            out["asked_judge"] = float(self.asker_.asked_["judge"])
         if self.grounding_.cues is not None:
             out["cue_confidence"] = self.grounding_.cues.confidence()
             out["cue_trust"] = self.grounding_.trust()

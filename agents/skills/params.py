@@ -88,4 +88,47 @@ class SkillParams(LearnerParams):
         description="a task never demonstrated before starts from the values other tasks learned "
         "about the same options (off: from q_init; skills and walls carry over either way)",
     )
+    # -- asking and silence (agents.skills.asking; asking needs robot_signals = true) --------
+    ask: Literal["never", "uncertain"] = Field(
+        "never",
+        description="'uncertain': ask for a point when the belief over a chosen skill's "
+        "referents is vague or the state is new, for a judgement when the best two options "
+        "are close (needs a scene with robot_signals = true)",
+    )
+    ask_budget: int = Field(100, ge=0, description="requests the robot may make over the run")
+    ask_per_episode: int = Field(3, ge=0, description="requests the robot may make per episode")
+    ask_confidence: float = Field(
+        0.5, ge=0.0, le=1.0, description="ask for a point below this belief confidence"
+    )
+    ask_gap: float = Field(
+        0.05, ge=0.0, description="ask for a judgement when the best two scores are this close"
+    )
+    ask_novelty: bool = Field(True, description="also ask in a state never met before")
+    look: bool = Field(
+        True,
+        description="with robot signals: look at the referent the running option is bound to",
+    )
+    silence: Literal["neutral", "positive", "negative"] = Field(
+        "neutral",
+        description="how a practice step without feedback is read (Cederborg et al. 2015)",
+    )
+    silence_weight: float = Field(
+        0.1, ge=0.0, le=1.0, description="intensity of a silent step read as positive/negative"
+    )
+    # -- whom to trust (agents.skills.trust) --------------------------------------------
+    trust: bool = Field(
+        False,
+        description="estimate each tutor's consistency and cue reliability online and weigh "
+        "them (off: every tutor's labels and rays count alike, naive pooling)",
+    )
+    trust_min_pairs: int = Field(
+        30, ge=0, description="agreements counted before a tutor's labels are reweighted"
+    )
+    trust_min_cue: float = Field(
+        0.75,
+        ge=0.0,
+        le=1.0,
+        description="rays of a tutor whose cues named the right referent "
+        "less often than this are ignored",
+    )
     option_timeout: int = Field(60, ge=1, le=10_000, description="steps before an option gives up")

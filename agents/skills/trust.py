@@ -1,0 +1,223 @@
+"""Whom to trust: each tutor's reliability, estimated online, and how much each one counts.
+
+With several tutors the robot perceives one feedback value and one pointing/gaze ray per
+tutor (the rows of ``obs["feedback"]``, ``obs["point"]``, ``obs["gaze"]``), so it can keep
+an account of each.
+
+**Feedback consistency** ``C_i`` (the probability a label of tutor ``i`` is right) from how
+tutors agree on the same step, without knowing the right answer: Dawid & Skene's EM for
+labeller accuracies (1979, "Maximum likelihood estimation of observer error-rates using
+the EM algorithm", Applied Statistics 28; the one-coin form, as in Raykar et al. 2010,
+"Learning from crowds", JMLR 11) over the patterns of signs heard on a step. EM cannot
+tell a solution from its mirror image (every ``C_i`` replaced by ``1 - C_i``); the one
+kept is the one whose tutors agree with what paid off (the moves of a trip that ended in
+a subgoal done were right, those of a trip that ended in a wrong pick or drop wrong).
+With one tutor, ``C`` is that agreement (biased toward 0.5: a paying trip can contain
+wrong moves). Only steps that two tutors labelled count, so the estimate assumes the
+tutors react equally fast (labels of the same action arrive on the same step).
+
+A label of tutor ``i`` then counts ``logit(C_i) / logit(C)`` labels (``C`` the learner's
+assumed consistency): the log-odds weight of a vote in Advise (Griffith et al. 2013) --
+a tutor below 0.5 is read inverted, one at 0.5 not at all. Until a tutor has
+``min_pairs`` agreements counted, its labels count 1 (naive pooling).
+
+**Cue reliability**: for each tutor its latest ray; when a trip is judged, whether that ray
+passed within ``cue_angle`` (0.25 rad) of what the robot took or left, and whether the
+trip was right.
+The right-referent rate (a Beta(1, 1) mean) estimates ``1 - wrong_referent_rate``; the RMS
+angle between a right cue and its referent estimates the tutor's angular noise. Rays of a
+tutor whose right-referent rate is below ``min_cue_trust`` (after ``min_cues`` checks) are
+not used.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import combinations
+
+import numpy as np
+
+from agents.rl.cues import referent_angles
+
+__all__ = ["TutorTrust", "referent_positions"]
+
+C_LOW, C_HIGH = 0.05, 0.95
+
+
+def referent_positions(refs) -> tuple[np.ndarray, np.ndarray]:
+    """``(n, 2)`` cell centres of the referents and ``(n,)`` whether each is in view."""
+    pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in refs]) + 0.5
+    return pos, np.array([r.cell is not None for r in refs])
+
+
+class TutorTrust:
+    """Reliability of ``n`` tutors' feedback and cues (see the module docstring)."""
+
+    def __init__(
+        self,
+        n: int,
+        assumed_consistency: float,
+        min_pairs: int = 30,
+        min_cue_trust: float = 0.75,
+        min_cues: int = 5,
+        cue_angle: float = 0.25,
+    ) -> None:
+        self.n = n
+        self.assumed = assumed_consistency
+        self.min_pairs = min_pairs
+        self.min_cue_trust = min_cue_trust
+        self.min_cues = min_cues
+        self.cue_angle = cue_angle
+        self.pairs = np.zeros((n, n))  # labels on the same step
+        self.agree = np.zeros((n, n))
+        self.patterns: dict[tuple[int, ...], int] = {}  # the signs heard on a step -> steps
+        self.outcome = np.ones((n, 2))  # (agreed with what paid off, disagreed), Beta(1, 1)
+        self.cue_right = np.ones((n, 2))  # (cue named what paid off, did not), Beta(1, 1)
+        self.cue_sq = np.zeros(n)  # summed squared angle of right cues
+        self.cue_n = np.zeros(n)
+        self._run_labels: list[tuple[int, float]] = []
+        self._trips: list[tuple] = []  # trips not judged yet (labels, cues, referents, picked)
+        self.reset_cues()
+
+    # -- feedback -----------------------------------------------------------------
+    def see_labels(self, heard: list[tuple[int, float]]) -> None:
+        """The labels ``(tutor, value)`` perceived on one step."""
+        if len(heard) >= 2:  # a step only one tutor judged says nothing about who is right
+            key = [0] * self.n
+            for i, h in heard:
+                key[i] = 1 if h > 0 else -1
+            self.patterns[tuple(key)] = self.patterns.get(tuple(key), 0) + 1
+        for (i, hi), (j, hj) in combinations(heard, 2):
+            same = float(np.sign(hi) == np.sign(hj))
+            self.pairs[i, j] += 1
+            self.pairs[j, i] += 1
+            self.agree[i, j] += same
+            self.agree[j, i] += same
+        self._run_labels.extend(heard)
+
+    def trip_ended(self, paid: bool, here: list[int], took: int | None) -> None:
+        """The hand changed: the robot took object ``took`` (None: it left what it held) at a
+        cell holding the referents ``here``; ``paid``: a subgoal was done. The labels and
+        cues since the last change were about this trip. A trip is judged once it is known
+        where it led: when one pays, it and every pick of what it delivered were right, and
+        the other trips since the last payment wrong (a wrong object taken, or something
+        left in the wrong place)."""
+        self._trips.append((list(self._run_labels), list(self._cued), list(here), took))
+        self._run_labels = []
+        self.reset_cues()
+        if not paid:
+            return
+        last = len(self._trips) - 1
+        delivered = next((t[3] for t in reversed(self._trips[:last]) if t[3] is not None), None)
+        for k, trip in enumerate(self._trips):
+            self._judge(trip, k == last or (trip[3] is not None and trip[3] == delivered))
+        self._trips = []
+
+    def episode_ended(self) -> None:
+        """Trips that led nowhere known by the end of an episode are not judged."""
+        self._trips = []
+        self._run_labels = []
+        self.reset_cues()
+
+    def _judge(self, trip, right: bool) -> None:
+        labels, cued, here, _ = trip
+        for i, h in labels:
+            self.outcome[i, 0 if (h > 0) == right else 1] += 1
+        for i, angles in enumerate(cued):
+            if angles is None or not here:
+                continue
+            # named: the ray passed within cue_angle of what the robot took or left (the
+            # nearest referent by angle would be ambiguous along a line of referents)
+            nearest = float(min(angles[k] for k in here))
+            named = nearest <= self.cue_angle
+            self.cue_right[i, 0 if named == right else 1] += 1
+            if named and right:
+                self.cue_sq[i] += nearest**2
+                self.cue_n[i] += 1
+
+    def consistency(self, iterations: int = 50) -> np.ndarray:
+        """``(n,)`` the estimated ``C_i``: Dawid & Skene's EM over the steps' label patterns
+        (one-coin model: a hidden right answer per step, tutor ``i`` says it with probability
+        ``C_i``), started from every tutor at 0.7, then of the two mirror-image solutions
+        (``C`` and ``1 - C``) the one whose tutors agree with what paid off. With one tutor
+        (nothing to compare with) it is the agreement with what paid off."""
+        outcome = self.outcome[:, 0] / self.outcome.sum(axis=1)
+        if self.n < 2 or not self.patterns:
+            return outcome
+        signs = np.array(list(self.patterns), float)  # (n_patterns, n)
+        counts = np.array(list(self.patterns.values()), float)
+        pos, neg = signs > 0, signs < 0
+        c = np.full(self.n, 0.7)
+        prior = 0.5
+        for _ in range(iterations):
+            lc, lw = np.log(c), np.log1p(-c)
+            lp = np.log(prior) + pos @ lc + neg @ lw  # log P(pattern, right answer "good")
+            ln = np.log1p(-prior) + pos @ lw + neg @ lc
+            r = 1.0 / (1.0 + np.exp(np.clip(ln - lp, -50, 50)))
+            said_right = (counts * r) @ pos + (counts * (1 - r)) @ neg
+            said = counts @ (pos | neg)
+            c = np.clip((said_right + 1.0) / (said + 2.0), 1e-3, 1 - 1e-3)  # Beta(1, 1)
+            prior = float(np.clip((counts @ r + 1.0) / (counts.sum() + 2.0), 1e-3, 1 - 1e-3))
+        # the mirror image: what paid off decides, and before much of it has been seen, the
+        # prior that most tutors are better than chance (worth 20 judged labels each)
+        judged = self.outcome.sum(axis=1) - 2
+        evidence = (2 * c - 1) @ ((2 * outcome - 1) * judged) + 20.0 * float((2 * c - 1).sum())
+        return 1.0 - c if evidence < 0 else c
+
+    def label_weight(self, tutor: int) -> float:
+        """How many labels one label of ``tutor`` counts (log-odds weight; 1 before evidence)."""
+        counted = self.pairs[tutor].sum() if self.n >= 2 else self.outcome[tutor].sum() - 2
+        if counted < self.min_pairs:
+            return 1.0
+        c = float(np.clip(self.consistency()[tutor], C_LOW, C_HIGH))
+        return math.log(c / (1 - c)) / math.log(self.assumed / (1 - self.assumed))
+
+    # -- cues ----------------------------------------------------------------------
+    def reset_cues(self) -> None:
+        """Forget which referent each tutor's latest ray named (a new trip)."""
+        self._cued: list[np.ndarray | None] = [None] * self.n
+
+    def filter_rays(self, positions: np.ndarray, known: np.ndarray, point, gaze):
+        """Note each tutor's latest ray (its angle to every referent in view); return the rays
+        with distrusted tutors' rows off."""
+        for rays in (gaze, point):  # pointing last: it names the referent when both are shown
+            if rays is None:
+                continue
+            for i, row in enumerate(np.asarray(rays, float)):
+                if row[0] >= 0.5 and known.any() and i < self.n:
+                    d = (len(row) - 1) // 2
+                    angles = np.full(len(positions), np.pi)
+                    angles[known] = referent_angles(row[1 : 1 + d], row[1 + d :], positions[known])
+                    self._cued[i] = angles
+        off = [i for i in range(self.n) if not self.cue_trusted(i)]
+        if not off:
+            return point, gaze
+        out = []
+        for rays in (point, gaze):
+            if rays is not None:
+                rays = np.array(rays, copy=True)
+                rays[off, 0] = 0.0
+            out.append(rays)
+        return out[0], out[1]
+
+    def cue_reliability(self) -> np.ndarray:
+        """``(n,)`` estimated probability a tutor's cue names the right referent."""
+        return self.cue_right[:, 0] / self.cue_right.sum(axis=1)
+
+    def cue_noise(self) -> np.ndarray:
+        """``(n,)`` estimated angular noise of each tutor's right cues (rad; NaN if none)."""
+        return np.where(self.cue_n > 0, np.sqrt(self.cue_sq / np.maximum(self.cue_n, 1)), np.nan)
+
+    def cue_trusted(self, tutor: int) -> bool:
+        if self.cue_right[tutor].sum() - 2 < self.min_cues:
+            return True
+        return bool(self.cue_reliability()[tutor] >= self.min_cue_trust)
+
+    def stats(self) -> dict[str, float]:
+        c, r, s = self.consistency(), self.cue_reliability(), self.cue_noise()
+        out: dict[str, float] = {}
+        for i in range(self.n):
+            out[f"trust_c_{i}"] = float(c[i])
+            out[f"trust_cue_{i}"] = float(r[i])
+            out[f"trust_noise_{i}"] = float(s[i])
+        return out
