@@ -82,7 +82,10 @@ def _csv_text(rows: list[dict[str, Any]], fields: list[str], header: bool = True
     w = csv.DictWriter(buf, fieldnames=fields, restval="", lineterminator="\n")
     if header:
         w.writeheader()
-    w.writerows(rows)
+    # a missing value is an empty field, as in a study's episodes.csv (pandas reads it as NaN)
+    w.writerows(
+        {k: "" if isinstance(v, float) and math.isnan(v) else v for k, v in r.items()} for r in rows
+    )
     return buf.getvalue()
 
 

@@ -41,6 +41,8 @@ class RunData:
     #: earlier (``budget.stop_at_criterion``)
     budget: int | None = None
     columns: dict[str, np.ndarray] = field(default_factory=dict)
+    #: the scenario's figure of merit (:class:`hri.merit.Metric`; success if it names none)
+    metric: Any = None
 
     @property
     def n_episodes(self) -> int:
@@ -99,6 +101,17 @@ def _budget(scenario: dict[str, Any]) -> int | None:
     return budget.demo_episodes + budget.practice_episodes
 
 
+def _metric(scenario: dict[str, Any]) -> Any:
+    """The figure of merit of a resolved scenario dict (success if it has none or it is
+    unreadable: the report never fails on it)."""
+    from hri.merit import Metric
+
+    try:
+        return Metric.model_validate(scenario.get("metric", {}))
+    except ValueError:
+        return Metric()
+
+
 def load_results(out_dir: str | Path) -> Results:
     """Read a study directory's store (raises :class:`ScenarioError` if there is none)."""
     store = Store(out_dir)
@@ -127,6 +140,7 @@ def load_results(out_dir: str | Path) -> Results:
             error=run["error"],
             summary=run["summary"],
             budget=_budget(run["scenario"]),
+            metric=_metric(run["scenario"]),
         )
         mine = by_run.get(run["run_id"], [])
         if mine:

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from hri.eval.data import EFFORT_COLUMNS, Results, RunData
+from hri.numfmt import sig
 
 __all__ = [
     "CellSummary",
@@ -77,6 +79,21 @@ def run_effort(run: RunData) -> float:
     return total
 
 
+def run_rows(run: RunData, columns: list[str]) -> list[dict[str, Any]]:
+    """The run's episodes as row dicts of ``columns`` (and ``kind``), for :mod:`hri.merit`."""
+    cols = {c: run.columns[c] for c in [*columns, "kind"] if c in run.columns}
+    return [{"episode": i, **{c: v[i] for c, v in cols.items()}} for i in range(run.n_episodes)]
+
+
+def merit_of(run: RunData) -> float:
+    """The run's figure of merit (NaN if the run lacks its column)."""
+    from hri.merit import Metric, run_figure
+
+    metric = run.metric or Metric()
+    cols = [r.column for r in metric.reference if r.column] or [metric.col]
+    return float(run_figure(metric, run_rows(run, cols))["figure"])
+
+
 @dataclass(frozen=True)
 class CellSummary:
     """One row of the summary table (means over the cell's done runs)."""
@@ -88,6 +105,10 @@ class CellSummary:
     final_success: float
     final_return: float
     effort: float
+    #: the mean figure of merit of the cell's scenario ([metric]; NaN if not reported)
+    merit: float = math.nan
+    #: its label, when the cell is judged by another figure than success (else None)
+    merit_label: str | None = None
 
 
 def summarise_cells(results: Results) -> list[CellSummary]:
@@ -111,6 +132,10 @@ def summarise_cells(results: Results) -> list[CellSummary]:
                 final_success=mean([final_mean(r, "success", window) for r in done]),
                 final_return=mean([final_mean(r, "return", window) for r in done]),
                 effort=mean([run_effort(r) for r in done]),
+                merit=mean([merit_of(r) for r in done]),
+                merit_label=next(
+                    (r.metric.name for r in done if r.metric and r.metric.kind != "success"), None
+                ),
             )
         )
     return out
@@ -119,14 +144,18 @@ def summarise_cells(results: Results) -> list[CellSummary]:
 def format_table(rows: list[CellSummary], final_window: int) -> str:
     """A plain-text table of :func:`summarise_cells` (for the terminal)."""
     head = ["condition", "runs", "failed", f"success (last {final_window})", "return", "effort"]
+    merit = next((r.merit_label for r in rows if r.merit_label), None)
+    if merit is not None:  # the figure the scenarios are about comes first
+        head.insert(3, merit)
     body = [
         [
             r.label,
             f"{r.done}/{r.planned}",
             str(r.failed),
-            _num(r.final_success, ".2f"),
-            _num(r.final_return, ".3g"),
-            _num(r.effort, ".1f"),
+            *([sig(r.merit)] if merit is not None else []),
+            sig(r.final_success),
+            sig(r.final_return),
+            sig(r.effort),
         ]
         for r in rows
     ]
@@ -139,7 +168,3 @@ def format_table(rows: list[CellSummary], final_window: int) -> str:
         ]
         lines.append("  ".join(cells))
     return "\n".join(lines)
-
-
-def _num(value: float, fmt: str) -> str:
-    return "-" if not math.isfinite(value) else format(value, fmt)

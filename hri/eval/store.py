@@ -96,7 +96,8 @@ CREATE TABLE IF NOT EXISTS episodes (
 );
 """
 
-_COLUMN_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: an episode column: an identifier, or a learner statistic such as ``V[3]`` (always quoted in SQL)
+_COLUMN_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\[\]-]{0,99}$")
 #: what an existing database must have to be opened as a study store
 _REQUIRED = {
     "study": {"name", "spec_path", "spec_text", "spec_json", "spec_hash", "created"},
@@ -322,7 +323,7 @@ class Store:
                         if not _COLUMN_RE.match(key):
                             raise ValueError(f"episode column {key!r} is not an identifier")
                         if key not in columns:
-                            conn.execute(f'ALTER TABLE episodes ADD COLUMN "{key}"')
+                            conn.execute(f"ALTER TABLE episodes ADD COLUMN {_quote(key)}")
                             columns.append(key)
                         conn.execute(
                             "INSERT INTO episode_columns (position, name) VALUES "
@@ -433,10 +434,15 @@ class Store:
         return ordered, [tuple(math.nan if v is None else v for v in row) for row in cur]
 
     def export_csv(self, conn: sqlite3.Connection, path: str | Path | None = None) -> Path:
-        """Write every episode of the study to ``DIR/episodes.csv`` (NaN/missing as empty).
+        """Write every episode of the study to ``DIR/episodes.csv`` (NaN/missing as empty,
+        as in ``hri run``'s CSV).
 
-        Columns as ``hri run`` writes them: the standard columns in their order,
-        then the extra (learner statistics) columns sorted by name.
+        Columns: ``run_id``, then the design: ``condition`` (the condition's name),
+        ``cell`` (the cell's label) and one column per grid parameter (named by its
+        key, e.g. ``tutors.0.params.consistency``), then the columns as ``hri run``
+        writes them: the standard ones in their order, then the extra (learner
+        statistics) columns sorted by name. So a study is analysed in pandas without
+        opening the store: ``pd.read_csv(...).groupby(["condition", "cell"])``.
         """
         from hri.runner import COLUMNS  # the standard columns of `hri run`, in its order
 
@@ -444,7 +450,29 @@ class Store:
         stored, rows = self.episodes(conn)
         columns = [c for c in COLUMNS if c in stored] + sorted(set(stored) - set(COLUMNS))
         order = [stored.index(c) for c in columns]
-        rows = [tuple(row[i] for i in order) for row in rows]
+        cells = {c["label"]: c for c in self.cells(conn)}
+        cell_of = {r["run_id"]: r["cell"] for r in self.runs(conn)}
+        grid = list(json.loads(self.study_row(conn)["spec_json"]).get("grid", {}))
+        design = ["condition", "cell", *(k for k in grid if k not in columns)]
+
+        def design_of(run_id: Any) -> list[Any]:
+            cell = cells.get(cell_of.get(run_id, ""), {})
+            params = cell.get("params", {})
+            return [cell.get("condition", ""), cell.get("label", "")] + [
+                params.get(k, "") for k in design[2:]
+            ]
+
+        at = columns.index("run_id") + 1 if "run_id" in columns else 0
+        rid = stored.index("run_id") if "run_id" in stored else None
+        columns = columns[:at] + design + columns[at:]
+        rows = [
+            tuple(
+                [row[i] for i in order[:at]]
+                + design_of(row[rid] if rid is not None else None)
+                + [row[i] for i in order[at:]]
+            )
+            for row in rows
+        ]
         tmp = path.with_suffix(path.suffix + ".tmp")
         with tmp.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.writer(fh)

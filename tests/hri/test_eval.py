@@ -86,7 +86,10 @@ def test_csv_has_the_columns_of_hri_run(tmp_path):
         reader = csv.reader(fh)
         header = next(reader)
         body = list(reader)
-    assert header == list(COLUMNS)
+    # hri run's columns, with the design (condition, cell, grid keys) after run_id
+    design = header[1 : header.index("scenario")]
+    assert design[:2] == ["condition", "cell"]
+    assert [c for c in header if c not in design] == list(COLUMNS)
     assert len(body) == 2 * 6
     assert {r[header.index("scenario")] for r in body} == {"tiny"}
 

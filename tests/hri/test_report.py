@@ -139,7 +139,8 @@ def test_report_numbers(study_dir):
     assert never_etc.p_value < 0.01 and never_etc.p_holm >= never_etc.p_value
 
     agg = an.condition_stats(results, scores, seed=0)
-    assert [a.label for a in agg] == ["fast", "slow", "never"]
+    # one vocabulary: aggregate rows carry the condition's label, as its cells do
+    assert [a.label for a in agg] == ["fast", "slow", "never learns"]
     assert agg[0].planned == 24 and agg[1].failed == 4
     assert an.heatmap_keys(results) == ("learner.params.ramp", "tutors.0.params.pointing")
 

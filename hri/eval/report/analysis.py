@@ -13,8 +13,15 @@ from typing import Any
 
 import numpy as np
 
-from hri.eval.data import Results, RunData
-from hri.eval.metrics import episodes_to_criterion, final_mean, last_finite, run_effort
+from hri.eval.data import EFFORT_COLUMNS, Results, RunData
+from hri.eval.metrics import (
+    episodes_to_criterion,
+    final_mean,
+    last_finite,
+    merit_of,
+    run_effort,
+    run_rows,
+)
 from hri.eval.stats import (
     cliffs_delta,
     holm,
@@ -25,6 +32,7 @@ from hri.eval.stats import (
     rng_for,
     stratified_bootstrap_ci,
 )
+from hri.numfmt import sig
 
 __all__ = [
     "SEG_COLUMNS",
@@ -63,6 +71,16 @@ class RunScores:
     reached: bool
     effort: float
     seg: dict[str, float]
+    #: the run's figure of merit (its scenario's ``[metric]``, :func:`hri.merit.run_figure`)
+    merit: float = math.nan
+    #: effort by channel (:data:`hri.run_summary.EFFORT_UNITS` keys)
+    effort_by: dict[str, float] = field(default_factory=dict)
+
+
+def _effort_by(run: RunData) -> dict[str, float]:
+    from hri.run_summary import effort_of
+
+    return {k: float(v) for k, v in effort_of(run_rows(run, list(EFFORT_COLUMNS))).items()}
 
 
 def run_scores(results: Results) -> list[RunScores]:
@@ -95,6 +113,8 @@ def run_scores(results: Results) -> list[RunScores]:
                 reached=etc <= budget,
                 effort=run_effort(run),
                 seg={c: last_finite(run, c) for c in SEG_COLUMNS},
+                merit=merit_of(run),
+                effort_by=_effort_by(run),
             )
         )
     return out
@@ -106,12 +126,13 @@ class Interval:
     low: float
     high: float
 
-    def fmt(self, spec: str = ".2f") -> str:
+    def fmt(self) -> str:
+        """``point [low, high]``, each to three significant digits (:func:`hri.numfmt.sig`)."""
         if not math.isfinite(self.point):
-            return "-"
+            return sig(None)
         if not (math.isfinite(self.low) and math.isfinite(self.high)):
-            return format(self.point, spec)
-        return f"{self.point:{spec}} [{self.low:{spec}}, {self.high:{spec}}]"
+            return sig(self.point)
+        return f"{sig(self.point)} [{sig(self.low)}, {sig(self.high)}]"
 
 
 @dataclass(frozen=True)
@@ -129,6 +150,9 @@ class CellStats:
     budget: int
     effort: Interval
     seg: dict[str, Interval] = field(default_factory=dict)
+    merit: Interval = Interval(math.nan, math.nan, math.nan)
+    #: mean effort per run by channel (:data:`hri.run_summary.EFFORT_UNITS` keys)
+    effort_by: dict[str, float] = field(default_factory=dict)
 
 
 def _finite(values: list[float]) -> np.ndarray:
@@ -159,6 +183,10 @@ def _stats(
             *stratified_bootstrap_ci(samples, mean_rows, rng_for(seed, label, col), n_boot=n_boot)
         )
     flat = [s for stratum in strata for s in stratum]
+    effort_by = {
+        k: float(np.mean([s.effort_by.get(k, 0.0) for s in flat])) if flat else math.nan
+        for k in (flat[0].effort_by if flat else {})
+    }
     return CellStats(
         label=label,
         planned=len(runs),
@@ -171,6 +199,8 @@ def _stats(
         budget=max((s.budget for s in flat), default=0),
         effort=ci("effort", mean_rows),
         seg=seg,
+        merit=ci("merit", mean_rows),
+        effort_by=effort_by,
     )
 
 
@@ -204,12 +234,29 @@ def condition_stats(results: Results, scores: list[RunScores], seed: int) -> lis
     if len(conditions) < 2 or all(len(v) == 1 for v in conditions.values()):
         return None
     cols = seg_columns(results)
+    labels_of = condition_labels(results)
     out = []
     for name, labels in conditions.items():
         strata = [[s for s in scores if s.cell == lab] for lab in labels]
         runs = [r for lab in labels for r in results.runs_of(lab, done_only=False)]
-        out.append(_stats(name, strata, runs, results, seed, cols))
+        out.append(_stats(labels_of.get(name, name), strata, runs, results, seed, cols))
     return out
+
+
+def condition_labels(results: Results) -> dict[str, str]:
+    """Condition name -> the label its cells are shown with (the spec's ``label``, else the
+    name): one vocabulary for conditions in every table and figure."""
+    import json
+
+    spec = json.loads(results.study["spec_json"])
+    return {c["name"]: c.get("label") or c["name"] for c in spec.get("conditions", [])}
+
+
+def min_seeds(scores: list[RunScores], results: Results) -> int:
+    """The fewest done runs (seeds) of any cell that has one."""
+    counts = [sum(s.cell == c["label"] for s in scores) for c in results.cells]
+    counts = [n for n in counts if n]
+    return min(counts) if counts else 0
 
 
 @dataclass(frozen=True)
@@ -256,6 +303,17 @@ def _pairs(results: Results) -> list[tuple[str, str]]:
     return [(c["label"], first) for c in cells[1:]]
 
 
+def compared_metrics(results: Results) -> dict[str, tuple[str, bool]]:
+    """What :func:`comparisons` compares: :data:`METRICS` when a cell is judged by success,
+    else the figure of merit its scenarios declare (name -> (label, higher is better))."""
+    metrics = [r.metric for r in results.runs if r.metric is not None]
+    if not metrics or any(m.kind == "success" for m in metrics):
+        return METRICS
+    m = metrics[0]
+    same = all((x.kind, x.name) == (m.kind, m.name) for x in metrics)
+    return {"merit": (m.name if same else "figure of merit", m.higher_is_better)}
+
+
 def comparisons(results: Results, scores: list[RunScores], seed: int) -> list[Comparison]:
     """Each cell against its baseline cell, for every metric in :data:`METRICS`.
 
@@ -269,7 +327,7 @@ def comparisons(results: Results, scores: list[RunScores], seed: int) -> list[Co
     for a, b in _pairs(results):
         sa = [s for s in scores if s.cell == a]
         sb = [s for s in scores if s.cell == b]
-        for metric, (_, higher) in METRICS.items():
+        for metric, (_, higher) in compared_metrics(results).items():
             xa = _finite([getattr(s, metric) for s in sa])
             xb = _finite([getattr(s, metric) for s in sb])
             sign = 1.0 if higher else -1.0

@@ -15,49 +15,78 @@ from hri.eval.data import Results, load_results
 from hri.eval.report import analysis as an
 from hri.eval.report import figures as fg
 from hri.eval.report.render import Section, Table, write_html, write_markdown
+from hri.numfmt import MISSING, sig
+from hri.run_summary import EFFORT_UNITS
 
 __all__ = ["build_report"]
 
 FIGURE_DIR = "report_files"
 
 
-def _num(value: float, spec: str = ".3g") -> str:
-    return format(value, spec) if math.isfinite(value) else "-"
+#: fewer seeds per cell than this and the report warns that its intervals are unreliable
+MIN_SEEDS = 10
+
+
+def _num(value: float) -> str:
+    return sig(value)
 
 
 def _p(value: float) -> str:
     if not math.isfinite(value):
-        return "-"
-    return "<0.001" if value < 0.001 else f"{value:.3f}"
+        return MISSING
+    return "<0.001" if value < 0.001 else sig(value)
 
 
-def _stats_table(stats: list[an.CellStats], seg_cols: list[str], first: str) -> Table:
-    header = [
-        first,
-        "runs",
-        "failed",
-        "final success [95% CI]",
-        "final return [95% CI]",
-        "episodes to criterion, IQM [95% CI]",
-        "reached",
-        "effort [95% CI]",
-    ] + [f"{c} [95% CI]" for c in seg_cols]
+def _merit_label(results: Results) -> str | None:
+    """The column header of the figure of merit, when a cell's scenario declares one
+    other than success (None: success is the figure, already in the table)."""
+    metrics = {(r.metric.kind, r.metric.name) for r in results.runs if r.metric is not None}
+    others = {m for m in metrics if m[0] != "success"}
+    if not others:
+        return None
+    return next(iter(others))[1] if len(metrics) == 1 else "figure of merit (its scenario's)"
+
+
+def _stats_table(
+    stats: list[an.CellStats],
+    seg_cols: list[str],
+    first: str,
+    merit: str | None,
+    success: bool,
+    tutored: bool = True,
+) -> Table:
+    header = [first, "runs", "failed"]
+    if merit is not None:
+        header.append(f"{merit} [95% CI]")
+    if success:
+        header += ["final success [95% CI]", "final return [95% CI]"]
+        header += ["episodes to criterion, IQM [95% CI]", "reached"]
+    header += ["tutor effort, all channels [95% CI]"] if tutored else []
+    header += [f"{c} [95% CI]" for c in seg_cols]
     rows = []
     for s in stats:
-        rows.append(
-            [
-                s.label,
-                f"{s.done}/{s.planned}",
-                str(s.failed),
-                s.final_success.fmt(".2f"),
-                s.final_return.fmt(".3g"),
-                s.etc_iqm.fmt(".1f"),
-                f"{s.reached}/{s.done}",
-                s.effort.fmt(".1f"),
-            ]
-            + [s.seg[c].fmt(".2f") for c in seg_cols]
-        )
+        row = [s.label, f"{s.done}/{s.planned}", str(s.failed)]
+        if merit is not None:
+            row.append(s.merit.fmt())
+        if success:
+            row += [s.final_success.fmt(), s.final_return.fmt()]
+            row += [s.etc_iqm.fmt(), f"{s.reached}/{s.done}"]
+        row += [s.effort.fmt()] if tutored else []
+        row += [s.seg[c].fmt() for c in seg_cols]
+        rows.append(row)
     return Table(header, rows)
+
+
+def _effort_table(stats: list[an.CellStats]) -> Table:
+    """Mean tutor effort per run by channel, each with its unit."""
+    keys = list(EFFORT_UNITS)
+    return Table(
+        ["condition", *(EFFORT_UNITS[k] for k in keys)],
+        [[s.label, *(sig(s.effort_by.get(k)) for k in keys)] for s in stats],
+        caption="Tutor effort per run by channel (mean over the cell's runs); the summed "
+        "effort in the table above adds these counts, so its unit is one demonstrated step, "
+        "cue or feedback signal.",
+    )
 
 
 def _sections(results: Results, seed: int) -> list[Section]:
@@ -65,12 +94,16 @@ def _sections(results: Results, seed: int) -> list[Section]:
     scores = an.run_scores(results)
     cells = an.cell_stats(results, scores, seed)
     seg_cols = an.seg_columns(results)
+    merit = _merit_label(results)
+    success = any(r.metric is None or r.metric.kind == "success" for r in results.runs)
     criterion = (
         f"Criterion: a success rate of at least {rep.criterion_success:g} over a window of "
         f"{rep.criterion_window} consecutive episodes; demonstration episodes count as episodes. "
-        "A run scores the number of episodes up to the end of the first such window; a run that "
-        "never reaches the criterion scores its budget + 1 (so the IQM stays defined and "
-        "penalises it)."
+        "A run scores the number of episodes up to the end of the first such window, so the "
+        f"smallest possible score (the floor) is the window itself, {rep.criterion_window} "
+        f"episodes: a cell at {rep.criterion_window} learned as fast as this measure can show. "
+        "A run that never reaches the criterion scores its budget + 1 (so the IQM stays defined "
+        "and penalises it)."
     )
     final = (
         f"Final success and return: the mean over the last {rep.final_window} practice episodes "
@@ -90,18 +123,37 @@ def _sections(results: Results, seed: int) -> list[Section]:
         f"{len(failed)} failed, {pending} not run yet."
         + ("" if not pending else " The figures use the runs that are done.")
     )
-    overview.paragraphs += [criterion, final]
+    overview.paragraphs += [criterion, final] if success else []
+    if merit is not None:
+        overview.paragraphs.append(
+            f"Figure of merit ({merit}): each cell's scenario declares it ([metric], "
+            "docs/scenarios.md); a run's figure is taken as its scenario says, then the mean "
+            "over seeds with a 95% percentile bootstrap CI."
+        )
+    fewest = an.min_seeds(scores, results)
+    if 0 < fewest < MIN_SEEDS:
+        overview.warnings.append(
+            f"Too few seeds: some cells have only {fewest} done run(s). Bootstrap intervals "
+            f"from fewer than {MIN_SEEDS} runs per cell are too narrow (the resampled runs "
+            "cannot show the spread they do not contain) and comparisons have little power; "
+            f"run at least {MIN_SEEDS} seeds per cell before claiming a difference."
+        )
     sections.append(overview)
 
     table = Section("Conditions vs metrics", "ablation")
     table.paragraphs.append(
-        "One row per cell of the design (condition x scenario x grid point); "
-        "effort counts everything the tutors showed or said in a run."
+        "One row per cell of the design (condition x scenario x grid point). Numbers have "
+        "three significant digits; '-' marks a missing value. Tutor effort, all channels: "
+        "demonstrated steps + pointing gestures + gaze cues + feedback signals per run (by "
+        "channel in the next table)."
     )
-    table.tables.append(_stats_table(cells, seg_cols, "condition"))
+    tutored = any(s.effort > 0 for s in scores)
+    table.tables.append(_stats_table(cells, seg_cols, "condition", merit, success, tutored))
+    if tutored:
+        table.tables.append(_effort_table(cells))
     agg = an.condition_stats(results, scores, seed)
     if agg is not None:
-        aggregated = _stats_table(agg, seg_cols, "condition (all cells)")
+        aggregated = _stats_table(agg, seg_cols, "condition (all cells)", merit, success, tutored)
         aggregated.caption = (
             "Aggregated per named condition over its cells (scenarios and grid points), "
             "with a stratified bootstrap that resamples seeds within each cell."
@@ -114,14 +166,18 @@ def _sections(results: Results, seed: int) -> list[Section]:
         curves.figures += fg.learning_curve_figures(results, seed)
         sections.append(curves)
 
-        etc = Section("Episodes to criterion", "criterion")
-        etc.paragraphs.append(criterion)
-        etc.figures.append(fg.criterion_figure(cells, rep.criterion_window, rep.criterion_success))
-        sections.append(etc)
+        if success:
+            etc = Section("Episodes to criterion", "criterion")
+            etc.paragraphs.append(criterion)
+            etc.figures.append(
+                fg.criterion_figure(cells, rep.criterion_window, rep.criterion_success)
+            )
+            sections.append(etc)
 
-        effort = Section("Performance against tutor effort", "effort")
-        effort.figures.append(fg.effort_figure(results, scores))
-        sections.append(effort)
+        if tutored:
+            effort = Section("Performance against tutor effort", "effort")
+            effort.figures.append(fg.effort_figure(results, scores))
+            sections.append(effort)
 
         keys = an.heatmap_keys(results)
         if keys is not None:
@@ -144,7 +200,7 @@ def _sections(results: Results, seed: int) -> list[Section]:
             pair = Section("Pairwise comparisons", "comparisons")
             pair.paragraphs.append(
                 "Each cell against its baseline. P(better): the probability that a run of the "
-                "first beats a run of the baseline (fewer episodes to criterion is better; 0.5 = "
+                "first beats a run of the baseline (fewer episodes to criterion, a lower error are better; 0.5 = "
                 "no difference), with a 95% bootstrap CI; Cliff's delta = 2 P(better) - 1; "
                 "p: two-sided Mann-Whitney U (scipy), Holm-adjusted over the table."
             )
@@ -165,11 +221,11 @@ def _sections(results: Results, seed: int) -> list[Section]:
                         [
                             c.a,
                             c.b,
-                            an.METRICS[c.metric][0],
+                            an.compared_metrics(results)[c.metric][0],
                             _num(c.mean_a),
                             _num(c.mean_b),
-                            c.poi.fmt(".2f"),
-                            _num(c.cliffs_delta, ".2f"),
+                            c.poi.fmt(),
+                            _num(c.cliffs_delta),
                             _p(c.p_value),
                             _p(c.p_holm),
                         ]

@@ -18,8 +18,11 @@ table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.88em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
 th { background: #f2f2f2; } td:first-child, th:first-child { text-align: left; }
 figure { margin: 1em 0; } figcaption { font-size: 0.85em; color: #555; }
-img { max-width: 100%; } pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; }
+img { max-width: 100%; height: auto; }
+pre { background: #f6f6f6; padding: 0.8em; white-space: pre-wrap; overflow-wrap: anywhere; }
 .meta { color: #555; font-size: 0.9em; }
+.warning { background: #fff4e5; border-left: 4px solid #e08a00; padding: 0.5em 0.8em; }
+@media print { pre { font-size: 0.75em; } figure { break-inside: avoid; } }
 """
 
 
@@ -42,6 +45,8 @@ class Section:
     tables: list[Table] = field(default_factory=list)
     figures: list[Figure] = field(default_factory=list)
     code: str | None = None
+    #: shown before the paragraphs, marked as warnings (e.g. too few seeds)
+    warnings: list[str] = field(default_factory=list)
 
 
 def _html_table(t: Table) -> str:
@@ -67,12 +72,19 @@ def write_html(path: Path, title: str, meta: str, sections: list[Section]) -> No
     ]
     for s in sections:
         parts.append(f'<section id="{s.anchor}"><h2>{html.escape(s.title)}</h2>')
+        parts += [
+            f'<p class="warning"><strong>Warning:</strong> {html.escape(w)}</p>' for w in s.warnings
+        ]
         parts += [f"<p>{html.escape(p)}</p>" for p in s.paragraphs]
         parts += [_html_table(t) for t in s.tables]
         for fig in s.figures:
             data = base64.b64encode(fig.png).decode("ascii")
+            # shown at 100 CSS px per inch of the figure (the PNG has 200 dpi: sharp on HiDPI
+            # screens, and the fonts print at their point sizes)
+            w, h = fig.css_size
             parts.append(
-                f'<figure><img alt="{html.escape(fig.name)}" src="data:image/png;base64,{data}">'
+                f'<figure><img alt="{html.escape(fig.name)}" width="{w}" height="{h}" '
+                f'src="data:image/png;base64,{data}">'
                 f"<figcaption>{html.escape(fig.caption)}</figcaption></figure>"
             )
         if s.code is not None:
@@ -106,6 +118,8 @@ def write_markdown(
     out = [f"# {title}", "", meta, ""]
     for s in sections:
         out += [f"## {s.title}", ""]
+        for w in s.warnings:
+            out += [f"> **Warning:** {w}", ""]
         for p in s.paragraphs:
             out += [p, ""]
         for t in s.tables:
