@@ -141,9 +141,20 @@ class SkillLearner(Learner):
             if not s.learned and s.end_action is None and s.referent_kind in taught
         }
 
+    def _kept(self, state: tuple) -> set[tuple]:
+        """Objects that lie where this task's demonstrations left them: a finished part of the
+        task, not to be undone (``keep_goals``). Undoing one costs only a couple of steps of
+        discount, so values alone let pick/drop loops on it creep in."""
+        goals = self.relations_.get(state[3]) if self.params.keep_goals else None
+        return {what for what, _ in goals.intersection(state[2])} if goals else set()
+
     def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
         held = state[0]
         replaced = self._replaced_walks()
+        kept = self._kept(state) if held is None else set()
+        # grasps: the end actions of the demonstrated skills that take an empty hand
+        grasps = {s.end_action for s in self.skills_ if s.learned and s.needs == "empty"}
+        here = {r.key for r in refs if r.kind == "object" and r.cell == cell}
         out = []
         for skill in self.skills_:
             if skill.name in replaced:
@@ -153,10 +164,13 @@ class SkillLearner(Learner):
             ):
                 continue
             if skill.referent_kind is None:
-                out.append(Option(skill, None))
+                if not (kept and skill.end_action in grasps and here and here <= kept):
+                    out.append(Option(skill, None))
                 continue
             for r in refs:
                 if r.kind != skill.referent_kind or r.cell is None or r.key == held:
+                    continue
+                if r.key in kept and skill.end_action in grasps:
                     continue
                 if skill.end_action is None and r.cell == cell:
                     continue  # a walk to where the robot already is would take no step

@@ -83,6 +83,12 @@ class SkillParams(LearnerParams):
     subgoal_bonus: float = Field(
         0.2, ge=0.0, description="potential per demonstrated relation reached (shaping)"
     )
+    keep_goals: bool = Field(
+        True,
+        description="never pick up an object that already lies where the demonstrations of "
+        "this task left it (off: any object may be picked, and pick/drop loops on a finished "
+        "part cost almost nothing under discounting)",
+    )
     transfer: bool = Field(
         False,
         description="a task never demonstrated before starts from the values other tasks learned "

@@ -14,7 +14,7 @@ from agents.skills.navigation import WallMap
 from agents.skills.persist import LearnerFileError
 from hri.curriculum import curriculum_from_dict, run_curriculum
 from hri.make import scene_factory
-from hri.runner import run_scenario
+from hri.runner import episodes_to_criterion, run_scenario
 from hri.scenario import scenario_from_dict
 
 DEMONSTRATOR = {"id": "demonstrator", "when": "demo"}
@@ -86,13 +86,16 @@ def test_a_skill_learned_in_one_layout_succeeds_in_50_unseen_layouts():
 
 
 def test_pointing_at_another_object_rebinds_the_skill():
-    learner = taught_fetch(cue_scale=CUE_SCALE)
-    # the tutor now wants the red ball: the scene's target, where the pointer points
+    # the tutor now wants the red ball: the scene's target, where the pointer points; pooled
+    # over three seeds (one seed's 30 episodes vary by 2x either way)
     red = {"target": "red ball", "object_layout": "random", "random_start": True}
-    pointed = run_scenario(scenario(red, [POINTER], 0, 30), 3, learner=learner).rows
-    silent = run_scenario(
-        scenario(red, [], 0, 30), 3, learner=taught_fetch(cue_scale=CUE_SCALE)
-    ).rows
+    pointed, silent = [], []
+    for seed in (3, 4, 5):
+        learner = taught_fetch(cue_scale=CUE_SCALE)
+        pointed += run_scenario(scenario(red, [POINTER], 0, 30), seed, learner=learner).rows
+        silent += run_scenario(
+            scenario(red, [], 0, 30), seed, learner=taught_fetch(cue_scale=CUE_SCALE)
+        ).rows
     rate = {
         k: np.mean([r["success"] for r in rows])
         for k, rows in (("pointed", pointed), ("silent", silent))
@@ -102,8 +105,9 @@ def test_pointing_at_another_object_rebinds_the_skill():
         for k, rows in (("pointed", pointed), ("silent", silent))
     }
     print(f"red ball fetched: success {rate}; mean steps {steps}")
-    assert rate["pointed"] >= 0.8
+    assert rate["pointed"] >= 0.9
     # without the cue it first brings what it was shown, and finds the red ball only by trying
+    # (measured: 23.9 steps pointed against 34.8 silent)
     assert steps["pointed"] <= 0.8 * steps["silent"]
     assert sum(r["rebinds"] for r in pointed) > 0
 
@@ -293,3 +297,27 @@ def test_a_reminder_demonstration_brings_a_task_back():
     reminder = scenario({"target": "blue cup", "object_layout": "random"}, [DEMONSTRATOR], 1, 0)
     run_scenario(reminder, 2, learner=learner)
     assert learner.task_ == fetch_task
+
+
+def test_sloppy_demonstrations_of_sort_do_not_lead_to_undoing_finished_parts():
+    """Slips, detours and hesitations (0.1 each per step) in the demonstrations of sorting three
+    objects: the learner keeps what is already sorted. Without ``keep_goals`` these seeds fail
+    15, 42 and 9 of 60 practice episodes (seed 2 never reaches the criterion), picking a sorted
+    object up and dropping it again; with it 0, 0 and 2 (measured; the bound leaves room)."""
+    import tomllib
+    from pathlib import Path
+
+    data = tomllib.loads(
+        (Path(__file__).parents[2] / "scenarios" / "grid" / "sort_random.toml").read_text()
+    )
+    data["tutors"][0]["params"].update(
+        demo_random_action_rate=0.1, demo_detour_rate=0.1, demo_hesitation_rate=0.1
+    )
+    data["budget"]["practice_episodes"] = 60
+    sc = scenario_from_dict(data, "test")
+    failures = 0
+    for seed in (1, 2, 4):
+        rows = run_scenario(sc, seed).rows
+        assert episodes_to_criterion([r["success"] for r in rows]) is not None
+        failures += sum(1 for r in rows if r["kind"] == "practice" and not r["success"])
+    assert failures <= 6

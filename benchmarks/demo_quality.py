@@ -1,0 +1,100 @@
+"""Demonstration quality: where does the combined learner stop profiting from demonstrations?
+
+Runs ``scenarios/studies/demo_quality.toml`` through ``hri eval`` (resumable; the study
+directory also gets the HTML report): the human-teacher model demonstrates fetch, put and
+sort (objects placed anew every episode) with slip/detour/hesitation rates from 0 to
+0.5 per step, beside no demonstrations. Prints, per task, the median episodes to criterion
+over seeds (with the quartiles and how many seeds reached it), the ratio to the model's
+default demonstrations, and a verdict per condition: demonstrations still *help* where the
+condition beats "no demonstrations" by >= 1.5x, are *worthless* within 1.5x, and *hurt*
+where they do worse than none.
+
+    python benchmarks/demo_quality.py [--seeds 20] [--workers 2] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hri.eval import build_report, run_study
+from hri.eval.data import load_results
+from hri.runner import episodes_to_criterion
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "scenarios" / "studies" / "demo_quality.toml"
+ORDER = ("flawless", "human", "sloppy", "very_sloppy", "chaotic", "no_demos")
+
+
+def spec_with_seeds(n: int, out: Path) -> Path:
+    """A copy of the shipped spec with ``n`` seeds (scenario paths made absolute)."""
+    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", SPEC.read_text())
+    text = text.replace('"../', f'"{SPEC.parent.parent}/')
+    path = out.parent / f"{out.name}-spec.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def score(successes, budget: int) -> int:
+    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
+    etc = episodes_to_criterion(successes)
+    return budget + 1 if etc is None else etc
+
+
+def table(out: Path) -> dict[str, dict[str, list[int]]]:
+    res = load_results(out)
+    tasks: dict[str, dict[str, list[int]]] = {}
+    budgets: dict[str, int] = {}
+    for cell in res.cells:
+        runs = res.runs_of(cell["label"])
+        if not runs:
+            continue
+        task = str(runs[0].columns["scene"][0]).split("/")[1].split("-")[0]
+        tasks.setdefault(task, {})[cell["condition"]] = [
+            score(r.numeric("success"), r.budget) for r in runs
+        ]
+        budgets[task] = runs[0].budget
+    print("\nepisodes to criterion (median [quartiles], seeds reaching it; budget + 1 = never)")
+    print(f"{'task':6s} {'condition':12s} {'median':>7s} {'quartiles':>13s} {'reached':>8s} "
+          f"{'vs human':>9s} {'vs none':>8s}  verdict")
+    for task, conds in sorted(tasks.items()):
+        human = np.median(conds.get("human", [np.nan]))
+        none = np.median(conds.get("no_demos", [np.nan]))
+        for cond in [c for c in ORDER if c in conds]:
+            scores = conds[cond]
+            med = float(np.median(scores))
+            q1, q3 = np.percentile(scores, [25, 75])
+            reached = sum(s <= budgets[task] for s in scores)
+            gain = none / med
+            verdict = "" if cond == "no_demos" else (
+                "help" if gain >= 1.5 else "hurt" if gain < 1.0 else "worthless"
+            )
+            print(f"{task:6s} {cond:12s} {med:7.1f} [{q1:5.1f}, {q3:5.1f}] {reached:4d}/{len(scores):<3d}"
+                  f" {med / human:9.2f} {gain:8.2f}  {verdict}")
+    return tasks
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--seeds", type=int, default=20, help="seeds per cell (the study ships 20)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default="runs/benchmarks/demo_quality", help="study directory (resumed)")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    out = Path(args.out) if args.seeds == 20 else Path(f"{args.out}-s{args.seeds}")
+    spec = SPEC if args.seeds == 20 else spec_with_seeds(args.seeds, out)
+    run_study(spec, out, workers=args.workers, progress=True)
+    build_report(out)
+    table(out)
+    print(f"report: {out}/report.html\ntotal {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
