@@ -89,7 +89,7 @@ def _preflight(sc) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from hri.results import RunDir, plot_learning_curve, summarise
+    from hri.results import RunDir, plot_metric, summarise
     from hri.runner import run_scenario
     from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario, read_toml
 
@@ -105,6 +105,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
         seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
     out = Path(args.out) if args.out else sc.out_dir()
+    step_log = _step_log_plan(args, out)
     _preflight(sc)
     rundir = RunDir(out, sc, force=args.force)
     rundir.check()
@@ -129,7 +130,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                     bar.set_postfix(seed=row["seed"], success=row["success"])
 
                 run_id = f"{sc.name}-s{seed}"
-                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick)
+                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
                 rundir.add(run_id, seed, result.rows, result.summary)
         except KeyboardInterrupt as exc:
             bar.close()
@@ -140,17 +141,22 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         bar.close()
-        summary = summarise(rundir.rows, rundir.per_run)
+        summary = summarise(rundir.rows, rundir.per_run, sc.metric)
         summary["scenario"] = sc.name
         summary["seconds"] = round(time.perf_counter() - t0, 2)
         rundir.write_summary(summary)
-        plot_learning_curve(
-            rundir.rows,
-            out / "learning_curve.png",
-            f"{sc.name}: {sc.learner.id} with {sc.tutor_label()}",
-        )
-    _print_summary(sc, summary, out)
+        plot_metric(rundir.rows, sc.metric, out / "learning_curve.png")
+    _print_summary(sc, summary, out, rundir.rows)
     return 0
+
+
+def _step_log_plan(args: argparse.Namespace, out: Path):
+    """``--log-steps [EPISODES]``: the episodes to log, into ``OUT/steps/`` (hri.steplog)."""
+    if args.log_steps is None:
+        return None
+    from hri.steplog import StepLogPlan, parse_episodes
+
+    return StepLogPlan(out / "steps", parse_episodes(args.log_steps))
 
 
 def _run_curriculum(args: argparse.Namespace) -> int:
@@ -159,10 +165,12 @@ def _run_curriculum(args: argparse.Namespace) -> int:
     A seed whose stages are not all done reruns from the first stage (the same seed gives the
     same episodes), and only the missing stages' rows are added."""
     from hri.curriculum import load_curriculum, run_curriculum
-    from hri.results import RunDir, plot_learning_curve, summarise
+    from hri.results import RunDir, plot_metric, summarise
     from hri.scenario import MAX_SEEDS
 
     stages = load_curriculum(args.scenario)
+    if args.log_steps is not None:
+        raise HRIError("--log-steps: not supported for curricula yet (run a stage's scenario)")
     first = stages[0].scenario
     if args.seeds is not None and not 1 <= args.seeds <= MAX_SEEDS:
         raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
@@ -205,38 +213,19 @@ def _run_curriculum(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         for st, d in zip(stages, dirs, strict=True):
-            summary = summarise(d.rows, d.per_run)
+            summary = summarise(d.rows, d.per_run, st.scenario.metric)
             summary["scenario"] = st.scenario.name
             summary["seconds"] = round(time.perf_counter() - t0, 2)
             d.write_summary(summary)
-            plot_learning_curve(
-                d.rows, d.out / "learning_curve.png", f"{st.scenario.name}: {first.learner.id}"
-            )
-            _print_summary(st.scenario, summary, d.out)
+            plot_metric(d.rows, st.scenario.metric, d.out / "learning_curve.png")
+            _print_summary(st.scenario, summary, d.out, d.rows)
     return 0
 
 
-def _print_summary(sc, summary: dict[str, Any], out: Path) -> None:
-    print(
-        f"\n{sc.name}: {summary['runs']} run(s), {summary['episodes']} episodes in {summary['seconds']} s"
-    )
-    print(
-        f"{'run':28s} {'final success':>13s} {'episodes to criterion':>22s} {'demos':>6s} {'points':>6s} "
-        f"{'gazes':>6s} {'fb+':>5s} {'fb-':>5s}"
-    )
-    for run_id, s in summary["per_run"].items():
-        e = s["effort"]
-        etc = s["episodes_to_criterion"]
-        print(
-            f"{run_id:28s} {s['final_success_rate']:13.2f} {('not reached' if etc is None else etc):>22} "
-            f"{e['demos']:6d} {e['pointing']:6d} {e['gaze']:6d} {e['feedback_pos']:5d} {e['feedback_neg']:5d}"
-        )
-    med = summary["episodes_to_criterion_median"]
-    print(
-        f"mean final success rate {summary['final_success_rate_mean']:.2f}; median episodes to criterion "
-        f"{'not reached' if med is None else med} ({summary['runs_reaching_criterion']}/{summary['runs']} runs reached it)"
-    )
-    print(f"results: {out}/episodes.csv, {out}/summary.json, {out}/learning_curve.png")
+def _print_summary(sc, summary: dict[str, Any], out: Path, rows: list[dict[str, Any]]) -> None:
+    from hri.run_summary import print_summary
+
+    print_summary(sc, summary, out, rows)
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -295,6 +284,16 @@ def cmd_report(args: argparse.Namespace) -> int:
     return hri_eval.cli_report(args.dir)
 
 
+def cmd_export_minari(args: argparse.Namespace) -> int:
+    from hri.steplog import KINDS, read_step_logs
+    from hri.steplog_minari import export_minari
+
+    kinds = KINDS if args.kind == "all" else (args.kind,)
+    ds = export_minari(read_step_logs(args.logs), args.id, kinds=kinds)
+    print(f"wrote Minari dataset {args.id!r}: {ds.total_episodes} episodes, {ds.total_steps} steps")
+    return 0
+
+
 def _allow_import(s: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--allow-import",
@@ -348,6 +347,15 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="replace results of another scenario in the output directory (default: refuse; "
         "results of the same scenario are resumed)",
+    )
+    s.add_argument(
+        "--log-steps",
+        nargs="?",
+        const="all",
+        default=None,
+        metavar="EPISODES",
+        help="write every step of these episodes ('all', or e.g. '0-4,60') to OUT/steps/RUN.npz "
+        "(docs/teaching.md)",
     )
     _allow_import(s)
     s.set_defaults(func=cmd_run)
@@ -445,6 +453,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("dir")
     s.set_defaults(func=cmd_report)
+
+    s = sub.add_parser(
+        "export-minari",
+        help="export step logs as a Minari dataset (the robot's view)",
+        description="Write the episodes of step logs (hri run --log-steps, hri teach) as a Minari "
+        "dataset in MINARI_DATASETS_PATH (default ~/.minari/datasets); needs hri-sim[minari].",
+    )
+    s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
+    s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
+    s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
+    s.set_defaults(func=cmd_export_minari)
     return p
 
 
