@@ -5,9 +5,11 @@ directory also gets the HTML report): the human-teacher model demonstrates fetch
 sort (objects placed anew every episode) with slip/detour/hesitation rates from 0 to
 0.5 per step, beside no demonstrations. Prints, per task, the median episodes to criterion
 over seeds (with the quartiles and how many seeds reached it), the ratio to the model's
-default demonstrations, and a verdict per condition: demonstrations still *help* where the
-condition beats "no demonstrations" by >= 1.5x, are *worthless* within 1.5x, and *hurt*
-where they do worse than none.
+default demonstrations, and a verdict per condition: demonstrations *help* where the
+condition beats "no demonstrations" by >= 1.5x, gain *< 1.5x* otherwise, and *hurt* where
+they do worse than none. Two floors bound the figures: the criterion window (20 episodes) and
+the demonstrations themselves, which count in it (a demonstration that fails to finish in
+max_steps costs an episode of the window).
 
     python benchmarks/demo_quality.py [--seeds 20] [--workers 2] [--out DIR]
 """
@@ -72,7 +74,7 @@ def table(out: Path) -> dict[str, dict[str, list[int]]]:
             reached = sum(s <= budgets[task] for s in scores)
             gain = none / med
             verdict = "" if cond == "no_demos" else (
-                "help" if gain >= 1.5 else "hurt" if gain < 1.0 else "worthless"
+                "help" if gain >= 1.5 else "hurt" if gain < 1.0 else "< 1.5x"
             )
             print(f"{task:6s} {cond:12s} {med:7.1f} [{q1:5.1f}, {q3:5.1f}] {reached:4d}/{len(scores):<3d}"
                   f" {med / human:9.2f} {gain:8.2f}  {verdict}")
