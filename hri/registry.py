@@ -153,6 +153,10 @@ def load(group: str, name: str, *, allow_import: bool | None = None) -> Any:
     if not isinstance(name, str) or not name or len(name) > 200 or "\x00" in name:
         raise UnknownPluginError(f"{group.split('.')[-1][:-1]} id {name!r} is not a plugin id")
     key = (group, name)
+    if ":" not in name and key in _cache:
+        # a registered id loaded before: skip reading the entry points again (importlib
+        # reads every distribution's metadata, ~25 ms, which each run would pay)
+        return _cache[key]
     kind = group.split(".")[-1][:-1]  # "scene", "tutor", "learner", "segmenter"
     known = entries(group)
     if name not in known and ":" in name and allow_import is False:

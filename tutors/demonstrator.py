@@ -61,26 +61,43 @@ class PathFollower:
 
     def action(self, observation: dict[str, Any], rng: np.random.Generator) -> int:
         """The robot action to demonstrate now (an index into the robot's actions)."""
-        optimal = np.asarray(observation["optimal_actions"]).astype(bool)
-        n_actions = optimal.size
-        # non-optimal actions that are not a pause: the candidates for a detour
-        off_path = np.flatnonzero(~optimal & (np.arange(n_actions) != WAIT))
+        n_actions, off_path, choices = _candidates(observation["optimal_actions"])
         if self.hesitation_rate and rng.random() < self.hesitation_rate:
             return WAIT
         if self._detour_left == 0 and self.detour_rate and rng.random() < self.detour_rate:
             self._detour_left, self._detour_action = self.detour_length, -1
-        if self._detour_left > 0 and off_path.size:
+        if self._detour_left > 0 and off_path:
             self._detour_left -= 1
             if self._detour_action not in off_path:
-                self._detour_action = int(rng.choice(off_path))
+                # rng.choice(a) draws rng.integers(len(a)): the same draw, without the array
+                self._detour_action = off_path[int(rng.integers(len(off_path)))]
             return self._detour_action
         self._detour_left = 0
         if self.random_action_rate and rng.random() < self.random_action_rate:
             return int(rng.integers(n_actions))
-        choices = np.flatnonzero(optimal)
-        if choices.size == 0:
+        if not choices:
             return WAIT
-        return int(rng.choice(choices))
+        return choices[int(rng.integers(len(choices)))]
+
+
+#: optimal-action masks seen -> (n_actions, off-path actions, optimal actions); a scene has
+#: a handful of distinct masks, and reading them per step with numpy costs more than the rest
+_CANDIDATES: dict[bytes, tuple[int, list[int], list[int]]] = {}
+
+
+def _candidates(optimal_actions: Any) -> tuple[int, list[int], list[int]]:
+    mask = np.asarray(optimal_actions)
+    key = mask.tobytes() + str(mask.dtype).encode()
+    found = _CANDIDATES.get(key)
+    if found is None:
+        optimal = mask.astype(bool)
+        n_actions = optimal.size
+        # non-optimal actions that are not a pause: the candidates for a detour
+        off_path = np.flatnonzero(~optimal & (np.arange(n_actions) != WAIT)).tolist()
+        if len(_CANDIDATES) >= 1024:
+            _CANDIDATES.clear()
+        found = _CANDIDATES[key] = (n_actions, off_path, np.flatnonzero(optimal).tolist())
+    return found
 
 
 class Demonstrator(Tutor):

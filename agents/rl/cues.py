@@ -23,12 +23,11 @@ about it.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
-
-from hri.cues import referent_angles
 
 __all__ = [
     "GRID_MOVES",
@@ -150,6 +149,25 @@ class ReferentPosterior:
         self.evidence_ = np.zeros(self.n_referents)
         self.n_rays_ = 0
 
+    def _current(self) -> tuple[np.ndarray, float]:
+        """The posterior and its confidence, computed once per evidence array: ``update`` and
+        ``reset`` assign a new ``evidence_``, and a step reads both several times."""
+        cached = self.__dict__.get("_cached")
+        if cached is not None and cached[0] is self.evidence_:
+            return cached[1], cached[2]
+        z = self._log_prior + self.evidence_
+        z = z - np.max(z)
+        p = np.exp(z)
+        p = p / p.sum()
+        p.flags.writeable = False
+        if self.n_referents < 2:
+            conf = 1.0
+        else:
+            nz = p[p > 0]
+            conf = float(1.0 - (-(nz * np.log(nz)).sum()) / np.log(self.n_referents))
+        self._cached = (self.evidence_, p, conf)
+        return p, conf
+
     def ray_loglik(
         self, rays: np.ndarray, positions: np.ndarray, known: np.ndarray, kappa: float
     ) -> np.ndarray:
@@ -157,18 +175,51 @@ class ReferentPosterior:
         rays = np.atleast_2d(np.asarray(rays, float))
         total = np.zeros(self.n_referents)
         d = self.dim
-        for row in rays[rays[:, 0] >= 0.5]:  # the active rows only
-            origin, direction = row[1 : 1 + d], row[1 + d : 1 + 2 * d]
-            if np.linalg.norm(direction) < 1e-9:
+        for row in rays.tolist():
+            if not row[0] >= 0.5:  # the active rows only
                 continue
-            ll = np.full(self.n_referents, _uniform_loglik(d))
-            if known.any():
-                ll[known] = direction_loglik(
-                    referent_angles(origin, direction, positions[known]), kappa, d
-                )
-            total += ll
+            direction = row[1 + d : 1 + 2 * d]
+            if math.sqrt(sum(v * v for v in direction)) < 1e-9:
+                continue
+            total += self._ray_ll(tuple(row[1 : 1 + d]), direction, positions, known, kappa)
             self.n_rays_ += 1
         return total
+
+    def _ray_ll(
+        self,
+        origin: tuple[float, ...],
+        direction: list[float],
+        positions: np.ndarray,
+        known: np.ndarray,
+        kappa: float,
+    ) -> np.ndarray:
+        """One ray's ``(n_referents,)`` log-likelihood: :func:`hri.cues.referent_angles` and
+        :func:`direction_loglik` with the same numpy kernels (so the same floats), and the
+        ray-independent part (offsets and distances from the origin, which stays put while
+        a tutor stands still) computed once per origin and set of positions."""
+        geometry = self.__dict__.get("_geometry")
+        if geometry is None or geometry[0] is not positions or geometry[1] is not known:
+            geometry = self._geometry = (positions, known, bool(known.all()), {})
+        _, _, all_known, by_origin = geometry
+        parts = by_origin.get(origin)
+        if parts is None:
+            diff = (positions if all_known else positions[known]) - np.array(origin)
+            norms = np.linalg.norm(diff, axis=1)
+            valid = norms > 1e-12
+            parts = by_origin[origin] = (diff, np.maximum(norms, 1e-12), valid, bool(valid.all()))
+        diff, safe_norms, valid, all_valid = parts
+        if len(diff) == 0:
+            return np.full(self.n_referents, _uniform_loglik(self.dim))
+        n = math.hypot(*direction)
+        cos = diff @ np.array([v / n for v in direction]) / safe_norms
+        if not all_valid:
+            cos = np.where(valid, cos, -1.0)
+        ll = direction_loglik(np.arccos(np.minimum(np.maximum(cos, -1.0), 1.0)), kappa, self.dim)
+        if all_known:
+            return ll
+        out = np.full(self.n_referents, _uniform_loglik(self.dim))
+        out[known] = ll
+        return out
 
     def update(
         self,
@@ -181,31 +232,29 @@ class ReferentPosterior:
 
         ``positions``: ``(n_referents, dim)`` current candidate positions;
         ``known``: ``(n_referents,)`` bool, False where a position is unknown.
+        Passing the same ``positions`` and ``known`` arrays again (unchanged) lets the
+        posterior reuse what it computed from them.
         """
         positions = np.asarray(positions, float)
         known = np.ones(self.n_referents, bool) if known is None else np.asarray(known, bool)
+        rays_before = self.n_rays_
         ll = np.zeros(self.n_referents)
         if point is not None:
             ll += self.ray_loglik(point, positions, known, self.kappa_point_)
         if gaze is not None:
             ll += self.ray_loglik(gaze, positions, known, self.kappa_gaze_)
+        if self.n_rays_ == rays_before and self.n_rays_ == 0:
+            return self.posterior()  # no evidence yet, none now: decay * 0 + 0 is 0, unchanged
         self.evidence_ = self.decay * self.evidence_ + ll
         return self.posterior()
 
     def posterior(self) -> np.ndarray:
-        """``(n_referents,)`` current posterior probabilities."""
-        z = self._log_prior + self.evidence_
-        z = z - np.max(z)
-        p = np.exp(z)
-        return p / p.sum()
+        """``(n_referents,)`` current posterior probabilities (a read-only array)."""
+        return self._current()[0]
 
     def confidence(self) -> float:
         """``1 - H(posterior) / log(n)``: 0 when uniform, 1 when certain."""
-        if self.n_referents < 2:
-            return 1.0
-        p = self.posterior()
-        nz = p[p > 0]
-        return float(1.0 - (-(nz * np.log(nz)).sum()) / np.log(self.n_referents))
+        return self._current()[1]
 
 
 def grid_referents(obs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:

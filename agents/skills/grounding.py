@@ -41,6 +41,7 @@ class Grounding:
     def reset(self) -> None:
         """Forget this episode's evidence (a new episode, or the hand changed)."""
         self.evidence = np.zeros(self.n)
+        self._belief = None  # (cue evidence it was computed from, belief, factor parts)
         if self.cues is not None:
             self.cues.reset()
 
@@ -48,35 +49,51 @@ class Grounding:
         """Add this step's rays, aimed at the referents' current cell centres."""
         if self.cues is None:
             return
-        pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in refs]) + 0.5
-        known = np.array([r.cell is not None for r in refs])
-        self.cues.update(pos, point, gaze, known)
+        cached = self.__dict__.get("_where")
+        if cached is None or cached[0] is not refs:  # the learner hands the same list while nothing moves
+            pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in refs]) + 0.5
+            known = np.array([r.cell is not None for r in refs])
+            cached = self._where = (refs, pos, known)
+        self.cues.update(cached[1], point, gaze, cached[2])
 
     def add_feedback(self, index: int, log_odds: float) -> None:
         self.evidence[index] += log_odds
+        self._belief = None
 
     @property
     def active(self) -> bool:
         return self.cues is not None or bool(self.evidence.any())
 
-    def belief(self) -> np.ndarray:
-        """``(n,)`` what the tutor means, by cues and this episode's feedback."""
+    def _current(self) -> tuple[np.ndarray, float, np.ndarray]:
+        """The belief, ``rho`` and ``n * belief`` as floats, recomputed only when the cue
+        evidence or the feedback evidence changed (a step reads them several times)."""
+        source = None if self.cues is None else self.cues.evidence_
+        cached = self._belief
+        if cached is not None and cached[0] is source:
+            return cached[1], cached[2], cached[3]
         z = self.evidence.copy()
         if self.cues is not None:
             z += np.log(np.maximum(self.cues.posterior(), 1e-300))
         z -= z.max()
         g = np.exp(z)
-        return g / g.sum()
+        g = g / g.sum()
+        g.flags.writeable = False
+        nz = g[g > 0]
+        confidence = 1.0 + float((nz * np.log(nz)).sum()) / np.log(max(self.n, 2))
+        rho = self.reliability * confidence  # a vague belief says little
+        scaled = (g * self.n).tolist()
+        self._belief = (source, g, rho, scaled)
+        return g, rho, scaled
+
+    def belief(self) -> np.ndarray:
+        """``(n,)`` what the tutor means, by cues and this episode's feedback (read-only)."""
+        return self._current()[0]
 
     def factor(self, options: list[Option]) -> np.ndarray:
         """How much the belief favours each option: ``(1 - rho) + rho * n * g_k`` for an option
         about referent ``k`` with ``rho = reliability * confidence(g)`` (1 under a uniform
         belief), 1 for a primitive."""
-        g = self.belief()
-        nz = g[g > 0]
-        confidence = 1.0 + float((nz * np.log(nz)).sum()) / np.log(max(self.n, 2))
-        rho = self.reliability * confidence  # a vague belief says little
-        g = g * self.n
+        _, rho, g = self._current()
         return np.array(
             [
                 1.0 if o.referent is None else (1.0 - rho) + rho * g[o.referent.index]

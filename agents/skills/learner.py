@@ -287,7 +287,11 @@ class SkillLearner(Learner):
         if seen is None:
             if len(self._views) >= 4096:
                 self._views.clear()
-            refs = grid_referents(observation)
+            # the referents do not depend on where the robot stands: one list per arrangement
+            # (the cue posterior reuses what it computed from the same list)
+            refs = self._views.get(key[:2])
+            if refs is None:
+                refs = self._views[key[:2]] = grid_referents(observation)
             cell = tuple(int(v) for v in position.ravel()[:2])
             seen = self._views[key] = (refs, symbolic_state(observation, refs), cell)
         self._refs, state, self._cell = seen

@@ -41,7 +41,13 @@ class WallMap:
                 self.blocked[0, :, a] = True
             if dy > 0:
                 self.blocked[-1, :, a] = True
-        self._dist: dict[tuple[int, int], np.ndarray] = {}
+        self._dist: dict[tuple[int, int], list[list[int]]] = {}
+        self._sync()
+
+    def _sync(self) -> None:
+        # the search reads plain nested lists: numpy's per-element indexing costs more than the BFS
+        self._open = (~self.blocked).tolist()  # [y][x][action]
+        self._dist.clear()
 
     def observe(self, cell: tuple[int, int], action: int, next_cell: tuple[int, int]) -> None:
         """Learn from one executed transition (a move that left the robot in place is blocked)."""
@@ -49,43 +55,49 @@ class WallMap:
             x, y = cell
             if not self.blocked[y, x, action]:
                 self.blocked[y, x, action] = True
+                self._open[y][x][action] = False
                 self._dist.clear()  # a new wall changes paths to every goal
 
     def restore(self, blocked: np.ndarray) -> None:
         """Take the blocked moves ``(size, size, 5)`` of a saved map (paths recomputed)."""
         self.blocked = np.asarray(blocked, dtype=bool)
-        self._dist.clear()
+        self._sync()
 
-    def distances(self, goal: tuple[int, int]) -> np.ndarray:
-        """``(size, size)`` steps from each cell to ``goal`` over known-open moves (-1: no path)."""
-        goal = (int(goal[0]), int(goal[1]))
+    def _distances(self, goal: tuple[int, int]) -> list[list[int]]:
+        """``[y][x]`` steps to ``goal`` (-1: no path), cached until a new wall is learned."""
         d = self._dist.get(goal)
         if d is not None:
             return d
-        d = np.full((self.size, self.size), UNREACHABLE, dtype=np.int64)
-        d[goal[1], goal[0]] = 0
+        size, open_ = self.size, self._open
+        d = [[UNREACHABLE] * size for _ in range(size)]
+        d[goal[1]][goal[0]] = 0
         queue = deque([goal])
+        moves = list(MOVES.items())
         while queue:  # backward search: a cell reaches c' if its move toward c' is open
             x2, y2 = queue.popleft()
-            for a, (dx, dy) in MOVES.items():
+            here = d[y2][x2] + 1
+            for a, (dx, dy) in moves:
                 x, y = x2 - dx, y2 - dy
-                if 0 <= x < self.size and 0 <= y < self.size and d[y, x] < 0:
-                    if not self.blocked[y, x, a]:
-                        d[y, x] = d[y2, x2] + 1
-                        queue.append((x, y))
+                if 0 <= x < size and 0 <= y < size and d[y][x] < 0 and open_[y][x][a]:
+                    d[y][x] = here
+                    queue.append((x, y))
         self._dist[goal] = d
         return d
 
+    def distances(self, goal: tuple[int, int]) -> np.ndarray:
+        """``(size, size)`` steps from each cell to ``goal`` over known-open moves (-1: no path)."""
+        return np.array(self._distances((int(goal[0]), int(goal[1]))), dtype=np.int64)
+
     def step_toward(self, cell: tuple[int, int], goal: tuple[int, int]) -> int | None:
         """A move that shortens the known path from ``cell`` to ``goal``; None if there or no path."""
-        d = self.distances(goal)
+        d = self._distances((int(goal[0]), int(goal[1])))
         x, y = cell
-        here = d[y, x]
+        here = d[y][x]
         if here <= 0:
             return None
+        open_here = self._open[y][x]
         for a, (dx, dy) in MOVES.items():
-            x2, y2 = x + dx, y + dy
-            if not self.blocked[y, x, a] and 0 <= d[y2, x2] < here:
+            if open_here[a] and 0 <= d[y + dy][x + dx] < here:
                 return a
         return None
 
