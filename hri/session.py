@@ -39,6 +39,7 @@ from hri.learner_api import ROBOT_INFO_KEYS
 from hri.make import scene_factory
 from hri.scenes.actions import ActionError
 from hri.scenes.base import ROBOT, SocialScene, tutor_id
+from hri.scenes.robot_signals import ASK_DEMO
 from hri.scenes.spec import validation_message
 from hri.tutor_api import body_options_of
 
@@ -139,6 +140,7 @@ class TutorSession:
             options["max_cycles"] = max_steps
         factory = scene_factory(scene_id)
         options.update(_body_noise(factory, options, seats))
+        options.update(_feedback_levels(options, seats))
         return cls(factory(**options), seats, demo_episodes=demo_episodes)
 
     @classmethod
@@ -229,7 +231,10 @@ class TutorSession:
         """Every tutor's action this step: acting tutors' allowed channels, the rest at rest."""
         out = dict.fromkeys(self.scene.possible_agents[1:], self._rest)
         for agent, seat, allowed in self._live:
-            proposed = seat.tutor.act(self.observations[agent])
+            seen = self.observations[agent]
+            proposed = seat.tutor.act(seen)
+            if seen.get("robot_ask") == ASK_DEMO:  # the robot asked to be shown this step
+                allowed = allowed | ({"demo"} & seat.tutor.channels)
             if not isinstance(proposed, dict) or not proposed.keys() <= self._names:
                 raise ActionError(
                     f"tutor {seat.name!r} ({agent}) returned {proposed!r}: expected a dict with "
@@ -289,3 +294,20 @@ def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) ->
             per = base if isinstance(base, list) else [base] * len(seats)
             out[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]
     return out
+
+
+def _feedback_levels(options: dict[str, Any], seats: Sequence[Seat]) -> dict[str, Any]:
+    """The scene's ``feedback_levels`` where a tutor grades its feedback: every graded tutor
+    and the scene must agree (an index means ``k / L``); binary tutors work with any ``L``."""
+    graded = [(s.name, int(s.tutor.feedback_levels())) for s in seats]
+    graded = [(name, n) for name, n in graded if n > 1]
+    levels = {n for _, n in graded}
+    if "feedback_levels" in options and int(options["feedback_levels"]) > 1:
+        levels.add(int(options["feedback_levels"]))
+    if len(levels) > 1:
+        raise OptionError(
+            f"feedback_levels: tutors {graded} and the scene option "
+            f"{options.get('feedback_levels', 1)} disagree; graded tutors and the scene must "
+            "use one number of levels"
+        )
+    return {"feedback_levels": levels.pop()} if levels and graded else {}
