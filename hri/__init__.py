@@ -43,6 +43,7 @@ def __getattr__(name: str):
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
+
 try:
     __version__ = _metadata.version("hri-sim")
 except _metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout

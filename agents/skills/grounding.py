@@ -50,7 +50,8 @@ class Grounding:
         if self.cues is None:
             return
         cached = self.__dict__.get("_where")
-        if cached is None or cached[0] is not refs:  # the learner hands the same list while nothing moves
+        # the learner hands the same list while nothing moves
+        if cached is None or cached[0] is not refs:
             pos = np.array([(-1.0, -1.0) if r.cell is None else r.cell for r in refs]) + 0.5
             known = np.array([r.cell is not None for r in refs])
             cached = self._where = (refs, pos, known)
