@@ -26,38 +26,11 @@ EPILOG_RUN = """examples:
 """
 
 
-def _describe(group: str, name: str, verbose: bool) -> str:
-    try:
-        obj = registry.load(group, name)
-    except HRIError as exc:
-        return f"  {name:32s} (cannot load: {exc})"
-    text = getattr(obj, "description", None) or next(
-        iter((obj.__doc__ or "").strip().splitlines()), ""
-    )
-    line = f"  {name:32s} {text}"
-    if verbose:
-        model = getattr(obj, "options_model", None)
-        model = model() if callable(model) else getattr(obj, "Params", None)
-        if model is not None:
-            from hri.scenes.spec import describe_options
-
-            presets = getattr(obj, "presets", {})
-            for opt, typ, default, desc in describe_options(model):
-                default = presets.get(opt, default)
-                line += f"\n      {opt} ({typ}, default {default!r}): {desc}"
-    return line
-
-
 def cmd_list(args: argparse.Namespace) -> int:
-    kinds = ["scenes", "tutors", "learners"] if args.what == "all" else [args.what]
-    for kind in kinds:
-        group = f"hri.{kind}"
-        print(f"{kind}:")
-        ids = registry.names(group)
-        if not ids:
-            print("  (none registered)")
-        for name in ids:
-            print(_describe(group, name, args.verbose))
+    from hri.listing import KINDS, list_json, list_text
+
+    kinds = list(KINDS) if args.what == "all" else [args.what]
+    print(list_json(kinds) if args.json else list_text(kinds, args.verbose))
     return 0
 
 
@@ -325,6 +298,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "-v", "--verbose", action="store_true", help="also list every option with its default"
+    )
+    s.add_argument(
+        "--json", action="store_true", help="print plugins and every option as JSON (for tools)"
     )
     s.set_defaults(func=cmd_list)
 

@@ -51,7 +51,7 @@ def test_import_hri_imports_no_heavy_library_and_not_the_scenes():
     ("argv", "expect"),
     [
         (["list"], "deep_maxent_irl_grid"),
-        (["list", "-v"], "hidden (list[int]"),  # the deep learners' parameter schemas
+        (["list", "-v"], "hidden (list of ints"),  # the deep learners' parameter schemas
         (["list", "scenes", "-v"], "tabletop/pick-place-v0"),
     ],
 )
