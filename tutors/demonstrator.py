@@ -82,12 +82,12 @@ class PathFollower:
 
 #: optimal-action masks seen -> (n_actions, off-path actions, optimal actions); a scene has
 #: a handful of distinct masks, and reading them per step with numpy costs more than the rest
-_CANDIDATES: dict[bytes, tuple[int, list[int], list[int]]] = {}
+_CANDIDATES: dict[tuple, tuple[int, list[int], list[int]]] = {}
 
 
 def _candidates(optimal_actions: Any) -> tuple[int, list[int], list[int]]:
     mask = np.asarray(optimal_actions)
-    key = mask.tobytes() + str(mask.dtype).encode()
+    key = (mask.dtype.num, mask.shape, mask.tobytes())
     found = _CANDIDATES.get(key)
     if found is None:
         optimal = mask.astype(bool)

@@ -172,10 +172,12 @@ class ReferentPosterior:
         self, rays: np.ndarray, positions: np.ndarray, known: np.ndarray, kappa: float
     ) -> np.ndarray:
         """``(n_referents,)`` summed log-likelihood of the active rows of ``rays`` ``(n_tutors, 1 + 2 dim)``."""
-        rays = np.atleast_2d(np.asarray(rays, float))
+        rows = np.asarray(rays).tolist()  # float32 -> float is exact, as astype(float) is
+        if rows and not isinstance(rows[0], list):
+            rows = [rows]
         total = np.zeros(self.n_referents)
         d = self.dim
-        for row in rays.tolist():
+        for row in rows:
             if not row[0] >= 0.5:  # the active rows only
                 continue
             direction = row[1 + d : 1 + 2 * d]

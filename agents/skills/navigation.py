@@ -56,7 +56,27 @@ class WallMap:
             if not self.blocked[y, x, action]:
                 self.blocked[y, x, action] = True
                 self._open[y][x][action] = False
-                self._dist.clear()  # a new wall changes paths to every goal
+                self._forget_paths_through(x, y, action)
+
+    def _forget_paths_through(self, x: int, y: int, action: int) -> None:
+        """Drop the distances the new wall (move ``action`` from cell ``(x, y)``) changes.
+
+        A goal's distances change only if that move was the cell's only open move to a cell
+        one step nearer: otherwise the cell keeps its distance, and so does every other cell
+        (a shortest path through the wall has an equally short way round)."""
+        size, open_ = self.size, self._open[y][x]
+        for goal, d in list(self._dist.items()):
+            here = d[y][x]
+            if here <= 0:  # the goal itself, or a cell with no path: nothing changes
+                continue
+            nearer = False
+            for a, (dx, dy) in MOVES.items():
+                x2, y2 = x + dx, y + dy
+                if open_[a] and 0 <= x2 < size and 0 <= y2 < size and d[y2][x2] == here - 1:
+                    nearer = True
+                    break
+            if not nearer:
+                del self._dist[goal]
 
     def restore(self, blocked: np.ndarray) -> None:
         """Take the blocked moves ``(size, size, 5)`` of a saved map (paths recomputed)."""
@@ -64,7 +84,7 @@ class WallMap:
         self._sync()
 
     def _distances(self, goal: tuple[int, int]) -> list[list[int]]:
-        """``[y][x]`` steps to ``goal`` (-1: no path), cached until a new wall is learned."""
+        """``[y][x]`` steps to ``goal`` (-1: no path), cached until a new wall changes them."""
         d = self._dist.get(goal)
         if d is not None:
             return d

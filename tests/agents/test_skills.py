@@ -321,3 +321,26 @@ def test_sloppy_demonstrations_of_sort_do_not_lead_to_undoing_finished_parts():
         assert episodes_to_criterion([r["success"] for r in rows]) is not None
         failures += sum(1 for r in rows if r["kind"] == "practice" and not r["success"])
     assert failures <= 6
+
+
+def test_wall_map_keeps_only_the_distances_a_new_wall_leaves_unchanged():
+    """Learned walls invalidate cached paths selectively; every answer equals a fresh search."""
+    from agents.skills.navigation import MOVES, WallMap
+
+    rng = np.random.default_rng(3)
+    walls = WallMap(7)
+    goals = [(int(rng.integers(7)), int(rng.integers(7))) for _ in range(6)]
+    kept = 0
+    for _ in range(60):
+        for g in goals:
+            walls.step_toward((3, 3), g)  # fills the cache
+        x, y, a = int(rng.integers(7)), int(rng.integers(7)), int(rng.integers(1, 5))
+        before = len(walls._dist)
+        walls.observe((x, y), a, (x, y))
+        kept += len(walls._dist) if len(walls._dist) == before else 0
+        fresh = WallMap(7)
+        fresh.restore(walls.blocked.copy())
+        for g in goals:
+            assert np.array_equal(walls.distances(g), fresh.distances(g)), (x, y, a, g)
+    assert kept > 0  # some walls left every cached goal as it was
+    assert set(MOVES) == {1, 2, 3, 4}
