@@ -86,3 +86,53 @@ def test_the_guide_entry_point_loads_the_plugin(guide_plugin, monkeypatch):
     cls = registry.load("hri.tutors", "corrective")
     assert cls.__name__ == "Corrective"
     assert registry.load("hri.tutors", "my_tutors.corrective:Corrective") is cls
+
+
+def test_the_guide_package_layout_builds_installs_and_registers(tmp_path):
+    """The guide's pyproject.toml and module, as laid out there, build into a wheel that
+    installs (into a target folder: no network, no new venv) and registers the tutor."""
+    import os
+    import subprocess
+    import zipfile
+
+    pytest.importorskip("setuptools")
+    pyproject = [b for b in code_blocks("toml") if b.startswith("# my-tutors/pyproject.toml")]
+    assert len(pyproject) == 1, "the guide must give the plugin's complete pyproject.toml"
+    root = tmp_path / "my-tutors"
+    (root / "my_tutors").mkdir(parents=True)
+    (root / "pyproject.toml").write_text(pyproject[0])
+    (root / "my_tutors" / "__init__.py").write_text("")
+    (root / "my_tutors" / "corrective.py").write_text(plugin_source())
+    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run(
+        [
+            *pip,
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-w",
+            str(tmp_path / "dist"),
+            str(root),
+        ],
+        check=True,
+        timeout=300,
+    )
+    (wheel,) = (tmp_path / "dist").glob("my_tutors-0.1.0-*.whl")
+    with zipfile.ZipFile(wheel) as zf:
+        names = zf.namelist()
+        assert "my_tutors/corrective.py" in names
+        entry = zf.read("my_tutors-0.1.0.dist-info/entry_points.txt").decode()
+        requires = zf.read("my_tutors-0.1.0.dist-info/METADATA").decode()
+    assert "[hri.tutors]\ncorrective = my_tutors.corrective:Corrective" in entry
+    assert "Requires-Dist: hri-sim" in requires
+    site = tmp_path / "site"
+    subprocess.run(
+        [*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True, timeout=300
+    )
+    env = {k: v for k, v in os.environ.items() if k != registry.DISABLE_ENV}
+    env["PYTHONPATH"] = str(site)
+    out = subprocess.run(
+        [sys.executable, "-m", "hri.cli", "list", "tutors"],
+        capture_output=True, text=True, env=env, timeout=120, check=True, cwd=tmp_path,
+    ).stdout  # fmt: skip
+    assert "corrective" in out and "blames mistakes and points at the target" in out

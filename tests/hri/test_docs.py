@@ -1,0 +1,72 @@
+"""The docs show what the program does: every error line in docs/scenarios.md is what the CLI
+prints for such a file, and every command of the README's "What you can do" parses and names
+files that exist."""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+from hri.cli import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: a file that makes each error the scenario guide shows
+BAD_FILES = {
+    "scene.options.layuot": '[scene]\nid = "grid/fetch-v0"\noptions = { layuot = "open" }\n',
+    "tutors.0.params.consistency": '[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "human"\n'
+    "params = { consistency = 1.5 }\n",
+    "learner.id": '[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "qlearning"\n',
+    "invalid TOML": '[scene\nid = "grid/fetch-v0"\n',
+}
+
+
+def shown_errors() -> list[str]:
+    text = (ROOT / "docs" / "scenarios.md").read_text()
+    block = re.search(r"```\n(error: .*?)```", text, flags=re.S)
+    assert block, "docs/scenarios.md shows example errors at the top"
+    return block.group(1).strip().splitlines()
+
+
+@pytest.mark.parametrize("line", shown_errors())
+def test_every_error_the_scenario_guide_shows_is_real(line, tmp_path, monkeypatch, capsys):
+    key = next(k for k in BAD_FILES if f"mine.toml: {k}" in line)
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "scenarios" / "mine.toml").write_text(BAD_FILES[key])
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "scenarios/mine.toml"]) == 2
+    printed = capsys.readouterr().err.strip()
+    shown = line.removesuffix("...").rstrip()  # '...' stands for the rest of the list
+    assert printed.startswith(shown) if line.endswith("...") else printed == shown, printed
+
+
+def readme_commands() -> list[list[str]]:
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## What you can do", 1)[1].split("```bash", 1)[1].split("```", 1)[0]
+    cmds = []
+    for line in block.strip().splitlines():
+        argv = shlex.split(line.split("#", 1)[0])
+        assert argv[0] == ".venv/bin/hri", line
+        cmds.append(argv[1:])
+    return cmds
+
+
+@pytest.mark.parametrize("argv", readme_commands(), ids=lambda a: " ".join(a))
+def test_readme_commands_parse_and_name_real_files(argv):
+    args = build_parser().parse_args(argv)
+    for key in ("scenario", "spec"):
+        if getattr(args, key, None):
+            assert (ROOT / getattr(args, key)).is_file(), getattr(args, key)
+
+
+def test_the_small_study_and_the_readme_agree_on_its_folder():
+    spec = (ROOT / "scenarios" / "studies" / "small.toml").read_text()
+    readme = (ROOT / "README.md").read_text()
+    shown = set(re.findall(r"--out (runs/\S*small)", spec))
+    assert shown and shown == set(
+        re.findall(r"eval scenarios/studies/small.toml --out (\S+)", readme)
+    )
+    assert set(re.findall(r"hri report (runs/\S*small)", readme)) == shown
