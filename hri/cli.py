@@ -205,7 +205,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from hri.render_episode import render_episode
     from hri.scenario import MAX_SEED
 
-    if not 1 <= args.fps <= 100:
+    if args.fps is not None and not 1 <= args.fps <= 100:
         raise HRIError(f"--fps {args.fps}: expected 1..100 frames per second")
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
@@ -338,16 +338,31 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser(
         "render",
-        help="export one episode of a scenario as a GIF",
-        description="Run one episode of a scenario and write its frames as an animated GIF.",
+        help="film one episode of a scenario (GIF, or MP4 with the video extra)",
+        description="Run a scenario up to one episode and film it: every frame with a caption, "
+        "a step counter and a legend. The tabletop is filmed from its physics at FPS frames per "
+        "simulated second (640x480 unless the scenario sets render_width/render_height).",
+        epilog="examples:\n  hri render scenarios/default.toml --out runs/episode.gif --episode 10\n"
+        "  hri render scenarios/tabletop/pick_place.toml --out runs/arm.mp4 --episode 3",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s.add_argument("scenario")
-    s.add_argument("--out", required=True, help="output file (.gif)")
+    s.add_argument("scenario", help="a scenario TOML file (see docs/scenarios.md)")
+    s.add_argument(
+        "--out",
+        required=True,
+        help="output file: .gif, or .mp4 (needs pip install 'hri-sim[video]')",
+    )
     s.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's first)")
     s.add_argument(
         "--episode", type=int, default=0, help="which episode of the run to film (0 = the first)"
     )
-    s.add_argument("--fps", type=int, default=6, help="frames per second, 1..100 (default 6)")
+    s.add_argument(
+        "--fps",
+        type=int,
+        default=None,
+        help="1..100; tabletop: frames per simulated second (default 12); other scenes: steps "
+        "shown per second (default 6)",
+    )
     _allow_import(s)
     s.set_defaults(func=cmd_render)
 

@@ -169,6 +169,8 @@ def _run_episode(
         rec.start(session)
     learner.start_episode(obs)
     if film is not None:
+        if hasattr(film, "start"):  # a hri.film.Film: may take its own frames from the physics
+            film.start(session.scene)
         film.append(session.scene.render())
     # a demonstration episode records what the robot did, to score segmentations
     recording = session.kind(episode) == "demo" and "position" in obs

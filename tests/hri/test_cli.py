@@ -195,8 +195,8 @@ def test_render_writes_a_gif(tmp_path):
             total += im.info["duration"]
         # GIF stores centiseconds: each frame's duration rounds by up to 10 ms
         assert im.n_frames >= 2 and abs(total - 21 * 1000 / 6) <= 10 * im.n_frames
-    r = hri("render", str(sc), "--out", str(tmp_path / "ep.mp4"))
-    assert r.returncode == 2 and "only .gif" in r.stderr
+    r = hri("render", str(sc), "--out", str(tmp_path / "ep.png"))
+    assert r.returncode == 2 and "expected a .gif or .mp4 file" in r.stderr
 
 
 def test_segment_writes_json_and_rejects_bad_files(tmp_path):

@@ -38,8 +38,11 @@ def render_rgb(scene: GridScene) -> np.ndarray:
         box = (x * CELL + 2, y * CELL + 2, (x + 1) * CELL - 3, (y + 1) * CELL - 3)
         colour = COLOUR_LIST[k] if k < scene.n_bins else (150, 120, 90)
         draw.rectangle(box, outline=colour, width=3)
-        if k >= scene.n_bins:
-            draw.text((x * CELL + 4, y * CELL + 10), scene.place_names[k][:4], fill=colour)
+        if k >= scene.n_bins:  # the whole name, centred on its cell, kept inside the image
+            name = scene.place_names[k]
+            tw = draw.textlength(name)
+            tx = min(max(x * CELL + (CELL - tw) / 2, 1), w * CELL - tw - 1)
+            draw.text((tx, y * CELL + 10), name, fill=colour)
     for i, (x, y) in enumerate(scene.obj_pos):
         if i == scene.held:
             continue

@@ -10,16 +10,19 @@ quietly at first use, so that listing scenes never imports pybullet.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import sys
+from collections.abc import Iterator
 
 from hri.lazy import lazy_module
 
 
-def import_quietly() -> None:
-    if "pybullet" in sys.modules:
-        return
+@contextlib.contextmanager
+def quiet_fds() -> Iterator[None]:
+    """File descriptors 1 and 2 on /dev/null for the block: what C code prints there (the
+    import banner; ``argv[0]=`` when a DIRECT client connects) never reaches the terminal."""
     sys.stdout.flush()
     sys.stderr.flush()
     saved = {fd: os.dup(fd) for fd in (1, 2)}
@@ -28,13 +31,20 @@ def import_quietly() -> None:
             for fd in saved:
                 os.dup2(devnull.fileno(), fd)
             try:
-                import pybullet  # noqa: F401
+                yield
             finally:
                 ctypes.CDLL(None).fflush(None)  # empty C stdio's buffers into /dev/null
     finally:
         for fd, copy in saved.items():
             os.dup2(copy, fd)
             os.close(copy)
+
+
+def import_quietly() -> None:
+    if "pybullet" in sys.modules:
+        return
+    with quiet_fds():
+        import pybullet  # noqa: F401
 
 
 #: pybullet, imported (quietly) at first use

@@ -46,8 +46,11 @@ SIM_HZ = 240  # physics steps per simulated second
 
 def connect() -> BulletClient:
     """A new DIRECT-mode client, or :class:`PhysicsError` saying why not."""
+    from hri.scenes.tabletop._quiet_pybullet import quiet_fds
+
     try:
-        client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
+        with quiet_fds():  # pybullet prints "argv[0]=" from C when a client connects
+            client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
     except Exception as exc:
         raise PhysicsError(f"pybullet could not start a DIRECT physics server: {exc}") from exc
     if not client.isConnected():
