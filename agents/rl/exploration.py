@@ -13,6 +13,8 @@ preferences).
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,11 +29,23 @@ __all__ = [
 ]
 
 
+# These run once or twice per step of every tabular learner, on a handful of actions:
+# plain floats do the arithmetic (the same IEEE operations, so the same numbers as the
+# numpy expressions in the comments), numpy's per-call cost would dominate.
+
+
 def greedy_probs(values: np.ndarray, atol: float = 1e-12) -> np.ndarray:
     """Uniform over the maximisers of ``values`` ``(n,)`` (ties within ``atol``)."""
     values = np.asarray(values, float)
-    best = values >= values.max() - atol
-    return best / best.sum()
+    vals = values.tolist()
+    if math.isnan(sum(vals)):  # NaN values: numpy's answer (and warning), as before
+        mask = values >= values.max() - atol
+        return mask / mask.sum()
+    threshold = max(vals) - atol
+    best = [v >= threshold for v in vals]
+    count = sum(best)
+    share = 1.0 / count  # best / best.sum()
+    return np.array([share if b else 0.0 for b in best])
 
 
 def argmax_random(values: np.ndarray, rng: np.random.Generator, atol: float = 1e-12) -> int:
@@ -45,8 +59,16 @@ def epsilon_greedy_probs(values: np.ndarray, epsilon: float) -> np.ndarray:
     """``(1 - eps)`` on the greedy actions (shared) plus ``eps / n`` on every action."""
     if not 0.0 <= epsilon <= 1.0:
         raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
-    n = len(values)
-    return (1.0 - epsilon) * greedy_probs(values) + epsilon / n
+    vals = values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
+    n = len(vals)
+    if math.isnan(sum(vals)):  # NaN values: numpy's answer, as before
+        return (1.0 - epsilon) * greedy_probs(values) + epsilon / n
+    threshold = max(vals) - 1e-12  # greedy_probs' ties
+    best = [v >= threshold for v in vals]
+    count = sum(best)
+    keep, spread = 1.0 - epsilon, epsilon / n  # (1 - eps) * greedy + eps / n
+    on, off = keep * (1.0 / count) + spread, keep * 0.0 + spread
+    return np.array([on if b else off for b in best])
 
 
 def softmax_probs(values: np.ndarray, temperature: float) -> np.ndarray:
@@ -62,10 +84,23 @@ def softmax_probs(values: np.ndarray, temperature: float) -> np.ndarray:
 def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
     """One action drawn from ``probs`` ``(n,)`` (renormalised against round-off)."""
     p = np.asarray(probs, float)
-    total = p.sum()
-    if not np.isfinite(total) or total <= 0.0:
+    vals = p.tolist()
+    # numpy's sum is sequential below 8 values (pairwise from 8 on): the same total either way
+    total = sum(vals) if len(vals) < 8 else float(p.sum())
+    if not math.isfinite(total) or total <= 0.0:
         raise ValueError(f"an action distribution must have positive finite mass, got {p}")
-    return int(rng.choice(len(p), p=p / total))
+    q = [v / total for v in vals]  # p / total
+    if min(q) < 0.0:
+        raise ValueError(f"probabilities are not non-negative: {p}")
+    # rng.choice(len(p), p=q), spelled out: one rng.random() against the running sum
+    # normalised by its last value (searchsorted, side="right"); the same draw and index
+    u = rng.random()
+    cdf = list(itertools.accumulate(q))
+    last = cdf[-1]
+    for i, c in enumerate(cdf):
+        if c / last > u:
+            return i
+    return len(cdf) - 1  # pragma: no cover - u < 1 = cdf[-1] / last
 
 
 @dataclass(frozen=True)

@@ -285,7 +285,8 @@ class SocialScene(ParallelEnv):
             self._bodies.append(body)
         self._moving_bodies = [b for b in self._bodies if b.moves]
         self._effort_sum = dict.fromkeys(self.effort_columns, 0)
-        self._blanks = {c.name: c.blank(self) for c in self._cues}
+        if self.__dict__.get("_blanks") is None:  # a percept space per reset costs ~0.2 ms
+            self._blanks = {c.name: c.blank(self) for c in self._cues}
         self._last_action = -1
         self._last_optimal = 0  # 0 none, 1 optimal, 2 not optimal
         self._demonstrated = False
@@ -299,13 +300,20 @@ class SocialScene(ParallelEnv):
             if self.options.n_tutors
             else ()
         )
-        self._clear_perceived()
+        self._clear_perceived(all_channels=True)
         self._oracle_now = self._oracle()
         obs = {a: self._observe(a) for a in self.agents}
         return obs, {a: self._info(a) for a in self.agents}
 
-    def _clear_perceived(self) -> None:
-        self._seen = {name: blank.copy() for name, blank in self._blanks.items()}
+    def _clear_perceived(self, all_channels: bool = False) -> None:
+        # only the channels something arrived on last step need blanking again (the robot
+        # gets copies, so the buffers themselves are never handed out)
+        if all_channels:
+            self._seen = {name: blank.copy() for name, blank in self._blanks.items()}
+        else:
+            for name in self._written:
+                self._seen[name][...] = self._blanks[name]
+        self._written: set[str] = set()
         #: True once a perceived ray leaves the observation bounds this step (channels clip then)
         self.rays_out_of_bounds = False
 
@@ -340,6 +348,7 @@ class SocialScene(ParallelEnv):
             body.rest()
         for channel, tutor, cue in self._pending.pop(self._t, ()):
             channel.perceive(self, self._seen[channel.name], tutor, cue)
+            self._written.add(channel.name)
         self._t += 1
         self._after_step()
         return self._finish_step(reward)
@@ -395,6 +404,7 @@ class SocialScene(ParallelEnv):
                     continue
                 if delay == 0:  # perceived this very step
                     channel.perceive(self, seen[name], i, cue)
+                    self._written.add(name)
                 else:
                     self._pending.setdefault(t + delay, []).append((channel, i, cue))
 
