@@ -86,8 +86,7 @@ def test_film_without_physics_keeps_one_frame_per_step():
 
 
 def test_tabletop_film_is_640x480_smooth_mp4_and_quiet(tmp_path):
-    pytest.importorskip("imageio_ffmpeg")
-    import imageio.v2 as imageio
+    ffmpeg = pytest.importorskip("imageio_ffmpeg")
 
     sc = tmp_path / "t.toml"
     sc.write_text(TABLETOP)
@@ -101,14 +100,15 @@ def test_tabletop_film_is_640x480_smooth_mp4_and_quiet(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "argv[0]" not in r.stdout + r.stderr and "pybullet build time" not in r.stderr
     assert r.stdout.strip() == f"wrote {out}"
-    with imageio.get_reader(out) as reader:
-        meta = reader.get_meta_data()
-        frames = [f for f in reader]
+    n_frames, _ = ffmpeg.count_frames_and_secs(str(out))
+    frames = ffmpeg.read_frames(str(out))
+    meta = next(frames)  # the stream's header; closing the generator ends ffmpeg
+    frames.close()
     # 4 skills x 48 physics steps at 240 Hz, filmed at 12 per simulated second: every 20
     # steps -> 9 frames, plus the reset and the last picture
-    assert 9 <= len(frames) <= 12, len(frames)
+    assert 9 <= n_frames <= 12, n_frames
     assert meta["fps"] == 12
-    h, w = frames[0].shape[:2]
+    w, h = meta["size"]
     assert w == 640 and h > 480  # the 640x480 picture with its caption and legend
 
 
