@@ -44,7 +44,13 @@ Version history
     had (unchanged: 4 tutors, and ``two_rooms`` with 1 or 3; e.g. ``open`` with 1
     tutor moves the blue cup from cell (5, 6) to (4, 6); ``object_layout="random"``
     draws from the same cells, so its placements changed too); tutor and robot actions
-    are checked (``ActionError``) instead of cast.
+    are checked (``ActionError``) instead of cast. Changed in place again (issue 9's
+    follow-up): a pick in a cell holding several objects takes the one put down there last
+    (it lies on top; before, always the lowest index, so an object dropped onto a sorted one
+    could never be taken back out), and the oracle (``optimal_actions``, ``target``) clears
+    a bin before filling it and puts a wrong object down beside its target instead of on
+    it (before, both cases looped forever). Rows of runs where objects shared a cell
+    changed. New: ``layout="generated"`` with ``floor_seed`` (:mod:`hri.scenes.grid.floors`).
 """
 
 from __future__ import annotations

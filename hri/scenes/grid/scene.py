@@ -10,6 +10,7 @@ from pydantic import Field
 
 from hri.errors import OptionError
 from hri.scenes.base import Oracle, SceneOptions, SocialScene
+from hri.scenes.grid.floors import generate_floor
 from hri.scenes.grid.layout import COLOURS, LAYOUTS, SHAPES, bfs_distances
 from hri.scenes.grid.tasks import Task
 
@@ -26,8 +27,13 @@ ORACLE_CACHE_SIZE = 4096
 
 
 class GridOptions(SceneOptions):
-    layout: Literal["open", "two_rooms", "four_rooms"] = Field(
-        "two_rooms", description="the map: 'open' (7x7), 'two_rooms' (11x5), 'four_rooms' (11x11)"
+    layout: Literal["open", "two_rooms", "four_rooms", "generated"] = Field(
+        "two_rooms",
+        description="the map: 'open' (7x7), 'two_rooms' (11x5), 'four_rooms' (11x11), or "
+        "'generated': a floor plan drawn from floor_seed (hri.scenes.grid.floors)",
+    )
+    floor_seed: int = Field(
+        0, ge=0, description="layout='generated': the seed of the floor plan (one per scene)"
     )
     task: Literal["fetch", "put", "sort", "sequence"] = Field(
         "fetch", description="what the robot must do"
@@ -66,7 +72,7 @@ class GridScene(SocialScene):
     def __init__(self, options: GridOptions | None = None, **kwargs) -> None:
         super().__init__(options, **kwargs)
         o = self.options
-        self.layout = LAYOUTS[o.layout]
+        self.layout = generate_floor(o.floor_seed) if o.layout == "generated" else LAYOUTS[o.layout]
         if o.n_tutors > len(self.layout.tutors):
             raise OptionError(
                 f"layout {o.layout!r} has room for at most {len(self.layout.tutors)} tutors, got n_tutors={o.n_tutors}"
@@ -177,6 +183,10 @@ class GridScene(SocialScene):
         else:
             self.robot = np.array(self.layout.robot, dtype=np.int64)
         self.held = -1
+        # put-down order, for what lies on top where objects share a cell (-1: never put down)
+        self._put_down = [-1] * o.n_objects
+        self._put_downs = 0
+        self._stack_key: tuple = ()
         self.done_mask = np.zeros(len(self.task.subgoals), dtype=bool)
         self._progress_stale = True  # the first step recomputes progress whatever the action
         self._all_done = False
@@ -217,18 +227,37 @@ class GridScene(SocialScene):
                     self.obj_pos[self.held] = self.robot
                     changed = True
         elif action == PICK and self.held < 0:
-            for i, cell in enumerate(self.obj_pos.tolist()):
-                if cell == [x, y]:  # the first object in this cell, by index
-                    self.held = i
-                    changed = True
-                    break
+            top = self._top_object((x, y))
+            if top >= 0:
+                self.held = top
+                self._stack_key = self._stacks()
+                changed = True
         elif action == PLACE and self.held >= 0 and self._can_drop((x, y)):
+            self._put_downs += 1
+            self._put_down[self.held] = self._put_downs
             self.held = -1
+            self._stack_key = self._stacks()
             changed = True
         newly = self._refresh_progress() if changed else 0
         if self.options.reward == "sparse":
             return 1.0 if self._task_done() and newly > 0 else 0.0
         return float(newly) - STEP_COST
+
+    def _top_object(self, cell: tuple[int, int]) -> int:
+        """The object a pick in ``cell`` takes: the one put down there last (objects never
+        put down, by index), -1 if none lies there."""
+        here = [
+            i for i, c in enumerate(self.obj_pos.tolist()) if tuple(c) == cell and i != self.held
+        ]
+        return max(here, key=lambda i: (self._put_down[i], -i)) if here else -1
+
+    def _stacks(self) -> tuple:
+        """What lies on top in each cell that holds several objects (part of the state)."""
+        cells: dict[tuple, int] = {}
+        for i, c in enumerate(self.obj_pos.tolist()):
+            if i != self.held:
+                cells[tuple(c)] = cells.get(tuple(c), 0) + 1
+        return tuple((cell, self._top_object(cell)) for cell, n in sorted(cells.items()) if n > 1)
 
     def _can_drop(self, cell: tuple[int, int]) -> bool:
         """Objects go anywhere in a bin or a named place; on bare floor one per cell."""
@@ -249,13 +278,29 @@ class GridScene(SocialScene):
             return -1
         if self.task.ordered:
             return int(todo[0])
-        if self.held >= 0:  # sort: finish the one in hand if it is still to do
+        # sort: a subgoal whose destination holds an object still to move waits (putting its
+        # object there would bury that one), unless every subgoal waits on another
+        free = [j for j in todo if not self._destination_blocked(int(j), todo)]
+        if self.held >= 0:  # finish the one in hand if it is still to do and its bin is clear
             for j in todo:
                 if self.task.subgoals[j][0] == self.held:
-                    return int(j)
+                    if j in free:
+                        return int(j)
+                    todo = todo[todo != j]  # put it down beside first: clear its bin
+                    break
+        todo = np.array([j for j in todo if j in free]) if set(free) & set(todo) else todo
         rx, ry = int(self.robot[0]), int(self.robot[1])
         dists = [self._dist_to(tuple(self.obj_pos[self.task.subgoals[j][0]]))[ry, rx] for j in todo]
         return int(todo[int(np.argmin(dists))])
+
+    def _destination_blocked(self, j: int, todo: np.ndarray) -> bool:
+        dest = self.place_cells[self.task.subgoals[j][1]]
+        return any(
+            k != j
+            and self.task.subgoals[k][0] != self.held
+            and tuple(self.obj_pos[self.task.subgoals[k][0]]) == dest
+            for k in todo
+        )
 
     def _dist_to(self, cell: tuple[int, int]) -> np.ndarray:
         cell = (int(cell[0]), int(cell[1]))
@@ -263,6 +308,15 @@ class GridScene(SocialScene):
         if d is None:
             d = self._dist_cache[cell] = bfs_distances(self.walkable, cell)
         return d
+
+    def _moves_to_drop(self) -> np.ndarray:
+        """Moves to a neighbouring cell where the object in hand can be put down."""
+        optimal = np.zeros(self.n_robot_actions, dtype=bool)
+        x, y = int(self.robot[0]), int(self.robot[1])
+        for a, (dx, dy) in MOVES.items():
+            if self.walkable[y + dy, x + dx] and self._can_drop((x + dx, y + dy)):
+                optimal[a] = True
+        return optimal
 
     def _moves_toward(self, cell: tuple[int, int]) -> np.ndarray:
         optimal = np.zeros(self.n_robot_actions, dtype=bool)
@@ -290,7 +344,13 @@ class GridScene(SocialScene):
 
         Oracles are shared between steps with the same state, so their arrays are read-only.
         """
-        key = (self.robot.tobytes(), self.held, self.obj_pos.tobytes(), self.done_mask.tobytes())
+        key = (
+            self.robot.tobytes(),
+            self.held,
+            self.obj_pos.tobytes(),
+            self.done_mask.tobytes(),
+            self._stack_key,
+        )
         oracle = self._oracle_cache.get(key)
         if oracle is None:
             if len(self._oracle_cache) >= ORACLE_CACHE_SIZE:
@@ -323,13 +383,16 @@ class GridScene(SocialScene):
                 optimal = self._moves_toward(dest)
         else:
             target, phase, name = what, 2 * k, f"reach:{self.object_names[what]}"
-            if self.held >= 0:  # holding the wrong object: put it down first
-                if self._can_drop(rcell):
+            target_cell = tuple(self.obj_pos[what])
+            if self.held >= 0:  # holding the wrong object: put it down first, not onto the target
+                if self._can_drop(rcell) and rcell != target_cell:
                     optimal[PLACE] = True
+                elif rcell == target_cell:
+                    optimal = self._moves_to_drop()
                 else:
-                    optimal = self._moves_toward(tuple(self.obj_pos[what]))
-            elif rcell == tuple(self.obj_pos[what]):
-                optimal[PICK] = True
+                    optimal = self._moves_toward(target_cell)
+            elif rcell == target_cell:
+                optimal[PICK] = True  # the target, or what lies on it (then put that elsewhere)
             else:
                 optimal = self._moves_toward(tuple(self.obj_pos[what]))
         if not optimal.any():  # unreachable target (cannot happen on shipped layouts)
