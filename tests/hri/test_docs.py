@@ -70,3 +70,30 @@ def test_the_small_study_and_the_readme_agree_on_its_folder():
         re.findall(r"eval scenarios/studies/small.toml --out (\S+)", readme)
     )
     assert set(re.findall(r"hri report (runs/\S*small)", readme)) == shown
+
+
+def shown_error(doc: str, start: str) -> str:
+    """The error a doc shows in a plain code block starting with ``start`` (wrapped lines
+    joined), without the '...' that stands for the rest of a list."""
+    text = (ROOT / "docs" / doc).read_text()
+    block = re.search(rf"^```\n({re.escape(start)}.*?)^```", text, flags=re.S | re.M).group(1)
+    return " ".join(block.split("\n")).strip().removesuffix("...").rstrip()
+
+
+def test_the_security_guide_shows_the_real_error(tmp_path, monkeypatch, capsys):
+    (tmp_path / "s.toml").write_text('[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "this:s"\n')
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("HRI_ALLOW_IMPORT", raising=False)
+    assert main(["run", "s.toml"]) == 2
+    assert capsys.readouterr().err.startswith(shown_error("security.md", "error: s.toml"))
+
+
+def test_the_study_guide_shows_the_real_error(tmp_path, monkeypatch, capsys):
+    (tmp_path / "scenarios" / "studies").mkdir(parents=True)
+    (tmp_path / "s.toml").write_text('[scene]\nid = "grid/fetch-v0"\n')
+    (tmp_path / "scenarios" / "studies" / "x.toml").write_text(
+        'name = "x"\nscenarios = ["../../s.toml"]\n[[conditions]]\nname = "a"\nsett = {}\n'
+    )
+    monkeypatch.chdir(tmp_path)
+    assert main(["eval", "scenarios/studies/x.toml"]) == 2
+    assert capsys.readouterr().err.strip() == shown_error("studies.md", "hri eval: error:")
