@@ -317,6 +317,18 @@ def cmd_export_minari(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fit_tutor(args: argparse.Namespace) -> int:
+    from hri.fit_tutor import fit_tutor, report_lines
+
+    result = fit_tutor(
+        args.logs, args.out, model=args.model, tutor=args.tutor, max_delay=args.max_delay, ppc=args.ppc
+    )
+    print("\n".join(report_lines(result, Path(args.out))))
+    if args.ppc:
+        print(f"wrote {args.ppc}")
+    return 0
+
+
 def _allow_import(s: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--allow-import",
@@ -487,6 +499,23 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
     s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
     s.set_defaults(func=cmd_export_minari)
+
+    s = sub.add_parser(
+        "fit-tutor",
+        help="fit a tutor model's parameters to step logs (maximum likelihood)",
+        description="Estimate a tutor model's parameters from step logs (hri teach, hri run "
+        "--log-steps) and write them as a table a scenario uses with params_file (docs/teaching.md).",
+        epilog="example:\n  hri fit-tutor runs/teach/steps --model human --out params.toml --ppc ppc.png",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
+    s.add_argument("--model", default="human", help="tutor model (group hri.tutor_fitters; default human)")
+    s.add_argument("--out", required=True, help="the parameter table to write (.toml)")
+    s.add_argument("--tutor", default=None, help="which tutor of the logs (id or tutor_N; default: the only one)")
+    s.add_argument("--max-delay", type=int, default=6, help="longest reaction delay searched, steps (default 6)")
+    s.add_argument("--ppc", default=None, help="also write a posterior-predictive check plot (.png)")
+    _allow_import(s)
+    s.set_defaults(func=cmd_fit_tutor)
     return p
 
 

@@ -43,7 +43,7 @@ __all__ = [
     "register",
 ]
 
-GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters")
+GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters", "hri.tutor_fitters")
 OWN_DISTRIBUTION = "hri-sim"
 DISABLE_ENV = "HRI_DISABLE_PLUGIN_AUTOLOAD"
 #: set to 1 to let scenario files and CLI flags name plugins as "package.module:Attr"
@@ -58,6 +58,7 @@ _validators: dict[str, Callable[[Any, str], None] | str] = {
     "hri.tutors": "hri.tutor_api:validate_tutor_class",
     "hri.learners": "hri.registry:validate_learner_class",
     "hri.segmenters": "hri.registry:validate_segmenter",
+    "hri.tutor_fitters": "hri.fit_tutor:validate_fitter",
 }
 #: plugins registered in-process (tests, notebooks): group -> name -> target
 _registered: dict[str, dict[str, str | Any]] = {g: {} for g in GROUPS}

@@ -336,4 +336,31 @@ def load_scenario(path: str | Path) -> Scenario:
                 f'({NAME_RULE}); give a name = "..." key'
             )
         data["name"] = stem
+    _read_params_files(data, Path(path))
     return scenario_from_dict(data, source=str(path))
+
+
+def _read_params_files(data: dict[str, Any], path: Path) -> None:
+    """A tutor's ``params_file = "fitted.toml"`` (relative to the scenario; written by
+    ``hri fit-tutor``): its ``[params]`` table, under the tutor's own ``params``."""
+    tutors = data.get("tutors")
+    if not isinstance(tutors, list):
+        return
+    for i, t in enumerate(tutors):
+        if not isinstance(t, dict) or "params_file" not in t:
+            continue
+        t = tutors[i] = dict(t)
+        ref = t.pop("params_file")
+        if not isinstance(ref, str):
+            raise ScenarioError(f"{path}: tutors.{i}.params_file: expected a file name")
+        target = path.parent / ref
+        table = read_toml(target).get("params")
+        if not isinstance(table, dict):
+            raise ScenarioError(f"{target}: params: expected a [params] table (hri fit-tutor writes one)")
+        model = read_toml(target).get("model")
+        if model is not None and model != t.get("id"):
+            raise ScenarioError(
+                f"{path}: tutors.{i}.params_file: {ref} holds parameters of tutor {model!r}, "
+                f"not {t.get('id')!r}"
+            )
+        t["params"] = {**table, **dict(t.get("params") or {})}
