@@ -62,8 +62,10 @@ def table(out: Path) -> dict[str, dict[str, list[int]]]:
         ]
         budgets[task] = runs[0].budget
     print("\nepisodes to criterion (median [quartiles], seeds reaching it; budget + 1 = never)")
-    print(f"{'task':6s} {'condition':12s} {'median':>7s} {'quartiles':>13s} {'reached':>8s} "
-          f"{'vs human':>9s} {'vs none':>8s}  verdict")
+    print(
+        f"{'task':6s} {'condition':12s} {'median':>7s} {'quartiles':>13s} {'reached':>8s} "
+        f"{'vs human':>9s} {'vs none':>8s}  verdict"
+    )
     for task, conds in sorted(tasks.items()):
         human = np.median(conds.get("human", [np.nan]))
         none = np.median(conds.get("no_demos", [np.nan]))
@@ -73,11 +75,15 @@ def table(out: Path) -> dict[str, dict[str, list[int]]]:
             q1, q3 = np.percentile(scores, [25, 75])
             reached = sum(s <= budgets[task] for s in scores)
             gain = none / med
-            verdict = "" if cond == "no_demos" else (
-                "help" if gain >= 1.5 else "hurt" if gain < 1.0 else "< 1.5x"
+            verdict = (
+                ""
+                if cond == "no_demos"
+                else ("help" if gain >= 1.5 else "hurt" if gain < 1.0 else "< 1.5x")
             )
-            print(f"{task:6s} {cond:12s} {med:7.1f} [{q1:5.1f}, {q3:5.1f}] {reached:4d}/{len(scores):<3d}"
-                  f" {med / human:9.2f} {gain:8.2f}  {verdict}")
+            print(
+                f"{task:6s} {cond:12s} {med:7.1f} [{q1:5.1f}, {q3:5.1f}] {reached:4d}/{len(scores):<3d}"
+                f" {med / human:9.2f} {gain:8.2f}  {verdict}"
+            )
     return tasks
 
 
@@ -87,7 +93,9 @@ def main() -> None:
     )
     ap.add_argument("--seeds", type=int, default=20, help="seeds per cell (the study ships 20)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", default="runs/benchmarks/demo_quality", help="study directory (resumed)")
+    ap.add_argument(
+        "--out", default="runs/benchmarks/demo_quality", help="study directory (resumed)"
+    )
     args = ap.parse_args()
     t0 = time.perf_counter()
     out = Path(args.out) if args.seeds == 20 else Path(f"{args.out}-s{args.seeds}")

@@ -1,0 +1,105 @@
+"""Unseen floor plans: does the combined learner work on maps nobody developed it on?
+
+Runs ``scenarios/studies/unseen_floors.toml`` through ``hri eval`` (resumable; the study
+directory also gets the HTML report): fetch, put and sort with objects placed anew every
+episode, on 10 generated floors (``layout = "generated"``), with and without
+demonstrations. Prints per task and condition the median episodes to criterion over every
+(floor, seed) run, the share of runs that reached it, and the floors where some seed did not,
+then compares with the same tasks on the hand-drawn two_rooms map (targets of issue 9:
+fetch <= 40, put <= 60, sort <= 150 episodes, demonstrations included).
+
+    python benchmarks/unseen_floors.py [--seeds 5] [--workers 2] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hri.eval import build_report, run_study
+from hri.eval.data import load_results
+from hri.runner import episodes_to_criterion
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "scenarios" / "studies" / "unseen_floors.toml"
+TARGETS = {"fetch": 40, "put": 60, "sort": 150}
+
+
+def spec_with_seeds(n: int, out: Path) -> Path:
+    """A copy of the shipped spec with ``n`` seeds (scenario paths made absolute)."""
+    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", SPEC.read_text())
+    text = text.replace('"../', f'"{SPEC.parent.parent}/')
+    path = out.parent / f"{out.name}-spec.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def score(successes, budget: int) -> int:
+    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
+    etc = episodes_to_criterion(successes)
+    return budget + 1 if etc is None else etc
+
+
+def table(out: Path) -> None:
+    res = load_results(out)
+    by: dict[tuple[str, str], dict[int, list[int]]] = {}
+    budgets: dict[str, int] = {}
+    for cell in res.cells:
+        runs = res.runs_of(cell["label"])
+        if not runs:
+            continue
+        task = str(runs[0].columns["scene"][0]).split("/")[1].split("-")[0]
+        floor = int(cell["params"]["scene.options.floor_seed"])
+        by.setdefault((task, cell["condition"]), {})[floor] = [
+            score(r.numeric("success"), r.budget) for r in runs
+        ]
+        budgets[task] = runs[0].budget
+    print("\nepisodes to criterion over every (floor, seed) run; budget + 1 = never")
+    print(
+        f"{'task':6s} {'condition':9s} {'median':>7s} {'p90':>6s} {'reached':>9s}  floors with a failing seed"
+    )
+    for (task, cond), floors in sorted(by.items()):
+        scores = [s for f in floors.values() for s in f]
+        failing = {f: sum(s > budgets[task] for s in v) for f, v in floors.items()}
+        failing = {f: n for f, n in failing.items() if n}
+        reached = sum(s <= budgets[task] for s in scores)
+        line = (
+            f"{task:6s} {cond:9s} {np.median(scores):7.1f} {np.percentile(scores, 90):6.1f} "
+            f"{reached:4d}/{len(scores):<4d}  "
+            + (", ".join(f"{f} ({n} seeds)" for f, n in sorted(failing.items())) or "none")
+        )
+        print(line)
+        if cond == "full" and task in TARGETS:
+            med = float(np.median(scores))
+            verdict = "MET" if med <= TARGETS[task] else "NOT MET"
+            print(
+                f"  -> {task} on unseen floors: {med:.1f} episodes (target <= {TARGETS[task]}): {verdict}"
+            )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--seeds", type=int, default=5, help="seeds per floor (the study ships 5)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--out", default="runs/benchmarks/unseen_floors", help="study directory (resumed)"
+    )
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    out = Path(args.out) if args.seeds == 5 else Path(f"{args.out}-s{args.seeds}")
+    spec = SPEC if args.seeds == 5 else spec_with_seeds(args.seeds, out)
+    run_study(spec, out, workers=args.workers, progress=True)
+    build_report(out)
+    table(out)
+    print(f"report: {out}/report.html\ntotal {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
