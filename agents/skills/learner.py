@@ -233,7 +233,11 @@ class SkillLearner(Learner):
         if target is None or target.cell is None:
             return None  # lost from view
         if cell != target.cell:
-            return self.walls_.step_toward(cell, target.cell)
+            a = self.walls_.step_toward(cell, target.cell)
+            if a is None:  # every referent in view can be reached: a map without a path is
+                self.walls_.forget()  # stale (the robot was moved to another floor)
+                a = self.walls_.step_toward(cell, target.cell)
+            return a
         if run.arrival is None:
             run.arrival = (self._state, self._refs, cell, run.ret, run.tau)
         return opt.skill.end_action
@@ -308,6 +312,9 @@ class SkillLearner(Learner):
                 refs = self._views[key[:2]] = grid_referents(observation)
             cell = tuple(int(v) for v in position.ravel()[:2])
             seen = self._views[key] = (refs, symbolic_state(observation, refs), cell)
+            extent = 1 + max([*cell, *(c for r in refs if r.cell is not None for c in r.cell)])
+            if extent > self.walls_.size:  # a larger floor than the one it was set up on
+                self.walls_ = WallMap(extent)
         self._refs, state, self._cell = seen
         self._state = state + (self.task_,)
         self.grounding_.perceive(self._refs, observation.get("point"), observation.get("gaze"))

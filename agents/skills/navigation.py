@@ -31,8 +31,13 @@ class WallMap:
 
     def __init__(self, size: int) -> None:
         self.size = int(size)
+        self._dist: dict[tuple[int, int], list[list[int]]] = {}
+        self.forget()
+
+    def forget(self) -> None:
+        """Forget every wall learned (the floor's edge stays known): the map of another floor."""
         self.blocked = np.zeros((self.size, self.size, 5), dtype=bool)  # [y, x, action]
-        for a, (dx, dy) in MOVES.items():  # the floor's edge is known
+        for a, (dx, dy) in MOVES.items():
             if dx < 0:
                 self.blocked[:, 0, a] = True
             if dx > 0:
@@ -41,7 +46,6 @@ class WallMap:
                 self.blocked[0, :, a] = True
             if dy > 0:
                 self.blocked[-1, :, a] = True
-        self._dist: dict[tuple[int, int], list[list[int]]] = {}
         self._sync()
 
     def _sync(self) -> None:
