@@ -56,6 +56,9 @@ __all__ = [
     "StepLog",
     "StepLogError",
     "StepLogPlan",
+    "feedback_given",
+    "parse_episodes",
+    "read_step_logs",
     "StepLogWriter",
     "read_step_log",
     "session_meta",
@@ -331,6 +334,21 @@ def read_step_log(path: str | Path) -> StepLog:
     log = StepLog(meta, **tables, path=path)
     _table_lengths(log, where)
     return log
+
+
+def feedback_given(log: StepLog, agent: str) -> np.ndarray:
+    """``(N,)`` the feedback values in [-1, 1] tutor ``agent`` gave at each step (its action
+    indices decoded with the scene's ``feedback_levels``)."""
+    from hri.cues import feedback_value
+
+    levels = int(log.meta.get("scene_options", {}).get("feedback_levels", 1))
+    index = log.steps[f"act/{agent}/feedback"].astype(int)
+    table = np.array([feedback_value(i, levels) for i in range(2 * levels + 1)])
+    if index.size and (index.min() < 0 or index.max() >= len(table)):
+        raise StepLogError(
+            f"{log.path}: key 'steps/act/{agent}/feedback' has indices outside 0..{len(table) - 1}"
+        )
+    return table[index]
 
 
 def read_step_logs(paths: Iterable[str | Path]) -> list[StepLog]:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from hri.errors import HRIError
-from hri.steplog import KINDS, StepLog
+from hri.steplog import KINDS, StepLog, feedback_given
 
 __all__ = ["export_minari"]
 
@@ -46,15 +46,11 @@ def _robot_spaces(log: StepLog) -> tuple[Any, Any]:
 
 
 def _feedback_given(log: StepLog, steps: slice) -> np.ndarray:
-    from hri.cues import FEEDBACK_VALUES
-
-    values = np.asarray(FEEDBACK_VALUES, np.float32)
     n = steps.stop - steps.start
     total = np.zeros(n + 1, np.float32)
     for t in log.tutors():
-        key = f"act/{t['agent']}/feedback"
-        if key in log.steps:
-            total[1:] += values[log.steps[key][steps].astype(int)]
+        if f"act/{t['agent']}/feedback" in log.steps:
+            total[1:] += feedback_given(log, t["agent"])[steps]
     return total
 
 

@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 
 from hri.cli import main
-from hri.cues import FEEDBACK_VALUES
 from hri.runner import run_scenario
 from hri.scenario import load_scenario
-from hri.steplog import StepLogError, StepLogPlan, parse_episodes, read_step_log
+from hri.steplog import StepLogError, StepLogPlan, feedback_given, parse_episodes, read_step_log
 
 SCENARIO = """
 name = "tiny"
@@ -63,7 +62,7 @@ def test_the_log_holds_every_step_of_every_episode(logged):
 def test_feedback_as_given_reaches_the_robot_after_the_scene_delay(logged):
     _, log = logged
     for steps, obs in log.episode_slices():
-        given = np.asarray(FEEDBACK_VALUES)[log.steps["act/tutor_0/feedback"][steps]]
+        given = feedback_given(log, "tutor_0")[steps]
         perceived = log.obs["robot/feedback"][obs][1:, 0]  # obs row i+1 follows step i
         # feedback_delay = 1: given at step t, in the observation returned by step t + 1
         assert np.array_equal(perceived[1:], given[:-1])

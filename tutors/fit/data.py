@@ -10,8 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hri.cues import FEEDBACK_VALUES
-from hri.steplog import StepLog, StepLogError
+from hri.steplog import StepLog, StepLogError, feedback_given
 
 __all__ = ["CueData", "FeedbackData", "cue_data", "feedback_data", "seat_of"]
 
@@ -75,14 +74,14 @@ def _column(log: StepLog, table: str, key: str) -> np.ndarray:
 
 
 def feedback_data(logs: list[StepLog], tutors: list[str]) -> FeedbackData:
-    values = np.asarray(FEEDBACK_VALUES, np.int8)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("judged", "said", "s", "ep", "look")}
     episode = 0
     for log, agent in zip(logs, tutors, strict=True):
         col = agent.split("_")[1]
         optimal = _column(log, "obs", f"{agent}/last_action_optimal")
         shown = _column(log, "obs", f"{agent}/demonstrated")
-        given = _column(log, "steps", f"act/{agent}/feedback")
+        _column(log, "steps", f"act/{agent}/feedback")
+        given = np.sign(feedback_given(log, agent)).astype(np.int8)  # the model is binary
         live = log.episodes["live"][:, int(col)]
         gaze = log.steps.get(f"act/{agent}/gaze")
         target = log.obs.get(f"{agent}/target")
@@ -97,7 +96,7 @@ def feedback_data(logs: list[StepLog], tutors: list[str]) -> FeedbackData:
             judged = np.select([flag == 1, flag == 2], [1, -1], 0).astype(np.int8)
             judged[shown[rows] == 1] = 0
             parts["judged"].append(judged)
-            parts["said"].append(values[given[steps].astype(int)])
+            parts["said"].append(given[steps])
             parts["s"].append(session + np.arange(n))
             parts["ep"].append(np.full(n, episode))
             look = np.full(n, -1, np.int8)
