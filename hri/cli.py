@@ -26,38 +26,11 @@ EPILOG_RUN = """examples:
 """
 
 
-def _describe(group: str, name: str, verbose: bool) -> str:
-    try:
-        obj = registry.load(group, name)
-    except HRIError as exc:
-        return f"  {name:32s} (cannot load: {exc})"
-    text = getattr(obj, "description", None) or next(
-        iter((obj.__doc__ or "").strip().splitlines()), ""
-    )
-    line = f"  {name:32s} {text}"
-    if verbose:
-        model = getattr(obj, "options_model", None)
-        model = model() if callable(model) else getattr(obj, "Params", None)
-        if model is not None:
-            from hri.scenes.spec import describe_options
-
-            presets = getattr(obj, "presets", {})
-            for opt, typ, default, desc in describe_options(model):
-                default = presets.get(opt, default)
-                line += f"\n      {opt} ({typ}, default {default!r}): {desc}"
-    return line
-
-
 def cmd_list(args: argparse.Namespace) -> int:
-    kinds = ["scenes", "tutors", "learners"] if args.what == "all" else [args.what]
-    for kind in kinds:
-        group = f"hri.{kind}"
-        print(f"{kind}:")
-        ids = registry.names(group)
-        if not ids:
-            print("  (none registered)")
-        for name in ids:
-            print(_describe(group, name, args.verbose))
+    from hri.listing import KINDS, list_json, list_text
+
+    kinds = list(KINDS) if args.what == "all" else [args.what]
+    print(list_json(kinds) if args.json else list_text(kinds, args.verbose))
     return 0
 
 
@@ -232,7 +205,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from hri.render_episode import render_episode
     from hri.scenario import MAX_SEED
 
-    if not 1 <= args.fps <= 100:
+    if args.fps is not None and not 1 <= args.fps <= 100:
         raise HRIError(f"--fps {args.fps}: expected 1..100 frames per second")
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
@@ -294,6 +267,18 @@ def cmd_export_minari(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fit_tutor(args: argparse.Namespace) -> int:
+    from hri.fit_tutor import fit_tutor, report_lines
+
+    result = fit_tutor(
+        args.logs, args.out, model=args.model, tutor=args.tutor, max_delay=args.max_delay, ppc=args.ppc
+    )
+    print("\n".join(report_lines(result, Path(args.out))))
+    if args.ppc:
+        print(f"wrote {args.ppc}")
+    return 0
+
+
 def _allow_import(s: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--allow-import",
@@ -325,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "-v", "--verbose", action="store_true", help="also list every option with its default"
+    )
+    s.add_argument(
+        "--json", action="store_true", help="print plugins and every option as JSON (for tools)"
     )
     s.set_defaults(func=cmd_list)
 
@@ -362,16 +350,31 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser(
         "render",
-        help="export one episode of a scenario as a GIF",
-        description="Run one episode of a scenario and write its frames as an animated GIF.",
+        help="film one episode of a scenario (GIF, or MP4 with the video extra)",
+        description="Run a scenario up to one episode and film it: every frame with a caption, "
+        "a step counter and a legend. The tabletop is filmed from its physics at FPS frames per "
+        "simulated second (640x480 unless the scenario sets render_width/render_height).",
+        epilog="examples:\n  hri render scenarios/default.toml --out runs/episode.gif --episode 10\n"
+        "  hri render scenarios/tabletop/pick_place.toml --out runs/arm.mp4 --episode 3",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s.add_argument("scenario")
-    s.add_argument("--out", required=True, help="output file (.gif)")
+    s.add_argument("scenario", help="a scenario TOML file (see docs/scenarios.md)")
+    s.add_argument(
+        "--out",
+        required=True,
+        help="output file: .gif, or .mp4 (needs pip install 'hri-sim[video]')",
+    )
     s.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's first)")
     s.add_argument(
         "--episode", type=int, default=0, help="which episode of the run to film (0 = the first)"
     )
-    s.add_argument("--fps", type=int, default=6, help="frames per second, 1..100 (default 6)")
+    s.add_argument(
+        "--fps",
+        type=int,
+        default=None,
+        help="1..100; tabletop: frames per simulated second (default 12); other scenes: steps "
+        "shown per second (default 6)",
+    )
     _allow_import(s)
     s.set_defaults(func=cmd_render)
 
@@ -464,6 +467,23 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
     s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
     s.set_defaults(func=cmd_export_minari)
+
+    s = sub.add_parser(
+        "fit-tutor",
+        help="fit a tutor model's parameters to step logs (maximum likelihood)",
+        description="Estimate a tutor model's parameters from step logs (hri teach, hri run "
+        "--log-steps) and write them as a table a scenario uses with params_file (docs/teaching.md).",
+        epilog="example:\n  hri fit-tutor runs/teach/steps --model human --out params.toml --ppc ppc.png",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
+    s.add_argument("--model", default="human", help="tutor model (group hri.tutor_fitters; default human)")
+    s.add_argument("--out", required=True, help="the parameter table to write (.toml)")
+    s.add_argument("--tutor", default=None, help="which tutor of the logs (id or tutor_N; default: the only one)")
+    s.add_argument("--max-delay", type=int, default=6, help="longest reaction delay searched, steps (default 6)")
+    s.add_argument("--ppc", default=None, help="also write a posterior-predictive check plot (.png)")
+    _allow_import(s)
+    s.set_defaults(func=cmd_fit_tutor)
     return p
 
 

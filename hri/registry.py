@@ -43,7 +43,7 @@ __all__ = [
     "register",
 ]
 
-GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters")
+GROUPS = ("hri.scenes", "hri.tutors", "hri.learners", "hri.segmenters", "hri.tutor_fitters")
 OWN_DISTRIBUTION = "hri-sim"
 DISABLE_ENV = "HRI_DISABLE_PLUGIN_AUTOLOAD"
 #: set to 1 to let scenario files and CLI flags name plugins as "package.module:Attr"
@@ -58,6 +58,7 @@ _validators: dict[str, Callable[[Any, str], None] | str] = {
     "hri.tutors": "hri.tutor_api:validate_tutor_class",
     "hri.learners": "hri.registry:validate_learner_class",
     "hri.segmenters": "hri.registry:validate_segmenter",
+    "hri.tutor_fitters": "hri.fit_tutor:validate_fitter",
 }
 #: plugins registered in-process (tests, notebooks): group -> name -> target
 _registered: dict[str, dict[str, str | Any]] = {g: {} for g in GROUPS}
@@ -153,6 +154,10 @@ def load(group: str, name: str, *, allow_import: bool | None = None) -> Any:
     if not isinstance(name, str) or not name or len(name) > 200 or "\x00" in name:
         raise UnknownPluginError(f"{group.split('.')[-1][:-1]} id {name!r} is not a plugin id")
     key = (group, name)
+    if ":" not in name and key in _cache:
+        # a registered id loaded before: skip reading the entry points again (importlib
+        # reads every distribution's metadata, ~25 ms, which each run would pay)
+        return _cache[key]
     kind = group.split(".")[-1][:-1]  # "scene", "tutor", "learner", "segmenter"
     known = entries(group)
     if name not in known and ":" in name and allow_import is False:

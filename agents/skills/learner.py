@@ -158,9 +158,20 @@ class SkillLearner(Learner):
             if not s.learned and s.end_action is None and s.referent_kind in taught
         }
 
+    def _kept(self, state: tuple) -> set[tuple]:
+        """Objects that lie where this task's demonstrations left them: a finished part of the
+        task, not to be undone (``keep_goals``). Undoing one costs only a couple of steps of
+        discount, so values alone let pick/drop loops on it creep in."""
+        goals = self.relations_.get(state[3]) if self.params.keep_goals else None
+        return {what for what, _ in goals.intersection(state[2])} if goals else set()
+
     def _available(self, state: tuple, refs: list[Referent], cell: tuple[int, int]) -> list[Option]:
         held = state[0]
         replaced = self._replaced_walks()
+        kept = self._kept(state) if held is None else set()
+        # grasps: the end actions of the demonstrated skills that take an empty hand
+        grasps = {s.end_action for s in self.skills_ if s.learned and s.needs == "empty"}
+        here = {r.key for r in refs if r.kind == "object" and r.cell == cell}
         out = []
         for skill in self.skills_:
             if skill.name in replaced:
@@ -170,10 +181,13 @@ class SkillLearner(Learner):
             ):
                 continue
             if skill.referent_kind is None:
-                out.append(Option(skill, None))
+                if not (kept and skill.end_action in grasps and here and here <= kept):
+                    out.append(Option(skill, None))
                 continue
             for r in refs:
                 if r.kind != skill.referent_kind or r.cell is None or r.key == held:
+                    continue
+                if r.key in kept and skill.end_action in grasps:
                     continue
                 if skill.end_action is None and r.cell == cell:
                     continue  # a walk to where the robot already is would take no step
@@ -257,7 +271,11 @@ class SkillLearner(Learner):
         if target is None or target.cell is None:
             return None  # lost from view
         if cell != target.cell:
-            return self.walls_.step_toward(cell, target.cell)
+            a = self.walls_.step_toward(cell, target.cell)
+            if a is None:  # every referent in view can be reached: a map without a path is
+                self.walls_.forget()  # stale (the robot was moved to another floor)
+                a = self.walls_.step_toward(cell, target.cell)
+            return a
         if run.arrival is None:
             run.arrival = (self._state, self._refs, cell, run.ret, run.tau)
         return opt.skill.end_action
@@ -327,9 +345,16 @@ class SkillLearner(Learner):
         if seen is None:
             if len(self._views) >= 4096:
                 self._views.clear()
-            refs = grid_referents(observation)
+            # the referents do not depend on where the robot stands: one list per arrangement
+            # (the cue posterior reuses what it computed from the same list)
+            refs = self._views.get(key[:2])
+            if refs is None:
+                refs = self._views[key[:2]] = grid_referents(observation)
             cell = tuple(int(v) for v in position.ravel()[:2])
             seen = self._views[key] = (refs, symbolic_state(observation, refs), cell)
+            extent = 1 + max([*cell, *(c for r in refs if r.cell is not None for c in r.cell)])
+            if extent > self.walls_.size:  # a larger floor than the one it was set up on
+                self.walls_ = WallMap(extent)
         self._refs, state, self._cell = seen
         self._state = state + (self.task_,)
         point, gaze = observation.get("point"), observation.get("gaze")
