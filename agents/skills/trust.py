@@ -37,7 +37,7 @@ from itertools import combinations
 
 import numpy as np
 
-from agents.rl.cues import referent_angles
+from hri.cues import referent_angles
 
 __all__ = ["TutorTrust", "referent_positions"]
 
