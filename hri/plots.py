@@ -241,6 +241,7 @@ def plot_learning_curve(
         else:
             lo, hi = criterion, criterion
         ax.axhline(criterion, color="C3", ls="--", lw=1.2, label=f"criterion {criterion:g}")
+        ax.axhline(1.0, color="0.35", ls="-", lw=0.8, label="ceiling: every episode succeeds")
         _demo_marker(ax, n_demo, n_eps)
         _fit_y(ax, lo, hi, 0.0, 1.0)  # success lies in 0-1
         ax.set_xlim(-0.5, max(n_eps - 0.5, 0.5))
@@ -313,6 +314,9 @@ def plot_metric(
             )
         ys += _reference_lines(ax, metric.reference)
         _demo_marker(ax, n_demo, n_eps)
+        if metric.kind == "rms_error":  # the floor: the true values
+            ax.axhline(0.0, color="0.35", ls="-", lw=0.8, label="floor: 0, the true values")
+            ys.append(0.0)
         if ys:
             floor = 0.0 if metric.kind == "rms_error" else None
             _fit_y(ax, min(ys), max(ys), floor, None)

@@ -109,7 +109,8 @@ def test_figure_has_criterion_band_demo_marker_and_fitted_axis(tmp_path):
     assert mean.get_xdata()[0] == 19  # episodes from 0: the first full 20-episode window
     lo, hi = ax.get_ylim()
     assert 0.3 < lo < 0.95 < hi <= 1.01  # fitted to the data, not 0-1, criterion in view
-    assert fig.legends and len(fig.legends[0].get_texts()) == 4
+    assert fig.legends and len(fig.legends[0].get_texts()) == 5
+    assert lines["ceiling: every episode succeeds"].get_ydata()[0] == 1.0
     title = ax.get_title()
     assert "tiny" in title and "bc" in title and "demonstrator+pointer" in title
     assert "5 seed(s) x 100 episodes" in title

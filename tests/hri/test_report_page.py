@@ -73,6 +73,14 @@ def figures_of(out: Path):
     return [f for s in _sections(load_results(out), 0) for f in s.figures]
 
 
+def test_every_figure_also_comes_as_svg(study):
+    pngs = sorted(p.stem for p in (study / "report_files").glob("*.png"))
+    svgs = sorted(p.stem for p in (study / "report_files").glob("*.svg"))
+    assert pngs and pngs == svgs
+    svg = (study / "report_files" / "episodes_to_criterion.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "floor: 20 episodes" in svg  # text stays text
+
+
 def test_no_legend_covers_data_in_any_figure(study):
     figs = figures_of(study)
     assert {f.name for f in figs} >= {"learning_curves_1", "episodes_to_criterion", "segmentation"}

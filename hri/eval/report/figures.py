@@ -44,6 +44,8 @@ class Figure:
     caption: str
     css_size: tuple[int, int] = (640, 400)
     overlaps: tuple[str, ...] = ()
+    #: the same figure as SVG (vectors, text as text), for a paper
+    svg: bytes = b""
 
 
 def _size(width: float = 1.0, height: float = 1.0) -> tuple[float, float]:
@@ -55,9 +57,10 @@ def _size(width: float = 1.0, height: float = 1.0) -> tuple[float, float]:
 
 
 def _render(name: str, fig: Any, caption: str) -> Figure:
-    """PNG bytes of ``fig`` at the style's dpi (inside :func:`hri.plots.style`)."""
-    buf = io.BytesIO()
+    """PNG bytes of ``fig`` at the style's dpi and SVG (inside :func:`hri.plots.style`)."""
+    buf, svg = io.BytesIO(), io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
+    fig.savefig(svg, format="svg", metadata={"Date": None})
     w, h = fig.get_size_inches()
     return Figure(
         name=name,
@@ -65,6 +68,7 @@ def _render(name: str, fig: Any, caption: str) -> Figure:
         caption=caption,
         css_size=(round(w * CSS_PX_PER_INCH), round(h * CSS_PX_PER_INCH)),
         overlaps=tuple(legend_overlaps(fig)),
+        svg=svg.getvalue(),
     )
 
 

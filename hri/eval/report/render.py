@@ -113,8 +113,9 @@ def write_markdown(
 ) -> None:
     """Markdown next to a folder of PNG files (``figure_dir``, relative links)."""
     figure_dir.mkdir(parents=True, exist_ok=True)
-    for old in figure_dir.glob("*.png"):
-        old.unlink()
+    for pattern in ("*.png", "*.svg"):
+        for old in figure_dir.glob(pattern):
+            old.unlink()
     out = [f"# {title}", "", meta, ""]
     for s in sections:
         out += [f"## {s.title}", ""]
@@ -126,8 +127,10 @@ def write_markdown(
             out += [_md_table(t), ""]
         for fig in s.figures:
             (figure_dir / f"{fig.name}.png").write_bytes(fig.png)
+            if fig.svg:  # vectors beside the PNG, for a paper
+                (figure_dir / f"{fig.name}.svg").write_bytes(fig.svg)
             rel = f"{figure_dir.name}/{fig.name}.png"
-            out += [f"![{fig.name}]({rel})", "", f"*{fig.caption}*", ""]
+            out += [f"![{fig.name}]({rel})", "", f"*{fig.caption}* ([SVG]({rel[:-4]}.svg))", ""]
         if s.code is not None:
             out += ["```toml", s.code.rstrip("\n"), "```", ""]
     path.write_text("\n".join(out), encoding="utf-8")
