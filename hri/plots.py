@@ -23,6 +23,7 @@ __all__ = [
     "STYLE",
     "bootstrap_band",
     "legend_overlaps",
+    "panel_overlaps",
     "plot_learning_curve",
     "plot_metric",
     "save_figure",
@@ -112,6 +113,24 @@ def legend_overlaps(fig: Any) -> list[str]:
                 if _covers(art, box):
                     found.append(f"legend over {art.get_label() or type(art).__name__} (axes {i})")
     return found
+
+
+def panel_overlaps(fig: Any) -> list[str]:
+    """Panels of ``fig`` that overlap: ``"axes i overlaps axes j"`` for every pair whose
+    boxes (with tick labels, axis labels and their own legends) meet. Empty when none."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [
+        (i, ax.get_tightbbox(renderer))
+        for i, ax in enumerate(fig.axes)
+        if ax.get_label() != "<colorbar>" and ax.get_visible()
+    ]
+    return [
+        f"axes {i} overlaps axes {j}"
+        for k, (i, a) in enumerate(boxes)
+        for j, b in boxes[k + 1 :]
+        if a.overlaps(b)
+    ]
 
 
 def bootstrap_band(

@@ -223,3 +223,18 @@ def test_legend_overlap_check_sees_bands_bars_and_points():
             assert len(legend_overlaps(fig)) == 1
             ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1))  # outside the axes
             assert legend_overlaps(fig) == []
+
+
+def test_panel_overlap_check_finds_overlapping_panels():
+    from hri.plots import new_figure, panel_overlaps, style
+
+    with style():
+        fig = new_figure(layout="none")  # positions set by hand here
+        a = fig.add_axes((0.1, 0.1, 0.5, 0.5))
+        b = fig.add_axes((0.4, 0.4, 0.5, 0.5))  # on top of a
+        a.plot([0, 1], [0, 1])
+        b.plot([0, 1], [1, 0])
+        assert panel_overlaps(fig) == ["axes 0 overlaps axes 1"]
+        b.set_position((0.75, 0.75, 0.2, 0.2))
+        a.set_position((0.1, 0.1, 0.3, 0.3))
+        assert panel_overlaps(fig) == []

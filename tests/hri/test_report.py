@@ -169,3 +169,12 @@ def test_runs_that_stop_at_the_criterion(tmp_path):
         assert never.n_episodes == 43 and never.etc == 44 and not never.reached
     html = build_report(out)[0].read_text()
     assert "carried forward" in html
+
+
+def test_no_figure_has_a_legend_over_data_or_overlapping_panels(study_dir):
+    """Heat maps (several panels and a colour bar) included."""
+    from hri.eval.report.build import _sections
+
+    figs = [f for s in _sections(load_results(study_dir), 0) for f in s.figures]
+    assert {"heatmap_final_success", "heatmap_etc", "learning_curves_2"} <= {f.name for f in figs}
+    assert [(f.name, f.overlaps) for f in figs if f.overlaps] == []

@@ -13,7 +13,7 @@ from hri.eval.data import Results
 from hri.eval.report.analysis import CellStats, RunScores
 from hri.eval.stats import bootstrap_band, iqm, rng_for
 from hri.numfmt import sig
-from hri.plots import legend_overlaps, new_figure, style
+from hri.plots import legend_overlaps, new_figure, panel_overlaps, style
 
 __all__ = [
     "CURVE_SMOOTHING",
@@ -37,7 +37,8 @@ CSS_PX_PER_INCH = 100
 class Figure:
     """A rendered figure: a file-name stem, its PNG bytes and a caption; ``css_size`` is
     the size it is shown at in the HTML report, ``(width, height)`` CSS px; ``overlaps``
-    what its legends cover (:func:`hri.plots.legend_overlaps`; empty when none)."""
+    what its legends cover and which panels overlap (:func:`hri.plots.legend_overlaps`,
+    :func:`hri.plots.panel_overlaps`; empty when none)."""
 
     name: str
     png: bytes
@@ -67,7 +68,7 @@ def _render(name: str, fig: Any, caption: str) -> Figure:
         png=buf.getvalue(),
         caption=caption,
         css_size=(round(w * CSS_PX_PER_INCH), round(h * CSS_PX_PER_INCH)),
-        overlaps=tuple(legend_overlaps(fig)),
+        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig)),
         svg=svg.getvalue(),
     )
 
