@@ -238,3 +238,35 @@ def test_panel_overlap_check_finds_overlapping_panels():
         b.set_position((0.75, 0.75, 0.2, 0.2))
         a.set_position((0.1, 0.1, 0.3, 0.3))
         assert panel_overlaps(fig) == []
+
+
+SHIPPED = sorted(
+    p for p in (ROOT / "scenarios").rglob("*.toml") if p.parent.name not in ("studies", "curricula")
+)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT / "scenarios")))
+def test_every_shipped_scenario_reports_its_figure(path, tmp_path):
+    """Each shipped file, on a tiny budget: its figure of merit is computed from what its
+    learner reports (not NaN), and plotted with every reference it declares."""
+    from hri.results import summarise
+    from hri.runner import run_scenario
+
+    data = tomllib.loads(path.read_text())
+    budget = data.get("budget", {})
+    data["budget"] = {
+        **budget,
+        "demo_episodes": min(budget.get("demo_episodes", 0), 1),
+        "practice_episodes": 2,
+    }
+    data.setdefault("name", path.stem)
+    sc = scenario_from_dict(data, str(path))
+    result = run_scenario(sc, 0)
+    summary = summarise(result.rows, {"r": result.summary}, sc.metric)
+    m = summary["metric"]
+    assert m["kind"] == sc.metric.kind and m["mean"] is not None, m
+    fig = plot_metric(result.rows, sc.metric, tmp_path / "lc.png")
+    labels = {t.get_text() for leg in fig.legends for t in leg.get_texts()}
+    for ref in sc.metric.reference if sc.metric.kind != "values" else []:
+        assert any(t.startswith(ref.label) for t in labels), ref.label
+    assert legend_overlaps(fig) == []
