@@ -222,6 +222,13 @@ def expand_study(
     paths = [base / s for s in spec.scenarios]
     raws = [_read_scenario(p, spec_path) for p in paths]
     names = _scenario_names(paths, raws, base)
+    for path, raw in zip(paths, raws, strict=True):
+        if "curriculum" in raw:
+            raise ScenarioError(
+                f"{spec_path}: scenarios: {path} is a curriculum (it has [[curriculum]] "
+                f"stages); a study runs single scenarios: run it with `hri run {path}`, or "
+                "list the scenarios of its stages"
+            )
     _check_size(spec, spec_path, paths, raws, confirm_above)
 
     conditions = spec.conditions or []

@@ -185,3 +185,12 @@ def test_every_shipped_study_expands(path):
         tutor_models = {json.dumps(r.scenario["tutors"], sort_keys=True) for r in study.runs}
         assert len(learners) >= 2 and len(tutor_models) >= 3
         assert all(r.scenario["budget"]["stop_at_criterion"] for r in study.runs)
+
+
+def test_a_curriculum_named_as_a_study_scenario_is_refused_with_what_to_do(tmp_path):
+    stages = '[[curriculum]]\nname = "a"\n\n[[curriculum]]\nname = "b"\n'
+    spec = 'name = "s"\nscenarios = ["tiny.toml"]\n'
+    with pytest.raises(
+        ScenarioError, match=r"study\.toml: scenarios: .*tiny\.toml is a curriculum.*hri run"
+    ):
+        expand_study(write(tmp_path, spec, SCENARIO + stages))
