@@ -390,7 +390,11 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: the spec's output key, else runs/studies/NAME)",
     )
     s.add_argument(
-        "--workers", type=int, default=1, help="runs in parallel (default 1: in this process)"
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="runs in parallel (default: the number of cores, %(default)s here; 1 runs them "
+        "in this process)",
     )
     s.add_argument(
         "--backend",

@@ -67,6 +67,10 @@ class Learner:
     Params: ClassVar[type[LearnerParams]] = LearnerParams
     #: planners set this True: the run loop then calls :meth:`set_model` after :meth:`setup`
     requires_model: ClassVar[bool] = False
+    #: modules a worker process should import before its first run (those the learner
+    #: imports lazily, e.g. its segmentation library): a study's forkserver preloads them
+    #: while the study is being prepared (:mod:`hri.eval.warm`); a hint, never required
+    worker_preload: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, **params: Any) -> None:
         self.params = self.Params(**params)

@@ -86,6 +86,8 @@ class SkillLearner(Learner):
     )
     Params: ClassVar[type] = SkillParams
     params: SkillParams
+    #: the HMM segmentation (hmmlearn, scikit-learn) is imported at the first demonstration
+    worker_preload: ClassVar[tuple[str, ...]] = ("agents.imitation.segmentation",)
 
     # -- set-up -------------------------------------------------------------------
     def setup(self, observation_space, action_space, generator) -> None:

@@ -7,7 +7,6 @@ store; the caller writes each outcome as it arrives.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import re
 import signal
@@ -21,6 +20,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from hri.errors import OptionError, Terminated
+from hri.eval import warm
 from hri.eval.worker import execute_run, failed_outcome
 
 __all__ = [
@@ -33,9 +33,10 @@ __all__ = [
 ]
 
 BACKENDS = ("local", "ray")
-#: the multiprocessing start method of the local pool: a fresh interpreter per worker, so a
-#: worker inherits no state (generators, open files, threads) from the parent
-MP_CONTEXT = "spawn"
+#: the multiprocessing start method of the local pool: workers forked from a fresh server
+#: interpreter that preloaded the study's modules (spawn where there is no forkserver), so
+#: a worker inherits no state (generators, open files, threads) from the parent
+MP_CONTEXT = warm.CONTEXT
 #: seconds to wait for a Ray cluster's address to answer (default 10)
 RAY_CONNECT_TIMEOUT_ENV = "HRI_RAY_CONNECT_TIMEOUT"
 _ADDRESS_RE = re.compile(
@@ -128,7 +129,7 @@ def limit_threads() -> None:
 def _new_pool(workers: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(
         max_workers=workers,
-        mp_context=multiprocessing.get_context(MP_CONTEXT),
+        mp_context=warm.context(),
         initializer=_init_worker,
     )
 

@@ -19,7 +19,7 @@ EVAL_HELP = {
     "spec": "a study spec TOML file (see docs/studies.md)",
     "out": "study directory: created, or resumed if it holds the same study "
     "(default: the spec's output key, else runs/studies/NAME)",
-    "workers": "runs in parallel (default 1: in this process)",
+    "workers": "runs in parallel (default: the number of cores; 1 runs them in this process)",
     "backend": "local: a process pool on this machine; ray: a local Ray instance "
     "(num_cpus=WORKERS) or the cluster at --address",
     "address": "Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)",

@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from hri import registry
 from hri.errors import OptionError, ScenarioError
+from hri.eval import warm
 from hri.eval.backends import check_backend, run_tasks
 from hri.eval.data import load_results
 from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study, resolve_target
@@ -75,7 +76,8 @@ def run_study(
     spec_path : a study spec TOML file (``docs/studies.md``).
     out_dir : the study directory; created, or resumed if it holds this study.
     workers : parallel runs (1 runs in this process).
-    backend : ``"local"`` (a process pool, ``spawn`` start method) or ``"ray"``
+    backend : ``"local"`` (a process pool forked from a server that preloaded the study's
+        modules, :mod:`hri.eval.warm`) or ``"ray"``
         (a local Ray instance with ``num_cpus=workers``, or the cluster at ``address``).
     force : accept a changed spec (or changed scenario files) in an existing directory;
         finished runs that are still planned are kept.
@@ -92,6 +94,8 @@ def run_study(
     t0 = time.perf_counter()
     if not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
         raise OptionError(f"workers must be a positive integer <= {MAX_WORKERS}, got {workers!r}")
+    if backend == "local" and workers > 1:  # the pool's server imports while we validate
+        warm.start(warm.plugins_of_study(spec_path))
     resolve_target(run_fn)  # a wrong run function is an error of the call, not of every run
     study = expand_study(
         spec_path, scenario_fn=scenario_fn, confirm_above=None if yes else CONFIRM_RUNS

@@ -100,3 +100,14 @@ def synthetic_run(scenario: dict, seed: int, *, run_id: str):
             }
         )
     return _Result(rows, {"episodes": n})
+
+
+def preload_probe(scenario, seed: int, *, run_id: str):
+    """The real run, with a summary saying which of its libraries were imported before it
+    started (a pool worker forked from the study's warm server has them all)."""
+    import sys
+
+    before = {m: m in sys.modules for m in ("hri.runner", "agents.skills", "hmmlearn", "sklearn")}
+    result = run_scenario(scenario, seed, run_id=run_id)
+    result.summary.update({f"had_{m}": float(v) for m, v in before.items()})
+    return result

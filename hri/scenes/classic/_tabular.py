@@ -213,10 +213,21 @@ class TabularScene(SocialScene):
         return head + 0.3 * heading + 0.25 * right, head, heading
 
     def _oracle(self) -> Oracle:
-        goal = np.array([[-1, 0]], dtype=np.int64)  # no object carried; destination referent 0
-        if self._ended:
-            return Oracle(np.ones(self.n_robot_actions, dtype=bool), -1, 1, "done", goal)
-        return Oracle(self._optimal[self.state].copy(), 0, 0, self.phase_name, goal)
+        """The ground truth of the current state: one read-only Oracle per state (and one for
+        an ended episode), built on first use, as the grid's are."""
+        key = -1 if self._ended else int(self.state)
+        cache = self.__dict__.setdefault("_oracles", {})
+        oracle = cache.get(key)
+        if oracle is None:
+            goal = np.array([[-1, 0]], dtype=np.int64)  # no object carried; destination referent 0
+            goal.flags.writeable = False
+            if self._ended:
+                oracle = Oracle(np.ones(self.n_robot_actions, dtype=bool), -1, 1, "done", goal)
+            else:
+                oracle = Oracle(self._optimal[key].copy(), 0, 0, self.phase_name, goal)
+            oracle.optimal.flags.writeable = False
+            cache[key] = oracle
+        return oracle
 
     def _robot_position(self) -> np.ndarray:
         return self._cell_xy(self.state_cells[self.state])
