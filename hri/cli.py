@@ -271,12 +271,73 @@ def cmd_fit_tutor(args: argparse.Namespace) -> int:
     from hri.fit_tutor import fit_tutor, report_lines
 
     result = fit_tutor(
-        args.logs, args.out, model=args.model, tutor=args.tutor, max_delay=args.max_delay, ppc=args.ppc
+        args.logs,
+        args.out,
+        model=args.model,
+        tutor=args.tutor,
+        max_delay=args.max_delay,
+        ppc=args.ppc,
     )
     print("\n".join(report_lines(result, Path(args.out))))
     if args.ppc:
         print(f"wrote {args.ppc}")
     return 0
+
+
+def cmd_teach(args: argparse.Namespace) -> int:
+    from hri.scenario import MAX_SEED, load_scenario
+
+    if not 0 <= args.port <= 65535:
+        raise HRIError(f"--port {args.port}: expected 0..65535 (0: any free port)")
+    if not 10 <= args.step_ms <= 60_000:
+        raise HRIError(f"--step-ms {args.step_ms}: expected 10..60000 milliseconds")
+    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
+        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
+    if args.episodes is not None and not 1 <= args.episodes <= 10_000:
+        raise HRIError(f"--episodes {args.episodes}: expected 1..10000")
+    sc = load_scenario(args.scenario)
+    _preflight(sc)
+    try:  # the web stack is an optional extra, imported only here
+        from hri.teach.app import TeachServer, bind, url, uvicorn_server
+    except ImportError as exc:
+        raise HRIError(
+            f"hri teach needs the optional extra: pip install 'hri-sim[teach]' ({exc.name} is missing)"
+        ) from None
+    from hri.teach.live import LiveTeaching
+
+    out = Path(args.out) if args.out else sc.out_dir().parent / f"{sc.name}-teach"
+    sock = bind(args.port)
+    live = LiveTeaching(sc, out, seed=args.seed, episodes=args.episodes)
+    server = TeachServer(live, step_seconds=args.step_ms / 1000)
+    address = url(sock, server.token)
+    print(f"teaching {sc.name}: open {address}", flush=True)
+    print(f"(Ctrl-C stops; finished episodes are saved to {live.log_path} as they end)", flush=True)
+    if args.open:
+        import webbrowser
+
+        webbrowser.open(address)
+    import threading
+
+    # the server runs in a thread, so Ctrl-C and SIGTERM reach this one and stop it cleanly
+    uv = uvicorn_server(server)
+    thread = threading.Thread(target=uv.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    status = 0
+    try:
+        while thread.is_alive() and not live.done:
+            thread.join(0.5)
+        if live.done:
+            print("every episode is done", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        status = interrupt_status(exc)
+    finally:
+        uv.should_exit = True
+        thread.join(10)
+        sock.close()
+        n = len(live.finished)
+        saved = f"{n} finished episode(s) in {live.log_path}" if n else "no finished episode"
+        print(f"stopped: {saved}", file=sys.stderr)
+    return status
 
 
 def _allow_import(s: argparse.ArgumentParser) -> None:
@@ -477,13 +538,53 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
-    s.add_argument("--model", default="human", help="tutor model (group hri.tutor_fitters; default human)")
+    s.add_argument(
+        "--model", default="human", help="tutor model (group hri.tutor_fitters; default human)"
+    )
     s.add_argument("--out", required=True, help="the parameter table to write (.toml)")
-    s.add_argument("--tutor", default=None, help="which tutor of the logs (id or tutor_N; default: the only one)")
-    s.add_argument("--max-delay", type=int, default=6, help="longest reaction delay searched, steps (default 6)")
-    s.add_argument("--ppc", default=None, help="also write a posterior-predictive check plot (.png)")
+    s.add_argument(
+        "--tutor",
+        default=None,
+        help="which tutor of the logs (id or tutor_N; default: the only one)",
+    )
+    s.add_argument(
+        "--max-delay",
+        type=int,
+        default=6,
+        help="longest reaction delay searched, steps (default 6)",
+    )
+    s.add_argument(
+        "--ppc", default=None, help="also write a posterior-predictive check plot (.png)"
+    )
     _allow_import(s)
     s.set_defaults(func=cmd_fit_tutor)
+
+    s = sub.add_parser(
+        "teach",
+        help="teach the robot yourself in a browser page (needs hri-sim[teach])",
+        description="Serve a local page (127.0.0.1, a random token in the URL) where you watch the "
+        "robot practise the scenario, point at things by clicking them, give feedback with keys or "
+        "buttons and take over to demonstrate; the robot learns live with the scenario's learner and "
+        "every finished episode is written to a step log (docs/teaching.md).",
+        epilog="example:\n  hri teach scenarios/default.toml --port 8765\n"
+        "  hri fit-tutor runs/default-teach/steps --model human --out params.toml",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    s.add_argument("scenario", help="a scenario TOML file; you sit in its first tutor's seat")
+    s.add_argument(
+        "--port", type=int, default=8765, help="port on 127.0.0.1 (default 8765; 0: any free)"
+    )
+    s.add_argument("--out", default=None, help="where step logs go (default runs/NAME-teach/)")
+    s.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's first)")
+    s.add_argument(
+        "--episodes", type=int, default=None, help="episodes (default: the scenario's budget)"
+    )
+    s.add_argument(
+        "--step-ms", type=int, default=500, help="ms between the robot's steps (default 500)"
+    )
+    s.add_argument("--open", action="store_true", help="open the page in the default browser")
+    _allow_import(s)
+    s.set_defaults(func=cmd_teach)
     return p
 
 
