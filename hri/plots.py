@@ -23,6 +23,7 @@ __all__ = [
     "STYLE",
     "bootstrap_band",
     "legend_overlaps",
+    "panel_overlaps",
     "plot_learning_curve",
     "plot_metric",
     "save_figure",
@@ -112,6 +113,24 @@ def legend_overlaps(fig: Any) -> list[str]:
                 if _covers(art, box):
                     found.append(f"legend over {art.get_label() or type(art).__name__} (axes {i})")
     return found
+
+
+def panel_overlaps(fig: Any) -> list[str]:
+    """Panels of ``fig`` that overlap: ``"axes i overlaps axes j"`` for every pair whose
+    boxes (with tick labels, axis labels and their own legends) meet. Empty when none."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [
+        (i, ax.get_tightbbox(renderer))
+        for i, ax in enumerate(fig.axes)
+        if ax.get_label() != "<colorbar>" and ax.get_visible()
+    ]
+    return [
+        f"axes {i} overlaps axes {j}"
+        for k, (i, a) in enumerate(boxes)
+        for j, b in boxes[k + 1 :]
+        if a.overlaps(b)
+    ]
 
 
 def bootstrap_band(
@@ -241,6 +260,7 @@ def plot_learning_curve(
         else:
             lo, hi = criterion, criterion
         ax.axhline(criterion, color="C3", ls="--", lw=1.2, label=f"criterion {criterion:g}")
+        ax.axhline(1.0, color="0.35", ls="-", lw=0.8, label="ceiling: every episode succeeds")
         _demo_marker(ax, n_demo, n_eps)
         _fit_y(ax, lo, hi, 0.0, 1.0)  # success lies in 0-1
         ax.set_xlim(-0.5, max(n_eps - 0.5, 0.5))
@@ -313,6 +333,9 @@ def plot_metric(
             )
         ys += _reference_lines(ax, metric.reference)
         _demo_marker(ax, n_demo, n_eps)
+        if metric.kind == "rms_error":  # the floor: the true values
+            ax.axhline(0.0, color="0.35", ls="-", lw=0.8, label="floor: 0, the true values")
+            ys.append(0.0)
         if ys:
             floor = 0.0 if metric.kind == "rms_error" else None
             _fit_y(ax, min(ys), max(ys), floor, None)

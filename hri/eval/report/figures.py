@@ -13,7 +13,7 @@ from hri.eval.data import Results
 from hri.eval.report.analysis import CellStats, RunScores
 from hri.eval.stats import bootstrap_band, iqm, rng_for
 from hri.numfmt import sig
-from hri.plots import legend_overlaps, new_figure, style
+from hri.plots import legend_overlaps, new_figure, panel_overlaps, style
 
 __all__ = [
     "CURVE_SMOOTHING",
@@ -37,13 +37,16 @@ CSS_PX_PER_INCH = 100
 class Figure:
     """A rendered figure: a file-name stem, its PNG bytes and a caption; ``css_size`` is
     the size it is shown at in the HTML report, ``(width, height)`` CSS px; ``overlaps``
-    what its legends cover (:func:`hri.plots.legend_overlaps`; empty when none)."""
+    what its legends cover and which panels overlap (:func:`hri.plots.legend_overlaps`,
+    :func:`hri.plots.panel_overlaps`; empty when none)."""
 
     name: str
     png: bytes
     caption: str
     css_size: tuple[int, int] = (640, 400)
     overlaps: tuple[str, ...] = ()
+    #: the same figure as SVG (vectors, text as text), for a paper
+    svg: bytes = b""
 
 
 def _size(width: float = 1.0, height: float = 1.0) -> tuple[float, float]:
@@ -55,16 +58,18 @@ def _size(width: float = 1.0, height: float = 1.0) -> tuple[float, float]:
 
 
 def _render(name: str, fig: Any, caption: str) -> Figure:
-    """PNG bytes of ``fig`` at the style's dpi (inside :func:`hri.plots.style`)."""
-    buf = io.BytesIO()
+    """PNG bytes of ``fig`` at the style's dpi and SVG (inside :func:`hri.plots.style`)."""
+    buf, svg = io.BytesIO(), io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
+    fig.savefig(svg, format="svg", metadata={"Date": None})
     w, h = fig.get_size_inches()
     return Figure(
         name=name,
         png=buf.getvalue(),
         caption=caption,
         css_size=(round(w * CSS_PX_PER_INCH), round(h * CSS_PX_PER_INCH)),
-        overlaps=tuple(legend_overlaps(fig)),
+        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig)),
+        svg=svg.getvalue(),
     )
 
 
