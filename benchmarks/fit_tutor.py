@@ -89,12 +89,41 @@ def recovery(n_sets: int, episodes: int, seed: int) -> tuple[list[dict], list[fl
     return rows, seconds
 
 
+def default_log_seconds(episodes: int = 50) -> tuple[float, int]:
+    """Fit time of a step log of the default scenario (its human tutor and combined learner),
+    ``episodes`` episodes, seed 0; returns (seconds, steps)."""
+    import tempfile
+    from pathlib import Path
+
+    from hri.runner import run_scenario
+    from hri.scenario import load_scenario
+    from hri.steplog import StepLogPlan, read_step_log
+
+    sc = load_scenario(Path(__file__).parents[1] / "scenarios" / "default.toml")
+    budget = sc.budget.model_copy(update={"practice_episodes": episodes - sc.budget.demo_episodes})
+    sc = sc.model_copy(update={"budget": budget})
+    with tempfile.TemporaryDirectory() as tmp:
+        run_scenario(sc, 0, step_log=StepLogPlan(Path(tmp)))
+        log = read_step_log(Path(tmp) / "default-s0.npz")
+        t0 = time.perf_counter()
+        fit_human([log])
+        return time.perf_counter() - t0, int(log.episodes["steps"].sum())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sets", type=int, default=20)
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--only-time", action="store_true", help="only the default scenario's fit time")
     args = ap.parse_args()
+    if args.only_time:
+        sec, steps = default_log_seconds()
+        print(
+            f"fit time of a 50-episode log of scenarios/default.toml ({steps} steps): {sec:.2f} s; "
+            f"target <= 10 s (measured / target = {sec / 10:.2f})"
+        )
+        return
     print(f"seed {args.seed}: {args.sets} random parameter sets, {args.episodes} episodes each")
     rows, seconds = recovery(args.sets, args.episodes, args.seed)
     print(
@@ -114,8 +143,13 @@ def main() -> None:
             )
     s = np.array(seconds)
     print(
-        f"\nfit time of a {args.episodes}-episode log: median {np.median(s):.2f} s, worst {s.max():.2f} s; "
-        f"target <= 10 s (worst / target = {s.max() / 10:.2f})"
+        f"\nfit time of the {args.episodes}-episode recovery logs: median {np.median(s):.2f} s, "
+        f"worst {s.max():.2f} s; target <= 10 s (worst / target = {s.max() / 10:.2f})"
+    )
+    sec, steps = default_log_seconds()
+    print(
+        f"fit time of a 50-episode log of scenarios/default.toml ({steps} steps): {sec:.2f} s; "
+        f"target <= 10 s (measured / target = {sec / 10:.2f})"
     )
 
 
