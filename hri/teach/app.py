@@ -68,6 +68,7 @@ class TeachServer:
         state["actions"] = live.action_names
         state["levels"] = live.levels
         state["paused"] = self.paused
+        state["task"] = live.scenario.description or live.scenario.name
         return json.dumps(state)
 
     async def broadcast(self, state: dict[str, Any]) -> None:

@@ -225,12 +225,16 @@ def fit_feedback(
     ).vector()
     kw = {"fit_fatigue": fit_fatigue, "tol": tol}
     # locate the delays with one-delay lattices (cheap), then fit the window around the best
-    probe = []
+    probe: list[float] = []
     for d in range(max_delay + 1):
         one = np.zeros(d + 1)
         one[d] = 1.0
         _, _, _, ll = _em(data, lattice(data, d, d), v0, one, fixed_pmf=True, max_iter=3, **kw)
         probe.append(ll)
+        best_d = int(np.argmax(probe))
+        if d >= best_d + 2 and probe[-1] < probe[-2]:  # two past the best and falling: stop
+            break
+    probe += [-math.inf] * (max_delay + 1 - len(probe))
     d_best = int(np.argmax(probe))
     # the windows that hold the best single delay; a short EM each, then the best one on
     starts = sorted(

@@ -90,6 +90,9 @@ def _hall_ok(
     """Can the pending labels still be said? ``suffix[x]``: sayings in ``[x, end)``;
     ``full[x]``: every step of ``[x, end)`` says something (then a label may be lost).
     Hall's condition: the labels due from ``x`` on need as many sayings from ``x`` on."""
+    if len(state) == 1:  # the common case, without sorting
+        x = now + (state[0] >> 1)
+        return x >= end or suffix[x] >= 1 or full[x]
     due = sorted(now + (c >> 1) for c in state if now + (c >> 1) < end)
     m = len(due)
     for j, x in enumerate(due):  # labels due at x or later: m - j
@@ -112,13 +115,15 @@ def build_lattice(
         said_all = data.said[a:b]
         n = b - a
         nonzero = (said_all != 0).astype(int)
-        suffix = np.append(np.cumsum(nonzero[::-1])[::-1], 0)
-        full = np.append(np.cumprod(nonzero[::-1])[::-1].astype(bool), True)
+        # plain lists: indexed from Python in the inner loop
+        suffix = np.append(np.cumsum(nonzero[::-1])[::-1], 0).tolist()
+        full = np.append(np.cumprod(nonzero[::-1])[::-1].astype(bool), True).tolist()
         layers = [{(): 0}]
         trans = []
+        judged_all, said_list = data.judged[a:b].tolist(), said_all.tolist()
         for t in range(n):
             row = a + t
-            judged, said = int(data.judged[row]), int(data.said[row])
+            judged, said = judged_all[t], said_list[t]
             pushes = [(None, -1)]
             if judged:
                 bit = 1 if judged > 0 else 0
