@@ -15,12 +15,19 @@ reported (the machine is shared: the minimum is the least disturbed figure).
 on other load, so 2 x (CPU/run in-process / CPU/run in a worker) is the
 speed-up two idle cores would give.
 
-Targets: 2 workers >= 1.7x the runs/s of 1 worker; Ray at most 15% slower
-than the local pool. The machine's other load moves these figures; the
-runs are identical in every configuration (checked at the end).
+Then, end to end as a user runs a study (``--fresh``, on by default): each study in a
+fresh interpreter, ``run_study`` with 1 and with 2 workers, for this benchmark study and
+for ``scenarios/studies/small.toml`` (start-up, imports, the pool's warm server and the
+runs all inside the timing), and the parent process's peak memory (ru_maxrss) during a
+1,000-run study of short textbook runs on 2 workers.
+
+Targets (issue 12): 2 workers >= 1.8x one worker end to end; Ray at most 15% slower
+than the local pool; a 1,000-run study's parent under 300 MB. The machine's other load
+moves these figures; the runs are identical in every configuration (checked at the end).
 
     python benchmarks/batch.py                # 40 runs of 20 episodes, best of 2
     python benchmarks/batch.py --runs 60 --skip-ray
+    python benchmarks/batch.py --skip-ray --no-fresh   # the in-process part only
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from __future__ import annotations
 import argparse
 import os
 import sqlite3
+import subprocess
 import sys
 import tempfile
 import time
@@ -74,6 +82,8 @@ class Args:
     """measure the local backend only"""
     repeat: int = 2
     """measure every configuration this many times, interleaved; report the best"""
+    fresh: bool = True
+    """also time whole studies in fresh interpreters, and the memory of a 1,000-run study"""
 
 
 def parse() -> Args:
@@ -91,8 +101,74 @@ def parse() -> Args:
         default=Args.repeat,
         help="interleaved repeats; best is reported (default 2)",
     )
+    p.add_argument(
+        "--no-fresh",
+        action="store_true",
+        help="skip the fresh-interpreter studies and the 1,000-run memory figure",
+    )
     a = p.parse_args()
-    return Args(runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray, repeat=a.repeat)
+    return Args(
+        runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray, repeat=a.repeat, fresh=not a.no_fresh
+    )
+
+
+ROOT = Path(__file__).resolve().parents[1]
+FRESH = """
+import resource, sys, time
+from hri.eval import run_study
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    r = run_study(sys.argv[1], sys.argv[2], workers=int(sys.argv[3]), progress=False, yes=True)
+    assert r.done == r.planned, (r.done, r.planned)
+    print(time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+MEMORY_SPEC = """
+name = "memory_1000"
+scenarios = ["{scenario}"]
+seeds = {{ n = 1000 }}
+[overrides]
+"budget.practice_episodes" = 20
+"""
+
+
+def fresh_study(spec: Path, out: Path, workers: int) -> tuple[float, float]:
+    """Wall seconds of ``run_study`` in a new interpreter (its start-up included) and the
+    parent's peak resident memory in MB."""
+    t0 = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-c", FRESH, str(spec), str(out), str(workers)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    seconds = time.perf_counter() - t0
+    _, rss = done.stdout.split()[-2:]
+    return seconds, float(rss)
+
+
+def fresh_figures(root: Path, bench_spec: Path, repeat: int) -> None:
+    """End-to-end speed-ups in fresh interpreters, and a 1,000-run study's parent memory."""
+    studies = {
+        "benchmark study": bench_spec,
+        "studies/small.toml": ROOT / "scenarios/studies/small.toml",
+    }
+    print(f"\nend to end, each study in a fresh interpreter (best of {repeat}, interleaved):")
+    for name, spec in studies.items():
+        best = {1: float("inf"), 2: float("inf")}
+        for rep in range(repeat):
+            for w in (1, 2):
+                out = root / f"fresh-{name.split()[0].replace('/', '_')}-{w}-{rep}"
+                best[w] = min(best[w], fresh_study(spec, out, w)[0])
+        ratio = best[1] / best[2]
+        print(f"  {name}: 1 worker {best[1]:.2f} s, 2 workers {best[2]:.2f} s")
+        line(f"speed-up 2 vs 1 worker, fresh, {name}", ratio, ">= 1.80", ratio >= 1.8, "x")
+    mem_dir = root / "memory"
+    mem_dir.mkdir()
+    scenario = ROOT / "scenarios/classic/random_walk_td0_alpha0.1.toml"
+    (mem_dir / "study.toml").write_text(MEMORY_SPEC.format(scenario=scenario.as_posix()))
+    seconds, rss = fresh_study(mem_dir / "study.toml", mem_dir / "out", 2)
+    print(f"  1,000-run study (random walk TD(0), 20 episodes each), 2 workers: {seconds:.1f} s")
+    line("parent peak memory, 1,000-run study", rss, "< 300 MB", rss < 300, "MB")
 
 
 def episodes(out: Path) -> list[tuple]:
@@ -192,8 +268,8 @@ def main() -> None:
         ray_figures = (t_ray / t2 - 1.0, s2 / s_ray - 1.0, t_init)
 
     print()
-    line("speed-up 2 vs 1 worker, end to end", r2 / r1, ">= 1.70", r2 / r1 >= 1.7, "x")
-    line("speed-up 2 vs 1 worker, steady state", s2 / s1, ">= 1.70", s2 / s1 >= 1.7, "x")
+    line("speed-up 2 vs 1 worker, end to end", r2 / r1, ">= 1.80", r2 / r1 >= 1.8, "x")
+    line("speed-up 2 vs 1 worker, steady state", s2 / s1, ">= 1.80", s2 / s1 >= 1.8, "x")
     # CPU per run does not depend on the machine's other load: 2 x this ratio is the
     # speed-up two idle cores would give in the steady state.
     print(
@@ -213,6 +289,8 @@ def main() -> None:
     print(f"identical episodes in every configuration: {same}")
     if not same:
         sys.exit(1)
+    if args.fresh:
+        fresh_figures(root, spec, args.repeat)
 
 
 if __name__ == "__main__":
