@@ -122,12 +122,20 @@ if __name__ == "__main__":
     assert r.done == r.planned, (r.done, r.planned)
     print(time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 """
+MEMORY_SCENARIO = """
+name = "random_walk_td0"
+[scene]
+id = "classic/random-walk-v0"
+[learner]
+id = "td_prediction"
+params = { algorithm = "td0", alpha = 0.1, gamma = 1.0, v_init = 0.5 }
+[budget]
+practice_episodes = 20
+"""
 MEMORY_SPEC = """
 name = "memory_1000"
-scenarios = ["{scenario}"]
-seeds = {{ n = 1000 }}
-[overrides]
-"budget.practice_episodes" = 20
+scenarios = ["scenario.toml"]
+seeds = { n = 1000 }
 """
 
 
@@ -164,8 +172,8 @@ def fresh_figures(root: Path, bench_spec: Path, repeat: int) -> None:
         line(f"speed-up 2 vs 1 worker, fresh, {name}", ratio, ">= 1.80", ratio >= 1.8, "x")
     mem_dir = root / "memory"
     mem_dir.mkdir()
-    scenario = ROOT / "scenarios/classic/random_walk_td0_alpha0.1.toml"
-    (mem_dir / "study.toml").write_text(MEMORY_SPEC.format(scenario=scenario.as_posix()))
+    (mem_dir / "scenario.toml").write_text(MEMORY_SCENARIO)
+    (mem_dir / "study.toml").write_text(MEMORY_SPEC)
     seconds, rss = fresh_study(mem_dir / "study.toml", mem_dir / "out", 2)
     print(f"  1,000-run study (random walk TD(0), 20 episodes each), 2 workers: {seconds:.1f} s")
     line("parent peak memory, 1,000-run study", rss, "< 300 MB", rss < 300, "MB")
