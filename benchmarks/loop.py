@@ -77,17 +77,42 @@ def alternate(slices: int, episodes: int) -> tuple[float, float]:
     return totals["bare"][0] / totals["bare"][1], totals["hri"][0] / totals["hri"][1]
 
 
-def default_loop(seeds: int) -> float:
+def default_loop(seeds: int) -> tuple[float, float]:
+    """The default scenario's full loop: steps per wall second and per CPU second (the
+    latter does not move with the machine's other load)."""
     from hri.runner import run_scenario
     from hri.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "default.toml")
-    steps, took = 0, 0.0
+    run_scenario(sc, seeds)  # imports and first-use caches outside the timing
+    steps, took, cpu = 0, 0.0, 0.0
     for seed in range(seeds):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         steps += sum(r["steps"] for r in run_scenario(sc, seed).rows)
         took += time.perf_counter() - t0
-    return steps / took
+        cpu += time.process_time() - c0
+    return steps / took, steps / cpu
+
+
+def default_scene_alone(episodes: int) -> tuple[float, float]:
+    """The default scenario's scene and human-model tutor (one TutorSession) with a robot
+    drawing uniform random actions: steps per wall and per CPU second."""
+    from hri.scenario import load_scenario
+    from hri.session import TutorSession
+
+    session = TutorSession.from_scenario(load_scenario(ROOT / "scenarios" / "default.toml"))
+    session.seed(0)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(session.scene.action_space("robot").n, size=200 * episodes).tolist()
+    steps = 0
+    t0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(episodes):
+        session.start_episode()
+        while not session.done:
+            session.step(actions[steps])
+            steps += 1
+        session.end_episode()
+    return steps / (time.perf_counter() - t0), steps / (time.process_time() - c0)
 
 
 def startup(command: list[str], n: int = 5) -> float:
@@ -113,10 +138,15 @@ def main() -> None:
     print(
         f"  ratio {ours / bare:.2f} (target >= 1.0, goal 2.0) -> {'MET' if ours >= bare else 'NOT MET'}"
     )
-    full = default_loop(3)
+    full, full_cpu = default_loop(3)
+    scene, scene_cpu = default_scene_alone(60)
     print(
-        f"default scenario, full loop: {full:,.0f} steps/s (target >= 20,000, goal 50,000) -> "
-        f"{'MET' if full >= 20_000 else 'NOT MET'}"
+        f"default scenario, full loop: {full:,.0f} steps/s ({full_cpu:,.0f} per CPU second) "
+        f"(target >= 20,000, goal 50,000) -> {'MET' if full >= 20_000 else 'NOT MET'}"
+    )
+    print(
+        f"  the scene + human tutor alone (random robot): {scene:,.0f} steps/s "
+        f"({scene_cpu:,.0f} per CPU second)"
     )
     py = [sys.executable]
     base = startup(py + ["-c", "pass"])
