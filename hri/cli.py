@@ -85,17 +85,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
     t0 = time.perf_counter()
     with rundir.lock():
-        rundir.open()
-        for note in rundir.notes:
-            print(note, file=sys.stderr)
-        todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
-        print(
-            f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
-            f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",
-            file=sys.stderr,
-        )
-        bar = tqdm(total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr)
-        try:
+        bar = None
+        try:  # from the moment the lock is held: an interrupt always ends with the message below
+            rundir.open()
+            for note in rundir.notes:
+                print(note, file=sys.stderr)
+            todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
+            print(
+                f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
+                f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",
+                file=sys.stderr,
+            )
+            bar = tqdm(
+                total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr
+            )
             for seed in todo:
 
                 def tick(row: dict[str, Any]) -> None:
@@ -106,7 +109,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                 result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
                 rundir.add(run_id, seed, result.rows, result.summary)
         except KeyboardInterrupt as exc:
-            bar.close()
+            if bar is not None:
+                bar.close()
             print(
                 f"interrupted: {len(rundir.per_run)} finished run(s) kept in {out}/; "
                 "run the same command again to resume",
