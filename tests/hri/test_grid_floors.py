@@ -7,9 +7,9 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 from hri.make import scene_factory
-from hri.tutor_api import no_cue
 from hri.scenes.grid.floors import MIN_OBJECT_CELLS, _reachable, generate_floor
 from hri.scenes.grid.layout import LAYOUTS
+from hri.tutor_api import no_cue
 
 
 @pytest.mark.parametrize("seed", range(0, 200, 7))

@@ -51,7 +51,7 @@ def test_the_oracle_takes_a_wrong_object_out_of_a_bin_in_a_few_steps():
         put_in_bin(scene, under, bin_cell)
         put_in_bin(scene, top, bin_cell)
         obs, *_ = step(scene, 0)
-        for t in range(150):
+        for _ in range(150):
             mask = np.asarray(obs["tutor_0"]["optimal_actions"]).astype(bool)
             obs, _, terms, truncs, _ = step(scene, int(np.flatnonzero(mask)[0]))
             if terms["robot"]:
