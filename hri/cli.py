@@ -252,6 +252,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
         args.force,
         yes=args.yes,
         check=args.check,
+        log_steps=args.log_steps,
     )
 
 
@@ -514,6 +515,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--check",
         action="store_true",
         help="check the store of DIR (every finished run has all its episodes), run nothing",
+    )
+    s.add_argument(
+        "--log-steps",
+        nargs="?",
+        const="all",
+        default=None,
+        metavar="EPISODES",
+        help="also write every step of these episodes of each run to DIR/steps/RUN.npz "
+        "(docs/teaching.md; with --address the files are written on the cluster's machines)",
     )
     _allow_import(s)
     s.set_defaults(func=cmd_eval)

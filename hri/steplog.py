@@ -411,3 +411,20 @@ class StepLogPlan:
             learner={"id": scenario.learner.id, "params": dict(scenario.learner.params)},
         )
         return StepLogWriter(self.path(run_id), meta)
+
+
+#: environment variables that carry ``hri eval --log-steps`` to the study's worker processes
+LOG_DIR_ENV, LOG_EPISODES_ENV = "HRI_STEP_LOG_DIR", "HRI_STEP_LOG_EPISODES"
+
+
+def run_scenario_logged(scenario: Any, seed: int, **kwargs: Any) -> Any:
+    """:func:`hri.runner.run_scenario` writing a step log to ``$HRI_STEP_LOG_DIR/RUN.npz``
+    (episodes ``$HRI_STEP_LOG_EPISODES``, default all): the run function of
+    ``hri eval --log-steps``, in whichever worker process runs it."""
+    from hri.runner import run_scenario
+
+    directory = os.environ.get(LOG_DIR_ENV)
+    plan = None
+    if directory:
+        plan = StepLogPlan(Path(directory), parse_episodes(os.environ.get(LOG_EPISODES_ENV, "all")))
+    return run_scenario(scenario, seed, step_log=plan, **kwargs)

@@ -203,3 +203,21 @@ def test_zip_of_other_things_is_not_a_log(tmp_path):
         z.writestr("readme.txt", "hello")
     with pytest.raises(StepLogError, match=r"not a readable step log|not an hri step log"):
         read_step_log(path)
+
+
+def test_hri_eval_log_steps(tmp_path, monkeypatch):
+    """The study runner writes one step log per run, from its worker processes."""
+    from hri.eval import cli_eval
+
+    (tmp_path / "tiny.toml").write_text(SCENARIO)
+    spec = tmp_path / "study.toml"
+    spec.write_text('name = "t"\nscenarios = ["tiny.toml"]\nseeds = { n = 2 }\n')
+    out = tmp_path / "study"
+    assert cli_eval(spec, out, workers=2, log_steps="0,5") == 0
+    logs = sorted((out / "steps").glob("*.npz"))
+    assert len(logs) == 2
+    for path in logs:
+        assert read_step_log(path).episodes["episode"].tolist() == [0, 5]
+    import os
+
+    assert "HRI_STEP_LOG_DIR" not in os.environ  # not left behind for later runs
