@@ -210,6 +210,9 @@ def test_a_scripted_person_teaches_in_a_real_browser(browser, scenario, tmp_path
     demo = log.steps["act/tutor_0/demo"]
     assert (demo[practice] == live.action_names.index("east") + 1).sum() == 3  # taken over
     assert (demo[log.episode_slices()[0][0]] > 0).all()  # the demonstration episode, driven
+    stats = live.learner.stats()  # the scenario's learner learned from it live
+    print("learner after the session:", stats)
+    assert stats["n_demos"] >= 1 and stats["n_values"] > 0
 
 
 def test_hri_teach_serves_and_stops_cleanly(tmp_path):
