@@ -413,18 +413,12 @@ class StepLogPlan:
         return StepLogWriter(self.path(run_id), meta)
 
 
-#: environment variables that carry ``hri eval --log-steps`` to the study's worker processes
-LOG_DIR_ENV, LOG_EPISODES_ENV = "HRI_STEP_LOG_DIR", "HRI_STEP_LOG_EPISODES"
-
-
-def run_scenario_logged(scenario: Any, seed: int, **kwargs: Any) -> Any:
-    """:func:`hri.runner.run_scenario` writing a step log to ``$HRI_STEP_LOG_DIR/RUN.npz``
-    (episodes ``$HRI_STEP_LOG_EPISODES``, default all): the run function of
-    ``hri eval --log-steps``, in whichever worker process runs it."""
+def run_scenario_logged(
+    scenario: Any, seed: int, *, step_log_dir: str, step_log_episodes: str = "all", **kwargs: Any
+) -> Any:
+    """:func:`hri.runner.run_scenario` writing a step log to ``step_log_dir/RUN.npz``
+    (episodes ``step_log_episodes``): the run function of ``hri eval --log-steps``."""
     from hri.runner import run_scenario
 
-    directory = os.environ.get(LOG_DIR_ENV)
-    plan = None
-    if directory:
-        plan = StepLogPlan(Path(directory), parse_episodes(os.environ.get(LOG_EPISODES_ENV, "all")))
+    plan = StepLogPlan(Path(step_log_dir), parse_episodes(step_log_episodes))
     return run_scenario(scenario, seed, step_log=plan, **kwargs)

@@ -6,7 +6,6 @@ Exit codes: 0 every run done, 1 some runs failed (or were interrupted),
 
 from __future__ import annotations
 
-import os
 import sqlite3
 import sys
 from pathlib import Path
@@ -64,22 +63,19 @@ def cli_eval(
                 + ("; 'hri eval' without --check runs them again" if bad else "")
             )
             return 1 if bad else 0
-        extra = {}
-        if log_steps is not None:  # the workers inherit the environment (hri.steplog)
-            from hri.steplog import LOG_DIR_ENV, LOG_EPISODES_ENV, parse_episodes
+        extra: dict = {}
+        if log_steps is not None:  # the arguments travel with each task to its worker
+            from hri.steplog import parse_episodes
 
             parse_episodes(log_steps)
-            os.environ[LOG_DIR_ENV] = str(Path(out_dir) / "steps")
-            os.environ[LOG_EPISODES_ENV] = log_steps
             extra["run_fn"] = "hri.steplog:run_scenario_logged"
-        try:
-            result = run_study(
-                spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes, **extra
-            )
-        finally:
-            if log_steps is not None:
-                os.environ.pop(LOG_DIR_ENV, None)
-                os.environ.pop(LOG_EPISODES_ENV, None)
+            extra["run_kwargs"] = {
+                "step_log_dir": str(Path(out_dir) / "steps"),
+                "step_log_episodes": log_steps,
+            }
+        result = run_study(
+            spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes, **extra
+        )
         paths = build_report(out_dir)
     except HRIError as err:
         print(f"hri eval: error: {err}", file=sys.stderr)

@@ -68,6 +68,7 @@ def run_study(
     run_fn: str = DEFAULT_RUN_FN,
     scenario_fn: str | None = DEFAULT_SCENARIO_FN,
     yes: bool = False,
+    run_kwargs: dict[str, Any] | None = None,
 ) -> StudyResult:
     """Run every run of the study ``spec_path`` that ``out_dir`` does not hold yet.
 
@@ -86,6 +87,8 @@ def run_study(
         ``(scenario, seed, *, run_id) -> RunResult`` and of the function that turns a
         resolved scenario dict into its argument (``None``: pass the dict).
     yes : run a study of more than :data:`~hri.eval.spec.CONFIRM_RUNS` runs (else refused).
+    run_kwargs : extra keyword arguments of every call of the run function (builtins: they
+        travel with each task to its worker), e.g. ``hri eval --log-steps``'s.
 
     Raises :class:`~hri.errors.ScenarioError` for an invalid spec, a changed one
     without ``force``, a study too large, or an unusable store; a run that raises
@@ -104,7 +107,8 @@ def run_study(
     store = Store(out_dir)
     with store.lock():
         reused, todo, csv_path = _run(
-            study, store, workers, backend, address, force, progress, run_fn, scenario_fn
+            study, store, workers, backend, address, force, progress, run_fn, scenario_fn,
+            run_kwargs or {},
         )
     results = load_results(out_dir)
     cells = summarise_cells(results)
@@ -142,6 +146,7 @@ def _run(
     progress: bool,
     run_fn: str,
     scenario_fn: str | None,
+    run_kwargs: dict[str, Any],
 ) -> tuple[int, list[RunSpec], Path]:
     """Record the plan, run what is not done, export the CSV; return (reused, ran, csv path)."""
     out_dir = store.out_dir
@@ -179,6 +184,7 @@ def _run(
                 "seed": r.seed,
                 "run_fn": run_fn,
                 "scenario_fn": scenario_fn,
+                "run_kwargs": run_kwargs,
                 "allow_import": registry.imports_allowed(),
             }
             for r in todo

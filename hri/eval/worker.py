@@ -129,7 +129,8 @@ def execute_run(task: dict[str, Any]) -> dict[str, Any]:
                 scenario = resolve_target(task["scenario_fn"])(data, source)
             else:
                 scenario = data
-            result = run_fn(scenario, task["seed"], run_id=task["run_id"])
+            kwargs = task.get("run_kwargs") or {}
+            result = run_fn(scenario, task["seed"], run_id=task["run_id"], **kwargs)
             rows = [to_builtin(dict(r)) for r in result.rows]
             if not rows:
                 raise ValueError(f"{task['run_fn']} returned no episodes")

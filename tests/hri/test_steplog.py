@@ -218,6 +218,3 @@ def test_hri_eval_log_steps(tmp_path, monkeypatch):
     assert len(logs) == 2
     for path in logs:
         assert read_step_log(path).episodes["episode"].tolist() == [0, 5]
-    import os
-
-    assert "HRI_STEP_LOG_DIR" not in os.environ  # not left behind for later runs
