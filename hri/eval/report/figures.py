@@ -194,6 +194,9 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
                 if column == "success":
                     crit = results.report.criterion_success
                     ax.axhline(crit, color="C3", ls=":", lw=1.2, label=f"criterion {crit:g}")
+                    ax.axhline(
+                        1.0, color="0.45", lw=0.8, label="ceiling: 1 (every episode a success)"
+                    )
                     lo = min([crit, *lows.get(column, [])])
                     ax.set_ylim(max(-0.03, lo - 0.05), 1.03)  # fitted; success cannot pass 1
                 # every panel its own legend, below it (never over the curves)
