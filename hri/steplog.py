@@ -411,3 +411,14 @@ class StepLogPlan:
             learner={"id": scenario.learner.id, "params": dict(scenario.learner.params)},
         )
         return StepLogWriter(self.path(run_id), meta)
+
+
+def run_scenario_logged(
+    scenario: Any, seed: int, *, step_log_dir: str, step_log_episodes: str = "all", **kwargs: Any
+) -> Any:
+    """:func:`hri.runner.run_scenario` writing a step log to ``step_log_dir/RUN.npz``
+    (episodes ``step_log_episodes``): the run function of ``hri eval --log-steps``."""
+    from hri.runner import run_scenario
+
+    plan = StepLogPlan(Path(step_log_dir), parse_episodes(step_log_episodes))
+    return run_scenario(scenario, seed, step_log=plan, **kwargs)

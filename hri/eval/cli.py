@@ -19,7 +19,7 @@ EVAL_HELP = {
     "spec": "a study spec TOML file (see docs/studies.md)",
     "out": "study directory: created, or resumed if it holds the same study "
     "(default: the spec's output key, else runs/studies/NAME)",
-    "workers": "runs in parallel (default 1: in this process)",
+    "workers": "runs in parallel (default: the number of cores; 1 runs them in this process)",
     "backend": "local: a process pool on this machine; ray: a local Ray instance "
     "(num_cpus=WORKERS) or the cluster at --address",
     "address": "Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)",
@@ -39,6 +39,7 @@ def cli_eval(
     *,
     yes: bool = False,
     check: bool = False,
+    log_steps: str | None = None,
 ) -> int:
     """``hri eval``: run (or resume) the study, then write its report; return the exit code.
 
@@ -62,8 +63,18 @@ def cli_eval(
                 + ("; 'hri eval' without --check runs them again" if bad else "")
             )
             return 1 if bad else 0
+        extra: dict = {}
+        if log_steps is not None:  # the arguments travel with each task to its worker
+            from hri.steplog import parse_episodes
+
+            parse_episodes(log_steps)
+            extra["run_fn"] = "hri.steplog:run_scenario_logged"
+            extra["run_kwargs"] = {
+                "step_log_dir": str(Path(out_dir) / "steps"),
+                "step_log_episodes": log_steps,
+            }
         result = run_study(
-            spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes
+            spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes, **extra
         )
         paths = build_report(out_dir)
     except HRIError as err:

@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from hri import registry
 from hri.errors import OptionError, ScenarioError
+from hri.eval import warm
 from hri.eval.backends import check_backend, run_tasks
 from hri.eval.data import load_results
 from hri.eval.expand import DEFAULT_SCENARIO_FN, RunSpec, Study, expand_study, resolve_target
@@ -67,6 +68,7 @@ def run_study(
     run_fn: str = DEFAULT_RUN_FN,
     scenario_fn: str | None = DEFAULT_SCENARIO_FN,
     yes: bool = False,
+    run_kwargs: dict[str, Any] | None = None,
 ) -> StudyResult:
     """Run every run of the study ``spec_path`` that ``out_dir`` does not hold yet.
 
@@ -75,7 +77,8 @@ def run_study(
     spec_path : a study spec TOML file (``docs/studies.md``).
     out_dir : the study directory; created, or resumed if it holds this study.
     workers : parallel runs (1 runs in this process).
-    backend : ``"local"`` (a process pool, ``spawn`` start method) or ``"ray"``
+    backend : ``"local"`` (a process pool forked from a server that preloaded the study's
+        modules, :mod:`hri.eval.warm`) or ``"ray"``
         (a local Ray instance with ``num_cpus=workers``, or the cluster at ``address``).
     force : accept a changed spec (or changed scenario files) in an existing directory;
         finished runs that are still planned are kept.
@@ -84,6 +87,8 @@ def run_study(
         ``(scenario, seed, *, run_id) -> RunResult`` and of the function that turns a
         resolved scenario dict into its argument (``None``: pass the dict).
     yes : run a study of more than :data:`~hri.eval.spec.CONFIRM_RUNS` runs (else refused).
+    run_kwargs : extra keyword arguments of every call of the run function (builtins: they
+        travel with each task to its worker), e.g. ``hri eval --log-steps``'s.
 
     Raises :class:`~hri.errors.ScenarioError` for an invalid spec, a changed one
     without ``force``, a study too large, or an unusable store; a run that raises
@@ -92,6 +97,8 @@ def run_study(
     t0 = time.perf_counter()
     if not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
         raise OptionError(f"workers must be a positive integer <= {MAX_WORKERS}, got {workers!r}")
+    if backend == "local" and workers > 1:  # the pool's server imports while we validate
+        warm.start(warm.plugins_of_study(spec_path))
     resolve_target(run_fn)  # a wrong run function is an error of the call, not of every run
     study = expand_study(
         spec_path, scenario_fn=scenario_fn, confirm_above=None if yes else CONFIRM_RUNS
@@ -100,7 +107,8 @@ def run_study(
     store = Store(out_dir)
     with store.lock():
         reused, todo, csv_path = _run(
-            study, store, workers, backend, address, force, progress, run_fn, scenario_fn
+            study, store, workers, backend, address, force, progress, run_fn, scenario_fn,
+            run_kwargs or {},
         )
     results = load_results(out_dir)
     cells = summarise_cells(results)
@@ -138,6 +146,7 @@ def _run(
     progress: bool,
     run_fn: str,
     scenario_fn: str | None,
+    run_kwargs: dict[str, Any],
 ) -> tuple[int, list[RunSpec], Path]:
     """Record the plan, run what is not done, export the CSV; return (reused, ran, csv path)."""
     out_dir = store.out_dir
@@ -175,6 +184,7 @@ def _run(
                 "seed": r.seed,
                 "run_fn": run_fn,
                 "scenario_fn": scenario_fn,
+                "run_kwargs": run_kwargs,
                 "allow_import": registry.imports_allowed(),
             }
             for r in todo
