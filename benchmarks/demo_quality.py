@@ -17,35 +17,18 @@ max_steps costs an episode of the window).
 from __future__ import annotations
 
 import argparse
-import re
 import time
 from pathlib import Path
 
 import numpy as np
+from study_tools import score, study_paths, task_of
 
 from hri.eval import build_report, run_study
 from hri.eval.data import load_results
-from hri.runner import episodes_to_criterion
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "scenarios" / "studies" / "demo_quality.toml"
 ORDER = ("flawless", "human", "sloppy", "very_sloppy", "chaotic", "no_demos")
-
-
-def spec_with_seeds(n: int, out: Path) -> Path:
-    """A copy of the shipped spec with ``n`` seeds (scenario paths made absolute)."""
-    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", SPEC.read_text())
-    text = text.replace('"../', f'"{SPEC.parent.parent}/')
-    path = out.parent / f"{out.name}-spec.toml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
-
-
-def score(successes, budget: int) -> int:
-    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
-    etc = episodes_to_criterion(successes)
-    return budget + 1 if etc is None else etc
 
 
 def table(out: Path) -> dict[str, dict[str, list[int]]]:
@@ -56,7 +39,7 @@ def table(out: Path) -> dict[str, dict[str, list[int]]]:
         runs = res.runs_of(cell["label"])
         if not runs:
             continue
-        task = str(runs[0].columns["scene"][0]).split("/")[1].split("-")[0]
+        task = task_of(runs[0])
         tasks.setdefault(task, {})[cell["condition"]] = [
             score(r.numeric("success"), r.budget) for r in runs
         ]
@@ -98,8 +81,7 @@ def main() -> None:
     )
     args = ap.parse_args()
     t0 = time.perf_counter()
-    out = Path(args.out) if args.seeds == 20 else Path(f"{args.out}-s{args.seeds}")
-    spec = SPEC if args.seeds == 20 else spec_with_seeds(args.seeds, out)
+    spec, out = study_paths(SPEC, 20, args.seeds, args.out)
     run_study(spec, out, workers=args.workers, progress=True)
     build_report(out)
     table(out)

@@ -19,16 +19,15 @@ demonstrations included, median over seeds; the study ships 20 seeds.
 from __future__ import annotations
 
 import argparse
-import re
 import time
 from pathlib import Path
 
 import numpy as np
+from study_tools import score, study_paths, task_of
 
 from hri.curriculum import load_curriculum, run_curriculum
 from hri.eval import build_report, run_study
 from hri.eval.data import EFFORT_COLUMNS, load_results
-from hri.runner import episodes_to_criterion
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "scenarios" / "studies" / "generalisation.toml"
@@ -37,29 +36,12 @@ TARGETS = {"fetch": (40, 25), "put": (60, 40), "sort": (150, 100)}
 ABLATIONS = ("no_demos", "no_cues", "no_feedback", "imitation_alone", "first_round")
 
 
-def spec_with_seeds(n: int, out: Path) -> Path:
-    """A copy of the shipped spec with ``n`` seeds (scenario paths made absolute)."""
-    text = SPEC.read_text()
-    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", text)
-    text = text.replace('"../', f'"{SPEC.parent.parent}/')
-    path = out.parent / f"{out.name}-spec.toml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
-
-
-def score(successes, budget: int) -> int:
-    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
-    etc = episodes_to_criterion(successes)
-    return budget + 1 if etc is None else etc
-
-
 def study_table(out: Path) -> None:
     res = load_results(out)
     cells: dict[tuple[str, str], dict[str, list]] = {}
     for cell in res.cells:
         runs = res.runs_of(cell["label"])
-        task = str(runs[0].columns["scene"][0]).split("/")[1].split("-")[0] if runs else "?"
+        task = task_of(runs[0]) if runs else "?"
         layout = str(cell["params"].get("scene.options.layout", "?"))
         entry = cells.setdefault((task, layout), {})
         entry[cell["condition"]] = [
@@ -170,8 +152,7 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     if not args.curriculum:
-        out = Path(args.out) if args.seeds == 20 else Path(f"{args.out}-s{args.seeds}")
-        spec = SPEC if args.seeds == 20 else spec_with_seeds(args.seeds, out)
+        spec, out = study_paths(SPEC, 20, args.seeds, args.out)
         run_study(spec, out, workers=args.workers, progress=True)
         build_report(out)
         study_table(out)

@@ -1,0 +1,45 @@
+"""What the study-driven benchmarks share: a shipped spec with fewer seeds, and one score.
+
+``python benchmarks/NAME.py`` puts this folder first on ``sys.path``, so the scripts import
+it as ``study_tools``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from hri.runner import episodes_to_criterion
+
+__all__ = ["score", "spec_with_seeds", "study_paths", "task_of"]
+
+
+def spec_with_seeds(spec: Path, n: int, out: Path) -> Path:
+    """A copy of the shipped ``spec`` with ``n`` seeds (its scenario paths made absolute),
+    written beside the study directory ``out``."""
+    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", spec.read_text())
+    text = text.replace('"../', f'"{spec.parent.parent}/')
+    path = out.parent / f"{out.name}-spec.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def study_paths(spec: Path, shipped_seeds: int, seeds: int, out: str) -> tuple[Path, Path]:
+    """The spec to run and its study directory: the shipped spec in ``out`` at its own seed
+    count, else a copy with ``seeds`` seeds in ``out-sN`` (so the two never mix in one store)."""
+    if seeds == shipped_seeds:
+        return spec, Path(out)
+    out_dir = Path(f"{out}-s{seeds}")
+    return spec_with_seeds(spec, seeds, out_dir), out_dir
+
+
+def score(successes, budget: int) -> int:
+    """Episodes to criterion; a run that never reaches it scores ``budget + 1``."""
+    etc = episodes_to_criterion(successes)
+    return budget + 1 if etc is None else etc
+
+
+def task_of(run) -> str:
+    """``fetch`` / ``put`` / ``sort`` from a study run's scene id (``grid/put-v0``)."""
+    return str(run.columns["scene"][0]).split("/")[1].split("-")[0]
