@@ -24,36 +24,20 @@ the success window; no demonstrations, so no condition sits at the floor by cons
 from __future__ import annotations
 
 import argparse
-import re
 import time
 from pathlib import Path
 
 import numpy as np
+from study_tools import score, study_paths
 
 from hri.eval import build_report, run_study
 from hri.eval.data import EFFORT_COLUMNS, load_results
-from hri.runner import episodes_to_criterion
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "scenarios" / "studies" / "active.toml"
 PASSIVE = ("passive", "passive_L03", "passive_L05", "passive_cues")
 TRUE_C = (0.95, 0.6, 0.2)
 TRUE_CUE = (0.95, 0.95, 0.5)  # 1 - wrong-referent rate (the guidance rate 0.1 points ahead)
-
-
-def spec_with_seeds(n: int, out: Path) -> Path:
-    """A copy of the shipped spec with ``n`` seeds (scenario paths made absolute)."""
-    text = re.sub(r"(\[seeds\]\s*\nn = )\d+", rf"\g<1>{n}", SPEC.read_text())
-    text = text.replace('"../', f'"{SPEC.parent.parent}/')
-    path = out.parent / f"{out.name}-spec.toml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
-
-
-def score(successes, budget: int) -> int:
-    etc = episodes_to_criterion(successes)
-    return budget + 1 if etc is None else etc
 
 
 def collect(out: Path) -> dict[tuple[str, str], dict]:
@@ -233,8 +217,7 @@ def main() -> None:
     ap.add_argument("--out", default="runs/benchmarks/active", help="study directory (resumed)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    out = Path(args.out) if args.seeds == 20 else Path(f"{args.out}-s{args.seeds}")
-    spec = SPEC if args.seeds == 20 else spec_with_seeds(args.seeds, out)
+    spec, out = study_paths(SPEC, 20, args.seeds, args.out)
     run_study(spec, out, workers=args.workers, progress=False)
     build_report(out)
     report(collect(out), out)
