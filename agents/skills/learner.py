@@ -16,6 +16,10 @@ Pipeline (every part switchable for ablations, :class:`~agents.skills.params.Ski
           becomes far more likely, the running skill is re-bound
     navigation: a wall map learned from every move (agents.skills.navigation)
 
+Here: choosing, running and ending options, feedback and cues. Learning from the
+demonstrations is :mod:`agents.skills.imitation`, save/load :mod:`agents.skills.persist`
+(both mixins over this class's tables).
+
 What it keeps (values, advice, skills, walls) is the same whichever cells the objects occupy,
 so a skill learned in one layout runs in any other. Grid scenes only (``position``, ``holding``,
 ``objects``, ``places`` in the observation).
@@ -24,7 +28,6 @@ so a skill learned in one layout runs in any other. Grid scenes only (``position
 from __future__ import annotations
 
 from collections.abc import Hashable
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -36,10 +39,11 @@ from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, s
 from agents.rl.learner import executed_action
 from agents.skills.asking import Asker, silence_value
 from agents.skills.grounding import Grounding
-from agents.skills.library import DemoStep, Skill, learn_skills, segment_demo
+from agents.skills.imitation import DemoLearning
+from agents.skills.library import DemoStep, Skill
 from agents.skills.navigation import MOVES, WallMap
 from agents.skills.params import SkillParams
-from agents.skills.persist import LearnerFileError, read_document, to_tuples, write_document
+from agents.skills.persist import SavedLearner
 from agents.skills.symbols import (
     Referent,
     grid_referents,
@@ -47,7 +51,15 @@ from agents.skills.symbols import (
 )
 from agents.skills.symbols import held_key as symbolic_held
 from agents.skills.trust import TutorTrust, referent_positions
-from agents.skills.values import Option, OptionValues, Running, key_state, task_part
+from agents.skills.values import (
+    Option,
+    OptionValues,
+    Running,
+    act_key,
+    key_state,
+    task_part,
+    walk_key,
+)
 from hri.learner_api import Learner, demo_features
 
 __all__ = ["Option", "SkillLearner"]
@@ -57,16 +69,6 @@ REQUIRED_KEYS = frozenset({"position", "holding", "objects", "places"})
 
 def demonstrated_step(observation: dict[str, Any]) -> bool:
     return int(observation.get("demonstrated", 0)) == 1
-
-
-def walk_key(kind: str, referent: tuple) -> tuple:
-    """The option key of the innate walk to ``referent`` (of ``kind`` object or place)."""
-    return (f"walk:{kind}", referent)
-
-
-def act_key(action: int) -> tuple:
-    """The option key of the primitive ``action`` done where the robot stands."""
-    return (f"act:a{action}", None)
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -79,7 +81,7 @@ def _innate_skills(n_actions: int) -> list[Skill]:
     return out
 
 
-class SkillLearner(Learner):
+class SkillLearner(DemoLearning, SavedLearner, Learner):
     """Demonstrated skills bound to referents + SMDP Q-learning with feedback and cues (grid)."""
 
     description: ClassVar[str] = (
@@ -477,17 +479,6 @@ class SkillLearner(Learner):
             self.demo_features_.append(np.array(self._feats))
             self._learn_from_demos()
 
-    def _recognise_task(self, steps: list[DemoStep]) -> None:
-        """Which task a demonstration showed: the relations it ended with (the same goal in any
-        layout). A known goal brings its values back; a new one starts a new context. The
-        demonstration's own steps are relabelled with it."""
-        task = steps[-1].next_state[2] or None
-        self.task_ = task
-        for step in steps:
-            step.state = step.state[:3] + (task,)
-            step.next_state = step.next_state[:3] + (task,)
-        self._state = self._state[:3] + (task,)
-
     # -- values -------------------------------------------------------------------
     def _potential(self, state: tuple, terminal: bool) -> float:
         relations = self.relations_.get(state[3])
@@ -544,136 +535,7 @@ class SkillLearner(Learner):
             )
 
     # -- imitation ----------------------------------------------------------------
-    def _learn_from_demos(self) -> None:
-        """Segment every demonstration, learn the skills, replay the segments onto the values."""
-        p = self.params
-        labels: list[np.ndarray | None] = [None] * len(self.demos_)
-        if p.segmentation:
-            labels = self._segment()
-        pieces_by_demo, counts = [], {"hmm": 0, "snapped": 0, "dropped": 0, "added": 0}
-        all_segments = []
-        for steps, lab in zip(self.demos_, labels, strict=True):
-            segments, c = segment_demo(steps, lab)
-            for k in counts:
-                counts[k] += c[k]
-            all_segments.append((steps, segments))
-        self.segment_counts_ = counts
-        if p.segmentation:  # new kinds of segment add skills; known skills stay (lifelong)
-            known = {s.name for s in self.skills_}
-            learned = learn_skills([seg for _, segs in all_segments for seg in segs])
-            self.skills_ = self.skills_ + [s for s in learned if s.name not in known]
-        by_sig = {(s.referent_kind, s.end_action, s.needs): s for s in self.skills_ if s.learned}
-        for steps, segments in all_segments:
-            pieces_by_demo.append(self._pieces(steps, segments, by_sig))
-            task = steps[-1].next_state[3]
-            self.relations_.setdefault(task, set()).update(steps[-1].next_state[2])
-            self.carried_.setdefault(task, set()).update(
-                s.next_state[0] for s in steps if s.next_state[0] is not None
-            )
-        if not p.imitation:
-            return
-        for _ in range(p.demo_replays):
-            for pieces in pieces_by_demo:
-                for piece in reversed(pieces):
-                    self._update(*piece[:7])
-        if p.demo_margin > 0:
-            for pieces in pieces_by_demo:
-                for state, okey, *_rest, avail_here, top in pieces:
-                    if not top or not avail_here:
-                        continue
-                    others = [o for o in avail_here if o.key != okey]
-                    if not others:
-                        continue
-                    best = float(self._q(state, others).max())
-                    if self.values_.value(state, okey) < best + p.demo_margin:
-                        self.values_.set(state, okey, best + p.demo_margin)
-
-    def _segment(self) -> list[np.ndarray | None]:
-        from agents.imitation.segmentation import HMMSegmenter
-
-        feats = self.demo_features_
-        usable = [f for f in feats if len(f) >= 4]
-        if not usable:
-            return [None] * len(feats)
-        seed = int(self.rng.integers(2**31))
-        try:
-            self.segmenter_ = HMMSegmenter(n_states=self.params.n_skills, random_state=seed).fit(
-                usable
-            )
-        except ValueError:  # too little data for any model: ground segments in hand events only
-            self.segmenter_ = None
-            return [None] * len(feats)
-        return [self.segmenter_.predict(f) if len(f) >= 4 else None for f in feats]
-
-    def _pieces(self, steps: list[DemoStep], segments, by_sig) -> list[tuple]:
-        """SMDP transitions of one demonstration: each segment as its skill, its walk and its act.
-
-        A piece is ``(state, option key, return, tau, next state, next options, terminal,
-        options available at the start, top-level?)``; the margin applies to top-level pieces.
-        """
-        g = self.params.gamma
-        out = []
-        for seg in segments:
-            first, last = steps[seg.start], steps[seg.end]
-            ret = sum(g**k * steps[seg.start + k].reward for k in range(seg.end - seg.start + 1))
-            tau = seg.end - seg.start + 1
-            nxt = (
-                last.next_state,
-                self._available(last.next_state, last.next_refs, last.next_cell),
-            )
-            here = self._available(first.state, first.refs, first.cell)
-            skill = by_sig.get((seg.referent_kind, seg.end_action, seg.needs))
-            if skill is not None:
-                out.append(
-                    (
-                        first.state,
-                        (skill.name, seg.referent),
-                        ret,
-                        tau,
-                        *nxt,
-                        last.terminated,
-                        here,
-                        True,
-                    )
-                )
-            walk_tau = tau - 1
-            at_ref = self._available(last.state, last.refs, last.cell)
-            if walk_tau > 0:
-                walk_ret = ret - g**walk_tau * last.reward
-                out.append(
-                    (
-                        first.state,
-                        walk_key(seg.referent_kind, seg.referent),
-                        walk_ret,
-                        walk_tau,
-                        last.state,
-                        at_ref,
-                        False,
-                        here,
-                        skill is None,
-                    )
-                )
-            out.append(
-                (
-                    last.state,
-                    act_key(seg.end_action),
-                    last.reward,
-                    1,
-                    *nxt,
-                    last.terminated,
-                    at_ref,
-                    skill is None,
-                )
-            )
-        return out
-
     # -- reporting ----------------------------------------------------------------
-    def demo_segmentation(self) -> list[np.ndarray]:
-        """The HMM's labels per step of each recorded demonstration (empty if not segmented)."""
-        if self.segmenter_ is None:
-            return []
-        return [self.segmenter_.predict(f) for f in self.demo_features_]
-
     def stats(self) -> dict[str, float]:
         out = dict(self._ep)
         out.update(
@@ -709,57 +571,3 @@ class SkillLearner(Learner):
             "segments": self.segment_counts_,
             "policy": {repr(s): (repr(o), round(v, 3)) for s, (o, v) in best.items()},
         }
-
-    # -- persistence --------------------------------------------------------------
-    def save(self, path: str | Path) -> None:
-        """Write everything learned to ``path`` (JSON, :mod:`agents.skills.persist`)."""
-        blocked = np.argwhere(self.walls_.blocked).tolist()
-        write_document(
-            path,
-            {
-                "params": self.params.model_dump(),
-                "skills": [s.to_dict() for s in self.skills_],
-                **{
-                    name: [[s, o, v] for (s, o), v in table.items()]
-                    for name, table in self.values_.tables().items()
-                },
-                "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
-                "walls": {"size": self.walls_.size, "blocked": blocked},
-                "task": self.task_,
-                "relations": [[t, sorted(r)] for t, r in self.relations_.items()],
-                "carried": [[t, sorted(c)] for t, c in self.carried_.items()],
-                "episodes": self.episode_ + 1,
-                "n_demos": self.n_demos_loaded_ + len(self.demos_),
-                "cue_agreement": list(self.grounding_.agreement),
-            },
-        )
-
-    def load(self, path: str | Path) -> SkillLearner:
-        """Restore what :meth:`save` wrote into this (set-up) learner; the parameters stay this one's."""
-        doc = read_document(path)
-        size = doc["walls"].get("size")
-        if size != self.walls_.size:
-            raise LearnerFileError(
-                f"{path}: key 'walls.size' is {size!r}, this scene's floor is {self.walls_.size}"
-            )
-        try:
-            skills = [Skill(**s) for s in doc["skills"]]
-            values = OptionValues(self.params.q_init, self.params.transfer)
-            for name, table in values.tables().items():
-                table.update({(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc[name]})
-            relations = {to_tuples(t): {to_tuples(r) for r in rs} for t, rs in doc["relations"]}
-            carried = {to_tuples(t): {to_tuples(c) for c in cs} for t, cs in doc["carried"]}
-            advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
-            blocked = np.zeros_like(self.walls_.blocked)
-            for y, x, a in doc["walls"]["blocked"]:
-                blocked[y, x, a] = True
-        except (TypeError, ValueError, IndexError) as exc:
-            raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
-        self.skills_, self.values_, self.advice_ = skills, values, advice
-        self.relations_, self.carried_ = relations, carried
-        self.task_ = to_tuples(doc.get("task"))
-        self.walls_.restore(blocked)
-        self.episode_ = int(doc["episodes"]) - 1
-        self.n_demos_loaded_ = int(doc.get("n_demos", 0))
-        self.grounding_.agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
-        return self

@@ -25,11 +25,23 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
+import numpy as np
+
+from agents.skills.library import Skill
+from agents.skills.values import OptionValues
 from hri.errors import HRIError
 
-__all__ = ["FORMAT", "VERSION", "LearnerFileError", "read_document", "to_tuples", "write_document"]
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "LearnerFileError",
+    "SavedLearner",
+    "read_document",
+    "to_tuples",
+    "write_document",
+]
 
 FORMAT = "hri.skill-learner"
 VERSION = 1
@@ -101,3 +113,61 @@ def read_document(path: str | Path) -> dict[str, Any]:
                     f"{path}: {key}[{i}] must be [state, option, number], got {entry!r:.80}"
                 )
     return doc
+
+
+class SavedLearner:
+    """``save`` / ``load`` for :class:`~agents.skills.learner.SkillLearner` (a mixin over its
+    tables), in the document format above."""
+
+    def save(self, path: str | Path) -> None:
+        """Write everything learned to ``path`` (JSON, :mod:`agents.skills.persist`)."""
+        blocked = np.argwhere(self.walls_.blocked).tolist()
+        write_document(
+            path,
+            {
+                "params": self.params.model_dump(),
+                "skills": [s.to_dict() for s in self.skills_],
+                **{
+                    name: [[s, o, v] for (s, o), v in table.items()]
+                    for name, table in self.values_.tables().items()
+                },
+                "advice": [[s, o, v] for (s, o), v in self.advice_.items()],
+                "walls": {"size": self.walls_.size, "blocked": blocked},
+                "task": self.task_,
+                "relations": [[t, sorted(r)] for t, r in self.relations_.items()],
+                "carried": [[t, sorted(c)] for t, c in self.carried_.items()],
+                "episodes": self.episode_ + 1,
+                "n_demos": self.n_demos_loaded_ + len(self.demos_),
+                "cue_agreement": list(self.grounding_.agreement),
+            },
+        )
+
+    def load(self, path: str | Path) -> Self:
+        """Restore what :meth:`save` wrote into this (set-up) learner; the parameters stay this one's."""
+        doc = read_document(path)
+        size = doc["walls"].get("size")
+        if size != self.walls_.size:
+            raise LearnerFileError(
+                f"{path}: key 'walls.size' is {size!r}, this scene's floor is {self.walls_.size}"
+            )
+        try:
+            skills = [Skill(**s) for s in doc["skills"]]
+            values = OptionValues(self.params.q_init, self.params.transfer)
+            for name, table in values.tables().items():
+                table.update({(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc[name]})
+            relations = {to_tuples(t): {to_tuples(r) for r in rs} for t, rs in doc["relations"]}
+            carried = {to_tuples(t): {to_tuples(c) for c in cs} for t, cs in doc["carried"]}
+            advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
+            blocked = np.zeros_like(self.walls_.blocked)
+            for y, x, a in doc["walls"]["blocked"]:
+                blocked[y, x, a] = True
+        except (TypeError, ValueError, IndexError) as exc:
+            raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
+        self.skills_, self.values_, self.advice_ = skills, values, advice
+        self.relations_, self.carried_ = relations, carried
+        self.task_ = to_tuples(doc.get("task"))
+        self.walls_.restore(blocked)
+        self.episode_ = int(doc["episodes"]) - 1
+        self.n_demos_loaded_ = int(doc.get("n_demos", 0))
+        self.grounding_.agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
+        return self

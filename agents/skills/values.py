@@ -13,7 +13,16 @@ from dataclasses import dataclass
 from agents.skills.library import Skill
 from agents.skills.symbols import Referent
 
-__all__ = ["Option", "OptionValues", "Running", "key_state", "local_state", "task_part"]
+__all__ = [
+    "Option",
+    "OptionValues",
+    "Running",
+    "act_key",
+    "key_state",
+    "local_state",
+    "task_part",
+    "walk_key",
+]
 
 
 @dataclass(frozen=True)
@@ -115,3 +124,13 @@ class OptionValues:
 
     def tables(self) -> dict[str, dict[tuple, float]]:
         return {"q": self.full, "q_local": self.local, "q_shared": self.shared}
+
+
+def walk_key(kind: str, referent: tuple) -> tuple:
+    """The option key of the innate walk to ``referent`` (of ``kind`` object or place)."""
+    return (f"walk:{kind}", referent)
+
+
+def act_key(action: int) -> tuple:
+    """The option key of the primitive ``action`` done where the robot stands."""
+    return (f"act:a{action}", None)
