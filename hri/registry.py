@@ -87,15 +87,29 @@ def entries(group: str) -> dict[str, Entry]:
     """Every plugin of ``group`` by id, without importing any of them."""
     if group not in GROUPS:
         raise ValueError(f"unknown plugin group {group!r}; expected one of {GROUPS}")
-    found: dict[str, Entry] = {}
-    for ep in metadata.entry_points(group=group):
-        dist = ep.dist.name if ep.dist is not None else "?"
-        if _autoload_disabled() and dist != OWN_DISTRIBUTION:
-            continue
-        found[ep.name] = Entry(ep.name, ep.value, dist)
+    found = dict(_installed(group))
     for name, target in _registered[group].items():
         found[name] = Entry(name, target, "<registered>")
     return dict(sorted(found.items()))
+
+
+def _installed(group: str) -> dict[str, Entry]:
+    """The installed entry points of ``group``, read once per process: importlib reads every
+    distribution's metadata for each call (~10-25 ms), and ``hri list`` asks once per plugin.
+    Keyed by the autoload switch and the reader itself, so a test that swaps either (or
+    resets ``_cache``) reads afresh."""
+    disabled = _autoload_disabled()
+    key = ("<entry points>", group, disabled, metadata.entry_points)
+    found = _cache.get(key)
+    if found is None:
+        found = {}
+        for ep in metadata.entry_points(group=group):
+            dist = ep.dist.name if ep.dist is not None else "?"
+            if disabled and dist != OWN_DISTRIBUTION:
+                continue
+            found[ep.name] = Entry(ep.name, ep.value, dist)
+        _cache[key] = found
+    return found
 
 
 def names(group: str) -> list[str]:

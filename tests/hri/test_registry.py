@@ -77,3 +77,24 @@ def test_autoload_switch_hides_third_party_entry_points(monkeypatch):
     monkeypatch.setenv(registry.DISABLE_ENV, "1")
     assert "third/party-v0" not in hri.scene_ids()
     assert "grid/fetch-v0" in hri.scene_ids()  # our own stay
+
+
+def test_installed_entry_points_are_read_once_per_group_and_reader(monkeypatch):
+    """``hri list`` asks for a group once per plugin; importlib scans every distribution's
+    metadata on each call, so the registry reads each group once (a swapped reader, as the
+    plugin tests use, reads afresh)."""
+    calls = []
+    real = registry.metadata.entry_points
+
+    def counting(group: str):
+        calls.append(group)
+        return real(group=group)
+
+    monkeypatch.setattr(registry, "_cache", {})
+    monkeypatch.setattr(registry.metadata, "entry_points", counting)
+    for _ in range(5):
+        assert "combined" in registry.names("hri.learners")
+        registry.load("hri.learners", "random")
+    assert calls == ["hri.learners"]
+    monkeypatch.setattr(registry.metadata, "entry_points", lambda group: [])
+    assert "combined" not in registry.names("hri.learners")  # the new reader is asked
