@@ -6,12 +6,15 @@ it as ``study_tools``.
 
 from __future__ import annotations
 
+import argparse
 import re
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from hri.runner import episodes_to_criterion
 
-__all__ = ["score", "spec_with_seeds", "study_paths", "task_of"]
+__all__ = ["run_benchmark", "score", "spec_with_seeds", "study_paths", "task_of"]
 
 
 def spec_with_seeds(spec: Path, n: int, out: Path) -> Path:
@@ -43,3 +46,30 @@ def score(successes, budget: int) -> int:
 def task_of(run) -> str:
     """``fetch`` / ``put`` / ``sort`` from a study run's scene id (``grid/put-v0``)."""
     return str(run.columns["scene"][0]).split("/")[1].split("-")[0]
+
+
+def run_benchmark(
+    doc: str, spec: Path, shipped_seeds: int, default_out: str, table: Callable[[Path], object]
+) -> None:
+    """The command line of a benchmark that runs one shipped study and prints ``table(out)``:
+    ``--seeds``, ``--workers``, ``--out``; the study resumes, and its report is written."""
+    from hri.eval import build_report, run_study
+
+    ap = argparse.ArgumentParser(
+        description=doc, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--seeds",
+        type=int,
+        default=shipped_seeds,
+        help=f"seeds per cell (the study ships {shipped_seeds})",
+    )
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=default_out, help="study directory (resumed)")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    spec, out = study_paths(spec, shipped_seeds, args.seeds, args.out)
+    run_study(spec, out, workers=args.workers, progress=True)
+    build_report(out)
+    table(out)
+    print(f"report: {out}/report.html\ntotal {time.perf_counter() - t0:.0f} s")

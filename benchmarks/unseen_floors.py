@@ -13,14 +13,11 @@ fetch <= 40, put <= 60, sort <= 150 episodes, demonstrations included).
 
 from __future__ import annotations
 
-import argparse
-import time
 from pathlib import Path
 
 import numpy as np
-from study_tools import score, study_paths, task_of
+from study_tools import run_benchmark, score, task_of
 
-from hri.eval import build_report, run_study
 from hri.eval.data import load_results
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,21 +63,7 @@ def table(out: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    ap.add_argument("--seeds", type=int, default=5, help="seeds per floor (the study ships 5)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument(
-        "--out", default="runs/benchmarks/unseen_floors", help="study directory (resumed)"
-    )
-    args = ap.parse_args()
-    t0 = time.perf_counter()
-    spec, out = study_paths(SPEC, 5, args.seeds, args.out)
-    run_study(spec, out, workers=args.workers, progress=True)
-    build_report(out)
-    table(out)
-    print(f"report: {out}/report.html\ntotal {time.perf_counter() - t0:.0f} s")
+    run_benchmark(__doc__, SPEC, 5, "runs/benchmarks/unseen_floors", table)
 
 
 if __name__ == "__main__":
