@@ -142,7 +142,9 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
         n_tutors = int(observation_space["feedback"].shape[0]) if "feedback" in keys else 0
         self.trust_ = (
-            TutorTrust(n_tutors, p.consistency, p.trust_min_pairs, p.trust_min_cue)
+            TutorTrust(
+                n_tutors, p.consistency, p.trust_min_pairs, p.trust_min_cue, lag=p.feedback_lag
+            )
             if p.trust and n_tutors
             else None
         )
@@ -390,6 +392,9 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         if self._run is not None and not demonstrated:
             cued = self.grounding_.cued()
             self._run.cued = cued if cued is not None else self._run.cued
+        if self.trust_ is not None:  # the move, for hindsight on the labels that judge it
+            after = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
+            self.trust_.see_move(None if demonstrated else before[2], after)
         if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
@@ -397,7 +402,8 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
                 here = [r.index for r in before[1] if r.cell == before[2]]
                 held = symbolic_held(observation)
                 took = next((r.index for r in self._refs if r.key == held), None) if held else None
-                self.trust_.trip_ended(float(reward) > 0.5, here, took)
+                paid = float(reward) > 0.5
+                self.trust_.trip_ended(paid, here, took, self.walls_.distances(before[2]))
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         r = float(reward)

@@ -8,13 +8,24 @@ an account of each.
 tutors agree on the same step, without knowing the right answer: Dawid & Skene's EM for
 labeller accuracies (1979, "Maximum likelihood estimation of observer error-rates using
 the EM algorithm", Applied Statistics 28; the one-coin form, as in Raykar et al. 2010,
-"Learning from crowds", JMLR 11) over the patterns of signs heard on a step. EM cannot
-tell a solution from its mirror image (every ``C_i`` replaced by ``1 - C_i``); the one
-kept is the one whose tutors agree with what paid off (the moves of a trip that ended in
-a subgoal done were right, those of a trip that ended in a wrong pick or drop wrong).
-With one tutor, ``C`` is that agreement (biased toward 0.5: a paying trip can contain
-wrong moves). Only steps that two tutors labelled count, so the estimate assumes the
-tutors react equally fast (labels of the same action arrive on the same step).
+"Learning from crowds", JMLR 11) over the patterns of signs heard on a step. Agreement alone identifies ``C_i`` poorly when right and wrong actions are about equally
+common (as in a grid task: every sign is then said half the time whatever ``C_i``): the
+good tutor's accuracy is read through its products with the others' (``(2 C_0 - 1)^2 =
+d_01 d_02 / d_12``), and a nearly uninformative third tutor makes that ratio noisy and,
+near ``C = 1``, biased low (0.87 for a true 0.95 with 1000 steps of synthetic labels,
+``tests/agents/test_trust_diagnostic.py``). So the EM also hears two **hindsight
+labellers**: the robot's own judgement of each move once a trip is over (a move that
+shortened the known path to where a trip that paid ended was right, any other move of that
+trip wrong; the moves toward, and the act at, the end of a trip that proved wrong were
+wrong). Their errors do not depend on a tutor's, so they enter the model as two more
+labellers, each with its own sensitivity and specificity (Dawid & Skene's full confusion
+matrix), and every step one tutor labelled and hindsight judged counts. A label heard at
+step ``t`` judges the move of step ``t - lag`` (the learner's ``feedback_lag``). The
+mirror image is the one in which hindsight is right more often than not (before any
+hindsight, the one whose tutors agree with what paid off). With one tutor, ``C`` is its
+agreement with what paid off (biased toward 0.5: a paying trip can contain wrong moves).
+The estimate assumes the tutors react equally fast (labels of the same action arrive on
+the same step).
 
 A label of tutor ``i`` then counts ``logit(C_i) / logit(C)`` labels (``C`` the learner's
 assumed consistency): the log-odds weight of a vote in Advise (Griffith et al. 2013) --
@@ -61,8 +72,10 @@ class TutorTrust:
         min_cue_trust: float = 0.75,
         min_cues: int = 5,
         cue_angle: float = 0.25,
+        lag: int = 1,
     ) -> None:
         self.n = n
+        self.lag = lag
         self.assumed = assumed_consistency
         self.min_pairs = min_pairs
         self.min_cue_trust = min_cue_trust
@@ -76,17 +89,29 @@ class TutorTrust:
         self.cue_sq = np.zeros(n)  # summed squared angle of right cues
         self.cue_n = np.zeros(n)
         self._run_labels: list[tuple[int, float]] = []
-        self._trips: list[tuple] = []  # trips not judged yet (labels, cues, referents, picked)
+        # trips not judged yet: (labels, cues, referents, picked, steps)
+        self._trips: list[tuple] = []
+        # this episode, per step: the robot's move (cell, next cell) or None, the labels heard,
+        # and the hindsight judgement of the move (column, sign) once its trip is judged
+        self._moves: list[tuple | None] = []
+        self._heard: list[list[tuple[int, float]]] = []
+        self._hindsight: dict[int, tuple[int, int]] = {}
+        self._trip_start = 0
+        self._version, self._cached = 0, (-1, None)
         self.reset_cues()
 
     # -- feedback -----------------------------------------------------------------
+    def see_move(self, cell, next_cell) -> None:
+        """The robot's move of this step, from ``cell`` to ``next_cell`` (None: it did not act,
+        a demonstrated step). Call once per step, before :meth:`see_labels`."""
+        self._moves.append(None if cell is None else (tuple(cell), tuple(next_cell)))
+        self._heard.append([])
+
     def see_labels(self, heard: list[tuple[int, float]]) -> None:
         """The labels ``(tutor, value)`` perceived on one step."""
-        if len(heard) >= 2:  # a step only one tutor judged says nothing about who is right
-            key = [0] * self.n
-            for i, h in heard:
-                key[i] = 1 if h > 0 else -1
-            self.patterns[tuple(key)] = self.patterns.get(tuple(key), 0) + 1
+        if not self._heard:
+            self._heard.append([])
+        self._heard[-1].extend(heard)
         for (i, hi), (j, hj) in combinations(heard, 2):
             same = float(np.sign(hi) == np.sign(hj))
             self.pairs[i, j] += 1
@@ -95,14 +120,18 @@ class TutorTrust:
             self.agree[j, i] += same
         self._run_labels.extend(heard)
 
-    def trip_ended(self, paid: bool, here: list[int], took: int | None) -> None:
+    def trip_ended(self, paid: bool, here: list[int], took: int | None, distances=None) -> None:
         """The hand changed: the robot took object ``took`` (None: it left what it held) at a
         cell holding the referents ``here``; ``paid``: a subgoal was done. The labels and
         cues since the last change were about this trip. A trip is judged once it is known
         where it led: when one pays, it and every pick of what it delivered were right, and
         the other trips since the last payment wrong (a wrong object taken, or something
-        left in the wrong place)."""
-        self._trips.append((list(self._run_labels), list(self._cued), list(here), took))
+        left in the wrong place). ``distances``: ``(size, size)`` ``[y][x]`` known steps to the
+        cell where the trip ended (the robot's wall map; -1 no path), for the hindsight
+        judgement of each move (None: no hindsight)."""
+        steps = (self._trip_start, len(self._moves), distances)
+        self._trip_start = len(self._moves)
+        self._trips.append((list(self._run_labels), list(self._cued), list(here), took, steps))
         self._run_labels = []
         self.reset_cues()
         if not paid:
@@ -114,13 +143,47 @@ class TutorTrust:
         self._trips = []
 
     def episode_ended(self) -> None:
-        """Trips that led nowhere known by the end of an episode are not judged."""
+        """Trips that led nowhere known by the end of an episode are not judged. The steps
+        some tutor labelled become label patterns, each label beside the hindsight judgement
+        of the move it judged (``lag`` steps earlier)."""
+        for t, heard in enumerate(self._heard):
+            key = [0] * (self.n + 2)
+            for i, h in heard:
+                key[i] = 1 if h > 0 else -1
+            column, sign = self._hindsight.get(t - self.lag, (0, 0))
+            if sign:
+                key[self.n + column] = sign
+            if sum(k != 0 for k in key) >= 2:  # one judge alone says nothing about who is right
+                self.patterns[tuple(key)] = self.patterns.get(tuple(key), 0) + 1
+                self._version += 1
+        self._moves, self._heard, self._hindsight = [], [], {}
+        self._trip_start = 0
         self._trips = []
         self._run_labels = []
         self.reset_cues()
 
+    def _judge_moves(self, steps, right: bool) -> None:
+        """Hindsight on a judged trip's moves (column 0: a trip that paid, 1: a wrong one)."""
+        start, end, d = steps
+        if d is None:
+            return
+        for t in range(start, end):
+            move = self._moves[t] if t < len(self._moves) else None
+            if move is None:
+                continue
+            (x, y), (x2, y2) = move
+            here, there = d[y][x], d[y2][x2]
+            closer = 0 <= there < here
+            last = t == end - 1  # the act that changed the hand
+            if right:
+                self._hindsight[t] = (0, 1 if (closer or last) else -1)
+            elif closer or last:
+                self._hindsight[t] = (1, -1)
+
     def _judge(self, trip, right: bool) -> None:
-        labels, cued, here, _ = trip
+        labels, cued, here, _, steps = trip
+        self._judge_moves(steps, right)
+        self._version += 1
         for i, h in labels:
             self.outcome[i, 0 if (h > 0) == right else 1] += 1
         for i, angles in enumerate(cued):
@@ -137,28 +200,52 @@ class TutorTrust:
 
     def consistency(self, iterations: int = 50) -> np.ndarray:
         """``(n,)`` the estimated ``C_i``: Dawid & Skene's EM over the steps' label patterns
-        (one-coin model: a hidden right answer per step, tutor ``i`` says it with probability
-        ``C_i``), started from every tutor at 0.7, then of the two mirror-image solutions
-        (``C`` and ``1 - C``) the one whose tutors agree with what paid off. With one tutor
-        (nothing to compare with) it is the agreement with what paid off."""
+        (a hidden right answer per step; tutor ``i`` says it with probability ``C_i``; each
+        hindsight labeller says "right" with probability ``s`` when it was and "wrong" with
+        probability ``s'`` when it was not), started from 0.7 everywhere, then of the two
+        mirror-image solutions the one in which hindsight is right more often than not. With
+        one tutor it is the agreement with what paid off."""
+        if self._cached[0] == self._version:
+            return self._cached[1].copy()
+        c = self._estimate(iterations)
+        self._cached = (self._version, c)
+        return c.copy()
+
+    def _estimate(self, iterations: int) -> np.ndarray:
         outcome = self.outcome[:, 0] / self.outcome.sum(axis=1)
         if self.n < 2 or not self.patterns:
             return outcome
-        signs = np.array(list(self.patterns), float)  # (n_patterns, n)
+        n = self.n
+        signs = np.array(list(self.patterns), float)  # (n_patterns, n + 2)
         counts = np.array(list(self.patterns.values()), float)
-        pos, neg = signs > 0, signs < 0
-        c = np.full(self.n, 0.7)
+        pos, neg = signs[:, :n] > 0, signs[:, :n] < 0
+        hpos, hneg = signs[:, n:] > 0, signs[:, n:] < 0  # the hindsight labellers
+        c = np.full(n, 0.7)
+        sens, spec = np.full(2, 0.7), np.full(2, 0.7)
         prior = 0.5
         for _ in range(iterations):
             lc, lw = np.log(c), np.log1p(-c)
-            lp = np.log(prior) + pos @ lc + neg @ lw  # log P(pattern, right answer "good")
-            ln = np.log1p(-prior) + pos @ lw + neg @ lc
+            # log P(pattern, right answer "good") and log P(pattern, right answer "bad")
+            lp = np.log(prior) + pos @ lc + neg @ lw + hpos @ np.log(sens) + hneg @ np.log1p(-sens)
+            ln = (
+                np.log1p(-prior)
+                + pos @ lw
+                + neg @ lc
+                + hpos @ np.log1p(-spec)
+                + hneg @ np.log(spec)
+            )
             r = 1.0 / (1.0 + np.exp(np.clip(ln - lp, -50, 50)))
             said_right = (counts * r) @ pos + (counts * (1 - r)) @ neg
             said = counts @ (pos | neg)
             c = np.clip((said_right + 1.0) / (said + 2.0), 1e-3, 1 - 1e-3)  # Beta(1, 1)
+            good, bad = counts * r, counts * (1 - r)
+            sens = np.clip((good @ hpos + 1.0) / (good @ (hpos | hneg) + 2.0), 1e-3, 1 - 1e-3)
+            spec = np.clip((bad @ hneg + 1.0) / (bad @ (hpos | hneg) + 2.0), 1e-3, 1 - 1e-3)
             prior = float(np.clip((counts @ r + 1.0) / (counts.sum() + 2.0), 1e-3, 1 - 1e-3))
-        # the mirror image: what paid off decides, and before much of it has been seen, the
+        hindsight = counts @ (hpos | hneg)  # (2,) steps each hindsight labeller judged
+        if hindsight.sum() > 0:  # the mirror image makes hindsight worse than chance
+            return 1.0 - c if float(hindsight @ (sens + spec - 1.0)) < 0 else c
+        # no hindsight yet: what paid off decides, and before much of it has been seen, the
         # prior that most tutors are better than chance (worth 20 judged labels each)
         judged = self.outcome.sum(axis=1) - 2
         evidence = (2 * c - 1) @ ((2 * outcome - 1) * judged) + 20.0 * float((2 * c - 1).sum())
