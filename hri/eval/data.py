@@ -43,6 +43,8 @@ class RunData:
     columns: dict[str, np.ndarray] = field(default_factory=dict)
     #: the scenario's figure of merit (:class:`hri.merit.Metric`; success if it names none)
     metric: Any = None
+    #: the run's resolved scenario (a dict as stored; the truth behind learners' estimates)
+    scenario: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_episodes(self) -> int:
@@ -141,6 +143,7 @@ def load_results(out_dir: str | Path) -> Results:
             summary=run["summary"],
             budget=_budget(run["scenario"]),
             metric=_metric(run["scenario"]),
+            scenario=run["scenario"],
         )
         mine = by_run.get(run["run_id"], [])
         if mine:

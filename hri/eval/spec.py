@@ -163,6 +163,9 @@ class ReportSpec(_Strict):
     heatmap: list[str] | None = Field(default=None, min_length=2, max_length=2)
     #: bootstrap resamples of every interval
     n_bootstrap: int = Field(default=2000, ge=100, le=MAX_BOOTSTRAP)
+    #: lines of episodes to criterion against tutor effort: a name -> the conditions on it
+    #: (e.g. a learner that asks beside the same learner with tutors who give more)
+    effort_curves: dict[str, list[str]] | None = Field(default=None, max_length=10)
 
 
 class StudySpec(_Strict):
@@ -246,6 +249,13 @@ class StudySpec(_Strict):
                 f"report.baseline {self.report.baseline!r} is not a condition name "
                 f"(conditions: {names or 'none'})"
             )
+        for curve, members in (self.report.effort_curves or {}).items():
+            unknown = [m for m in members if m not in names]
+            if unknown or not members:
+                raise ValueError(
+                    f"report.effort_curves.{curve}: {unknown[0] if unknown else 'nothing'!r} "
+                    f"is not a condition name (conditions: {names or 'none'})"
+                )
         if self.report.heatmap is not None:
             if self.report.heatmap[0] == self.report.heatmap[1]:
                 raise ValueError("report.heatmap names the same grid key twice")

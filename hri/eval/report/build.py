@@ -13,6 +13,7 @@ from pathlib import Path
 
 from hri.eval.data import Results, load_results
 from hri.eval.report import analysis as an
+from hri.eval.report import estimates as es
 from hri.eval.report import figures as fg
 from hri.eval.report.render import Section, Table, write_html, write_markdown
 from hri.numfmt import MISSING, sig
@@ -177,7 +178,15 @@ def _sections(results: Results, seed: int) -> list[Section]:
         if tutored:
             effort = Section("Performance against tutor effort", "effort")
             effort.figures.append(fg.effort_figure(results, scores))
+            curve = es.effort_curve_figure(results, cells) if success else None
+            effort.figures += [curve] if curve is not None else []
             sections.append(effort)
+
+        trust = es.trust_table(results, seed)
+        if trust is not None:
+            known = Section("What the learner estimated about its tutors", "estimates")
+            known.tables.append(trust)
+            sections.append(known)
 
         keys = an.heatmap_keys(results)
         if keys is not None:
