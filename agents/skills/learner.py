@@ -38,7 +38,9 @@ from agents.rl.cues import ReferentPosterior
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
 from agents.rl.learner import executed_action
 from agents.skills.asking import Asker, silence_value
+from agents.skills.calibration import IntensityCalibration
 from agents.skills.grounding import Grounding
+from agents.skills.hindsight import Hindsight
 from agents.skills.imitation import DemoLearning
 from agents.skills.library import DemoStep, Skill
 from agents.skills.navigation import MOVES, WallMap
@@ -141,12 +143,22 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             cues = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
         n_tutors = int(observation_space["feedback"].shape[0]) if "feedback" in keys else 0
+        #: the robot's judgement of its own moves once a trip is over (for trust)
+        self.hindsight_ = Hindsight() if p.trust and n_tutors else None
         self.trust_ = (
             TutorTrust(
-                n_tutors, p.consistency, p.trust_min_pairs, p.trust_min_cue, lag=p.feedback_lag
+                n_tutors,
+                p.consistency,
+                p.trust_min_pairs,
+                p.trust_min_cue,
+                lag=p.feedback_lag,
+                hindsight=self.hindsight_,
             )
             if p.trust and n_tutors
             else None
+        )
+        self.calibration_ = (
+            IntensityCalibration(p.consistency) if p.feedback_intensity == "calibrated" else None
         )
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
         self.episode_ = -1
@@ -392,18 +404,21 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         if self._run is not None and not demonstrated:
             cued = self.grounding_.cued()
             self._run.cued = cued if cued is not None else self._run.cued
-        if self.trust_ is not None:  # the move, for hindsight on the labels that judge it
+        if self.hindsight_ is not None:  # the move, to be judged once its trip is
             after = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
-            self.trust_.see_move(None if demonstrated else before[2], after)
+            self.hindsight_.see_move(None if demonstrated else before[2], after)
         if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
-            if self.trust_ is not None:  # whose labels and cues led here, and did it pay?
-                here = [r.index for r in before[1] if r.cell == before[2]]
+            if self.hindsight_ is not None:  # where did this trip lead, and did it pay?
                 held = symbolic_held(observation)
                 took = next((r.index for r in self._refs if r.key == held), None) if held else None
-                paid = float(reward) > 0.5
-                self.trust_.trip_ended(paid, here, took, self.walls_.distances(before[2]))
+                verdicts = self.hindsight_.trip_ended(
+                    float(reward) > 0.5, took, self.walls_.distances(before[2])
+                )
+                if self.trust_ is not None:  # whose labels and cues led here
+                    here = [r.index for r in before[1] if r.cell == before[2]]
+                    self.trust_.trip_ended(verdicts, here, took)
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         r = float(reward)
@@ -448,10 +463,15 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         heard = [(i, float(h)) for i, h in enumerate(labels) if h != 0.0]
         if self.trust_ is not None:
             self.trust_.see_labels(heard)
+        if self.calibration_ is not None:
+            self.calibration_.see_labels(heard)
         for tutor, h in heard:
             self._ep["feedback_received"] += 1
             weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
-            self._credit_feedback(float(np.clip(h, -1.0, 1.0)) * weight, cue_evidence=True)
+            value = float(np.clip(h, -1.0, 1.0))
+            if self.calibration_ is not None:  # what a label of this intensity is worth
+                value = float(np.sign(h)) * self.calibration_.weight(tutor, h)
+            self._credit_feedback(value * weight, cue_evidence=True)
         if not heard and self._silence and not demonstrated_step(observation):
             self._credit_feedback(
                 self._silence, cue_evidence=False
@@ -479,6 +499,10 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             self._finish()
         if self.trust_ is not None:
             self.trust_.episode_ended()
+        if self.calibration_ is not None:
+            self.calibration_.episode_ended()
+        if self.hindsight_ is not None:  # after trust has read it
+            self.hindsight_.episode_ended()
         if self._demo_steps:
             self._recognise_task(self._demo_steps)
             self.demos_.append(self._demo_steps)

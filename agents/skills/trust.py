@@ -14,10 +14,10 @@ good tutor's accuracy is read through its products with the others' (``(2 C_0 - 
 d_01 d_02 / d_12``), and a nearly uninformative third tutor makes that ratio noisy and,
 near ``C = 1``, biased low (0.87 for a true 0.95 with 1000 steps of synthetic labels,
 ``tests/agents/test_trust_diagnostic.py``). So the EM also hears two **hindsight
-labellers**: the robot's own judgement of each move once a trip is over (a move that
-shortened the known path to where a trip that paid ended was right, any other move of that
-trip wrong; the moves toward, and the act at, the end of a trip that proved wrong were
-wrong). Their errors do not depend on a tutor's, so they enter the model as two more
+labellers**: the robot's own judgement of each move once a trip is over
+(:mod:`agents.skills.hindsight`: a move that shortened the known path to where a trip that
+paid ended was right, any other move of that trip wrong; the moves toward, and the act at,
+the end of a trip that proved wrong were wrong). Their errors do not depend on a tutor's, so they enter the model as two more
 labellers, each with its own sensitivity and specificity (Dawid & Skene's full confusion
 matrix), and every step one tutor labelled and hindsight judged counts. A label heard at
 step ``t`` judges the move of step ``t - lag`` (the learner's ``feedback_lag``). The
@@ -48,6 +48,7 @@ from itertools import combinations
 
 import numpy as np
 
+from agents.skills.hindsight import Hindsight
 from hri.cues import referent_angles
 
 __all__ = ["TutorTrust", "referent_positions"]
@@ -73,6 +74,7 @@ class TutorTrust:
         min_cues: int = 5,
         cue_angle: float = 0.25,
         lag: int = 1,
+        hindsight: Hindsight | None = None,
     ) -> None:
         self.n = n
         self.lag = lag
@@ -89,29 +91,20 @@ class TutorTrust:
         self.cue_sq = np.zeros(n)  # summed squared angle of right cues
         self.cue_n = np.zeros(n)
         self._run_labels: list[tuple[int, float]] = []
-        # trips not judged yet: (labels, cues, referents, picked, steps)
+        # trips not judged yet: (labels, cues, referents, picked)
         self._trips: list[tuple] = []
-        # this episode, per step: the robot's move (cell, next cell) or None, the labels heard,
-        # and the hindsight judgement of the move (column, sign) once its trip is judged
-        self._moves: list[tuple | None] = []
-        self._heard: list[list[tuple[int, float]]] = []
-        self._hindsight: dict[int, tuple[int, int]] = {}
-        self._trip_start = 0
+        #: the robot's moves and their judgements in hindsight (shared with the learner,
+        #: which reports the moves and trips to it)
+        self.hindsight = Hindsight() if hindsight is None else hindsight
+        self._heard: dict[int, list[tuple[int, float]]] = {}  # this episode: step -> labels
         self._version, self._cached = 0, (-1, None)
         self.reset_cues()
 
     # -- feedback -----------------------------------------------------------------
-    def see_move(self, cell, next_cell) -> None:
-        """The robot's move of this step, from ``cell`` to ``next_cell`` (None: it did not act,
-        a demonstrated step). Call once per step, before :meth:`see_labels`."""
-        self._moves.append(None if cell is None else (tuple(cell), tuple(next_cell)))
-        self._heard.append([])
-
     def see_labels(self, heard: list[tuple[int, float]]) -> None:
-        """The labels ``(tutor, value)`` perceived on one step."""
-        if not self._heard:
-            self._heard.append([])
-        self._heard[-1].extend(heard)
+        """The labels ``(tutor, value)`` perceived on this step (the hindsight's latest move)."""
+        if heard:
+            self._heard.setdefault(len(self.hindsight.moves) - 1, []).extend(heard)
         for (i, hi), (j, hj) in combinations(heard, 2):
             same = float(np.sign(hi) == np.sign(hj))
             self.pairs[i, j] += 1
@@ -120,69 +113,43 @@ class TutorTrust:
             self.agree[j, i] += same
         self._run_labels.extend(heard)
 
-    def trip_ended(self, paid: bool, here: list[int], took: int | None, distances=None) -> None:
+    def trip_ended(self, verdicts: list[bool] | None, here: list[int], took: int | None) -> None:
         """The hand changed: the robot took object ``took`` (None: it left what it held) at a
-        cell holding the referents ``here``; ``paid``: a subgoal was done. The labels and
-        cues since the last change were about this trip. A trip is judged once it is known
-        where it led: when one pays, it and every pick of what it delivered were right, and
-        the other trips since the last payment wrong (a wrong object taken, or something
-        left in the wrong place). ``distances``: ``(size, size)`` ``[y][x]`` known steps to the
-        cell where the trip ended (the robot's wall map; -1 no path), for the hindsight
-        judgement of each move (None: no hindsight)."""
-        steps = (self._trip_start, len(self._moves), distances)
-        self._trip_start = len(self._moves)
-        self._trips.append((list(self._run_labels), list(self._cued), list(here), took, steps))
+        cell holding the referents ``here``. The labels and cues since the last change were
+        about this trip. ``verdicts``: what :meth:`Hindsight.trip_ended` returned for it --
+        whether each trip since the last payment was right, once one pays (else None)."""
+        self._trips.append((list(self._run_labels), list(self._cued), list(here), took))
         self._run_labels = []
         self.reset_cues()
-        if not paid:
+        if verdicts is None:
             return
-        last = len(self._trips) - 1
-        delivered = next((t[3] for t in reversed(self._trips[:last]) if t[3] is not None), None)
-        for k, trip in enumerate(self._trips):
-            self._judge(trip, k == last or (trip[3] is not None and trip[3] == delivered))
+        for trip, right in zip(self._trips, verdicts, strict=True):
+            self._judge(trip, right)
         self._trips = []
 
     def episode_ended(self) -> None:
         """Trips that led nowhere known by the end of an episode are not judged. The steps
         some tutor labelled become label patterns, each label beside the hindsight judgement
-        of the move it judged (``lag`` steps earlier)."""
-        for t, heard in enumerate(self._heard):
+        of the move it judged (``lag`` steps earlier). Call before the hindsight's own
+        ``episode_ended``."""
+        judged = self.hindsight.judged
+        for t, heard in self._heard.items():
             key = [0] * (self.n + 2)
             for i, h in heard:
                 key[i] = 1 if h > 0 else -1
-            column, sign = self._hindsight.get(t - self.lag, (0, 0))
+            column, sign = judged.get(t - self.lag, (0, 0))
             if sign:
                 key[self.n + column] = sign
             if sum(k != 0 for k in key) >= 2:  # one judge alone says nothing about who is right
                 self.patterns[tuple(key)] = self.patterns.get(tuple(key), 0) + 1
                 self._version += 1
-        self._moves, self._heard, self._hindsight = [], [], {}
-        self._trip_start = 0
+        self._heard = {}
         self._trips = []
         self._run_labels = []
         self.reset_cues()
 
-    def _judge_moves(self, steps, right: bool) -> None:
-        """Hindsight on a judged trip's moves (column 0: a trip that paid, 1: a wrong one)."""
-        start, end, d = steps
-        if d is None:
-            return
-        for t in range(start, end):
-            move = self._moves[t] if t < len(self._moves) else None
-            if move is None:
-                continue
-            (x, y), (x2, y2) = move
-            here, there = d[y][x], d[y2][x2]
-            closer = 0 <= there < here
-            last = t == end - 1  # the act that changed the hand
-            if right:
-                self._hindsight[t] = (0, 1 if (closer or last) else -1)
-            elif closer or last:
-                self._hindsight[t] = (1, -1)
-
     def _judge(self, trip, right: bool) -> None:
-        labels, cued, here, _, steps = trip
-        self._judge_moves(steps, right)
+        labels, cued, here, _ = trip
         self._version += 1
         for i, h in labels:
             self.outcome[i, 0 if (h > 0) == right else 1] += 1

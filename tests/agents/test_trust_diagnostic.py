@@ -36,7 +36,7 @@ def corridor(hindsight: bool, seed: int, steps=1000, rate=0.3, accuracy=0.85) ->
     for t in range(steps):
         truth = 1 if rng.random() < 0.5 else -1
         closer = (truth > 0) == (rng.random() < accuracy)
-        trust.see_move((x, 0), (x + 1 if closer else x - 1, 0))
+        trust.hindsight.see_move((x, 0), (x + 1 if closer else x - 1, 0))
         x += 1 if closer else -1
         trust.see_labels(pending)
         pending = [
@@ -45,7 +45,8 @@ def corridor(hindsight: bool, seed: int, steps=1000, rate=0.3, accuracy=0.85) ->
             if rng.random() < rate
         ]
         if t % 10 == 9:
-            trust.trip_ended(True, [], None, d if hindsight else None)
+            verdicts = trust.hindsight.trip_ended(True, None, d if hindsight else None)
+            trust.trip_ended(verdicts, [], None)
     trust.episode_ended()
     return trust
 
