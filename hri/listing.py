@@ -16,8 +16,6 @@ import typing
 from pathlib import Path
 from typing import Any
 
-from pydantic_core import PydanticUndefined
-
 from hri import registry
 from hri.errors import HRIError
 
@@ -125,6 +123,8 @@ def _default(field: Any) -> tuple[Any, bool]:
 def describe_plugin(group: str, name: str) -> dict[str, Any]:
     """A plugin as data: ``id``, ``description`` and ``options`` (each ``name``, ``type``,
     ``default``, ``required``, ``install_dependent``, ``description``), or ``error``."""
+    from pydantic_core import PydanticUndefined  # pydantic only when a plugin is described
+
     try:
         obj = registry.load(group, name)
     except HRIError as exc:
@@ -162,32 +162,48 @@ def _default_text(o: dict[str, Any]) -> str:
     return f"default {o['default']!r}"
 
 
+def _record(group: str, name: str) -> dict[str, Any]:
+    """A plugin's ``lines`` (the one of ``hri list``, then one per option for ``-v``) and its
+    ``data`` as ``--json`` writes it (JSON values: what a stored record holds)."""
+    d = describe_plugin(group, name)
+    if "error" in d:
+        return {"lines": [f"  {name:32s} (cannot load: {d['error']})"], "data": d}
+    lines = [f"  {name:32s} {d['description']}"]
+    for o in d["options"]:
+        lines.append(f"      {o['name']} ({o['type']}; {_default_text(o)}): {o['description']}")
+    return {"lines": lines, "data": json.loads(json.dumps(d, default=repr))}
+
+
+def _records(kinds: list[str]) -> dict[str, list[dict[str, Any]]]:
+    """Every plugin's record, kind by kind; installed plugins from :mod:`hri.plugin_cache`
+    while their code is unchanged (so listing imports none of them)."""
+    from hri.plugin_cache import PluginCache
+
+    cache = PluginCache()
+    out = {}
+    for kind in kinds:
+        group = f"hri.{kind}"
+        out[kind] = [
+            cache.get(group, entry, lambda g=group, n=name: _record(g, n))
+            for name, entry in registry.entries(group).items()
+        ]
+    cache.save()
+    return out
+
+
 def list_text(kinds: list[str], verbose: bool) -> str:
     """The text of ``hri list [-v]``."""
     lines = []
-    for kind in kinds:
+    for kind, records in _records(kinds).items():
         lines.append(f"{kind}:")
-        ids = registry.names(f"hri.{kind}")
-        if not ids:
+        if not records:
             lines.append("  (none registered)")
-        for name in ids:
-            d = describe_plugin(f"hri.{kind}", name)
-            if "error" in d:
-                lines.append(f"  {name:32s} (cannot load: {d['error']})")
-                continue
-            lines.append(f"  {name:32s} {d['description']}")
-            if verbose:
-                for o in d["options"]:
-                    lines.append(
-                        f"      {o['name']} ({o['type']}; {_default_text(o)}): {o['description']}"
-                    )
+        for record in records:
+            lines.extend(record["lines"] if verbose else record["lines"][:1])
     return "\n".join(lines)
 
 
 def list_json(kinds: list[str]) -> str:
     """``hri list --json``: ``{kind: [plugin, ...]}`` with every option (:func:`describe_plugin`)."""
-    data = {
-        kind: [describe_plugin(f"hri.{kind}", n) for n in registry.names(f"hri.{kind}")]
-        for kind in kinds
-    }
+    data = {kind: [r["data"] for r in records] for kind, records in _records(kinds).items()}
     return json.dumps(data, indent=1, default=repr)

@@ -2,6 +2,8 @@ import os
 
 # Tests must never pick up third-party plugins installed on the machine.
 os.environ.setdefault("HRI_DISABLE_PLUGIN_AUTOLOAD", "1")
+# `hri list` describes every plugin afresh unless a test turns the cache on (test_plugin_cache.py)
+os.environ.setdefault("HRI_NO_CACHE", "1")
 # headless rendering
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("MPLBACKEND", "Agg")
