@@ -1,4 +1,5 @@
-"""The ``hri`` command line.
+"""The ``hri`` command line: the parser, and dispatch to one module per command
+(:mod:`hri.commands`), imported only when that command runs.
 
 User errors (a bad scenario, an unknown plugin, a missing file) print one line,
 ``error: ...``, and exit with status 2, without a traceback. Results already
@@ -9,15 +10,12 @@ computed are written before the program stops, also on Ctrl-C or SIGTERM
 from __future__ import annotations
 
 import argparse
-import contextlib
+import importlib
 import os
 import signal
 import sys
-import time
-from pathlib import Path
 from typing import Any
 
-from hri import registry
 from hri.errors import HRIError, Terminated, interrupt_status
 
 EPILOG_RUN = """examples:
@@ -26,323 +24,29 @@ EPILOG_RUN = """examples:
 """
 
 
-def cmd_list(args: argparse.Namespace) -> int:
-    from hri.listing import KINDS, list_json, list_text
-
-    kinds = list(KINDS) if args.what == "all" else [args.what]
-    print(list_json(kinds) if args.json else list_text(kinds, args.verbose))
-    return 0
-
-
-def _preflight(sc) -> None:
-    """Build the scenario's scene once, so that an option only the scene can check (a
-    ``target`` that is not one of its objects) fails before anything is written."""
-    from hri.errors import ScenarioError
-    from hri.make import scene_factory
-
-    options = {**sc.scene.options, "n_tutors": len(sc.tutors)}
-    if sc.budget.max_steps is not None:
-        options["max_cycles"] = sc.budget.max_steps
-    try:
-        scene = scene_factory(sc.scene.id)(**options)
-    except HRIError as exc:
-        raise ScenarioError(f"{sc.source}: scene.options: {exc}") from None
-    except (ValueError, TypeError, KeyError) as exc:
-        raise ScenarioError(f"{sc.source}: scene.options: {type(exc).__name__}: {exc}") from None
-    has_model = hasattr(scene, "model_arrays")
-    scene.close()
-    learner = registry.load("hri.learners", sc.learner.id)
-    if getattr(learner, "requires_model", False) and not has_model:
-        raise ScenarioError(
-            f"{sc.source}: learner.id: learner {sc.learner.id!r} plans on an exact model, which "
-            f"scene {sc.scene.id!r} does not have (the classic/ scenes do)"
-        )
+#: command -> the module of hri.commands that runs it (imported only for that command)
+COMMANDS = {
+    "list": "list",
+    "run": "run",
+    "render": "render",
+    "segment": "segment",
+    "eval": "eval",
+    "report": "report",
+    "export-minari": "export_minari",
+    "fit-tutor": "fit_tutor",
+    "teach": "teach",
+}
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+def _command(name: str):
+    """The function that runs command ``name``; its module is imported when it runs."""
 
-    from hri.results import RunDir, plot_metric, summarise
-    from hri.runner import run_scenario
-    from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario, read_toml
+    def run(args: argparse.Namespace) -> int:
+        module = importlib.import_module(f"hri.commands.{COMMANDS[name]}")
+        return module.main(args)
 
-    if str(args.scenario).endswith(".toml") and "curriculum" in read_toml(args.scenario):
-        return _run_curriculum(args)
-    # everything is validated before the output directory is touched
-    sc = load_scenario(args.scenario)
-    seeds = sc.seeds.values()
-    if args.seeds is not None:
-        if not 1 <= args.seeds <= MAX_SEEDS:
-            raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
-        if sc.seeds.start + args.seeds - 1 > MAX_SEED:
-            raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
-        seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
-    out = Path(args.out) if args.out else sc.out_dir()
-    step_log = _step_log_plan(args, out)
-    _preflight(sc)
-    rundir = RunDir(out, sc, force=args.force)
-    rundir.check()
-    n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
-    t0 = time.perf_counter()
-    with rundir.lock():
-        bar = None
-        try:  # from the moment the lock is held: an interrupt always ends with the message below
-            rundir.open()
-            for note in rundir.notes:
-                print(note, file=sys.stderr)
-            todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
-            print(
-                f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
-                f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",
-                file=sys.stderr,
-            )
-            bar = tqdm(
-                total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr
-            )
-            for seed in todo:
-
-                def tick(row: dict[str, Any]) -> None:
-                    bar.update(1)
-                    bar.set_postfix(seed=row["seed"], success=row["success"])
-
-                run_id = f"{sc.name}-s{seed}"
-                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
-                rundir.add(run_id, seed, result.rows, result.summary)
-        except KeyboardInterrupt as exc:
-            if bar is not None:
-                bar.close()
-            print(
-                f"interrupted: {len(rundir.per_run)} finished run(s) kept in {out}/; "
-                "run the same command again to resume",
-                file=sys.stderr,
-            )
-            return interrupt_status(exc)
-        bar.close()
-        summary = summarise(rundir.rows, rundir.per_run, sc.metric)
-        summary["scenario"] = sc.name
-        summary["seconds"] = round(time.perf_counter() - t0, 2)
-        rundir.write_summary(summary)
-        plot_metric(rundir.rows, sc.metric, out / "learning_curve.png")
-    _print_summary(sc, summary, out, rundir.rows)
-    return 0
-
-
-def _step_log_plan(args: argparse.Namespace, out: Path):
-    """``--log-steps [EPISODES]``: the episodes to log, into ``OUT/steps/`` (hri.steplog)."""
-    if args.log_steps is None:
-        return None
-    from hri.steplog import StepLogPlan, parse_episodes
-
-    return StepLogPlan(out / "steps", parse_episodes(args.log_steps))
-
-
-def _run_curriculum(args: argparse.Namespace) -> int:
-    """``hri run`` on a curriculum: each seed runs every stage with one learner
-    (:mod:`hri.curriculum`); each stage's results go to ``OUT/STAGE/`` as a scenario's would.
-    A seed whose stages are not all done reruns from the first stage (the same seed gives the
-    same episodes), and only the missing stages' rows are added."""
-    from hri.curriculum import load_curriculum, run_curriculum
-    from hri.results import RunDir, plot_metric, summarise
-    from hri.scenario import MAX_SEEDS
-
-    stages = load_curriculum(args.scenario)
-    if args.log_steps is not None:
-        raise HRIError("--log-steps: not supported for curricula yet (run a stage's scenario)")
-    first = stages[0].scenario
-    if args.seeds is not None and not 1 <= args.seeds <= MAX_SEEDS:
-        raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
-    seeds = (
-        first.seeds.values()
-        if args.seeds is None
-        else list(range(first.seeds.start, first.seeds.start + args.seeds))
-    )
-    name = first.name.rsplit("-", 1)[0]
-    out = Path(args.out) if args.out else first.out_dir().parent / name
-    for stage in stages:
-        _preflight(stage.scenario)
-    dirs = [RunDir(out / st.name, st.scenario, force=args.force) for st in stages]
-    for d in dirs:
-        d.check()
-    print(
-        f"running curriculum {name}: {' -> '.join(st.name for st in stages)}, "
-        f"learner {first.learner.id}, {len(seeds)} seed(s) -> {out}/",
-        file=sys.stderr,
-    )
-    t0 = time.perf_counter()
-    with contextlib.ExitStack() as stack:
-        for d in dirs:
-            stack.enter_context(d.lock())
-            d.open()
-        try:
-            for seed in seeds:
-                ids = [f"{st.scenario.name}-s{seed}" for st in stages]
-                if all(d.done(i) for d, i in zip(dirs, ids, strict=True)):
-                    continue
-                results = run_curriculum(stages, seed)
-                for d, i, res in zip(dirs, ids, results, strict=True):
-                    if not d.done(i):
-                        d.add(i, seed, res.rows, res.summary)
-                print(f"seed {seed}: done", file=sys.stderr)
-        except KeyboardInterrupt as exc:
-            print(
-                f"interrupted: finished seeds kept in {out}/; run the same command again to resume",
-                file=sys.stderr,
-            )
-            return interrupt_status(exc)
-        for st, d in zip(stages, dirs, strict=True):
-            summary = summarise(d.rows, d.per_run, st.scenario.metric)
-            summary["scenario"] = st.scenario.name
-            summary["seconds"] = round(time.perf_counter() - t0, 2)
-            d.write_summary(summary)
-            plot_metric(d.rows, st.scenario.metric, d.out / "learning_curve.png")
-            _print_summary(st.scenario, summary, d.out, d.rows)
-    return 0
-
-
-def _print_summary(sc, summary: dict[str, Any], out: Path, rows: list[dict[str, Any]]) -> None:
-    from hri.run_summary import print_summary
-
-    print_summary(sc, summary, out, rows)
-
-
-def cmd_render(args: argparse.Namespace) -> int:
-    from hri.render_episode import render_episode
-    from hri.scenario import MAX_SEED
-
-    if args.fps is not None and not 1 <= args.fps <= 100:
-        raise HRIError(f"--fps {args.fps}: expected 1..100 frames per second")
-    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
-        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
-    from hri.scenario import load_scenario
-
-    _preflight(load_scenario(args.scenario))  # scene options the scene alone checks
-
-    path = render_episode(
-        args.scenario, Path(args.out), seed=args.seed, episode=args.episode, fps=args.fps
-    )
-    print(f"wrote {path}")
-    return 0
-
-
-def cmd_segment(args: argparse.Namespace) -> int:
-    from hri.scenario import MAX_SEED
-    from hri.segment import MAX_STATES, segment_file
-
-    if args.n_states is not None and not 1 <= args.n_states <= MAX_STATES:
-        raise HRIError(f"--n-states {args.n_states}: expected 1..{MAX_STATES}")
-    if not 0 <= args.seed <= MAX_SEED:
-        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
-
-    path = segment_file(
-        Path(args.demos), Path(args.out), method=args.method, n_states=args.n_states, seed=args.seed
-    )
-    print(f"wrote {path}")
-    return 0
-
-
-def cmd_eval(args: argparse.Namespace) -> int:
-    from hri import eval as hri_eval
-
-    return hri_eval.cli_eval(
-        args.spec,
-        args.out,
-        args.workers,
-        args.backend,
-        args.address,
-        args.force,
-        yes=args.yes,
-        check=args.check,
-        log_steps=args.log_steps,
-    )
-
-
-def cmd_report(args: argparse.Namespace) -> int:
-    from hri import eval as hri_eval
-
-    return hri_eval.cli_report(args.dir)
-
-
-def cmd_export_minari(args: argparse.Namespace) -> int:
-    from hri.steplog import KINDS, read_step_logs
-    from hri.steplog_minari import export_minari
-
-    kinds = KINDS if args.kind == "all" else (args.kind,)
-    ds = export_minari(read_step_logs(args.logs), args.id, kinds=kinds)
-    print(f"wrote Minari dataset {args.id!r}: {ds.total_episodes} episodes, {ds.total_steps} steps")
-    return 0
-
-
-def cmd_fit_tutor(args: argparse.Namespace) -> int:
-    from hri.fit_tutor import fit_tutor, report_lines
-
-    result = fit_tutor(
-        args.logs,
-        args.out,
-        model=args.model,
-        tutor=args.tutor,
-        max_delay=args.max_delay,
-        ppc=args.ppc,
-    )
-    print("\n".join(report_lines(result, Path(args.out))))
-    if args.ppc:
-        print(f"wrote {args.ppc}")
-    return 0
-
-
-def cmd_teach(args: argparse.Namespace) -> int:
-    from hri.scenario import MAX_SEED, load_scenario
-
-    if not 0 <= args.port <= 65535:
-        raise HRIError(f"--port {args.port}: expected 0..65535 (0: any free port)")
-    if not 10 <= args.step_ms <= 60_000:
-        raise HRIError(f"--step-ms {args.step_ms}: expected 10..60000 milliseconds")
-    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
-        raise HRIError(f"--seed {args.seed}: expected 0..{MAX_SEED}")
-    if args.episodes is not None and not 1 <= args.episodes <= 10_000:
-        raise HRIError(f"--episodes {args.episodes}: expected 1..10000")
-    sc = load_scenario(args.scenario)
-    _preflight(sc)
-    try:  # the web stack is an optional extra, imported only here
-        from hri.teach.app import TeachServer, bind, url, uvicorn_server
-    except ImportError as exc:
-        raise HRIError(
-            f"hri teach needs the optional extra: pip install 'hri-sim[teach]' ({exc.name} is missing)"
-        ) from None
-    from hri.teach.live import LiveTeaching
-
-    out = Path(args.out) if args.out else sc.out_dir().parent / f"{sc.name}-teach"
-    sock = bind(args.port)
-    live = LiveTeaching(sc, out, seed=args.seed, episodes=args.episodes)
-    server = TeachServer(live, step_seconds=args.step_ms / 1000)
-    address = url(sock, server.token)
-    print(f"teaching {sc.name}: open {address}", flush=True)
-    print(f"(Ctrl-C stops; finished episodes are saved to {live.log_path} as they end)", flush=True)
-    if args.open:
-        import webbrowser
-
-        webbrowser.open(address)
-    import threading
-
-    # the server runs in a thread, so Ctrl-C and SIGTERM reach this one and stop it cleanly
-    uv = uvicorn_server(server)
-    thread = threading.Thread(target=uv.run, kwargs={"sockets": [sock]}, daemon=True)
-    thread.start()
-    status = 0
-    try:
-        while thread.is_alive() and not live.done:
-            thread.join(0.5)
-        if live.done:
-            print("every episode is done", file=sys.stderr)
-    except KeyboardInterrupt as exc:
-        status = interrupt_status(exc)
-    finally:
-        uv.should_exit = True
-        thread.join(10)
-        sock.close()
-        n = len(live.finished)
-        saved = f"{n} finished episode(s) in {live.log_path}" if n else "no finished episode"
-        print(f"stopped: {saved}", file=sys.stderr)
-    return status
+    run.__name__ = run.__qualname__ = f"cmd_{COMMANDS[name]}"
+    return run
 
 
 def _allow_import(s: argparse.ArgumentParser) -> None:
@@ -380,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--json", action="store_true", help="print plugins and every option as JSON (for tools)"
     )
-    s.set_defaults(func=cmd_list)
+    s.set_defaults(func=_command("list"))
 
     s = sub.add_parser(
         "run",
@@ -412,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(docs/teaching.md)",
     )
     _allow_import(s)
-    s.set_defaults(func=cmd_run)
+    s.set_defaults(func=_command("run"))
 
     s = sub.add_parser(
         "render",
@@ -442,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
         "shown per second (default 6)",
     )
     _allow_import(s)
-    s.set_defaults(func=cmd_render)
+    s.set_defaults(func=_command("render"))
 
     s = sub.add_parser(
         "segment",
@@ -463,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--seed", type=int, default=0)
     _allow_import(s)
-    s.set_defaults(func=cmd_segment)
+    s.set_defaults(func=_command("segment"))
 
     s = sub.add_parser(
         "eval",
@@ -526,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(docs/teaching.md; with --address the files are written on the cluster's machines)",
     )
     _allow_import(s)
-    s.set_defaults(func=cmd_eval)
+    s.set_defaults(func=_command("eval"))
 
     s = sub.add_parser(
         "report",
@@ -534,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Build DIR/report.html (self-contained) and DIR/report.md from a study's store.",
     )
     s.add_argument("dir")
-    s.set_defaults(func=cmd_report)
+    s.set_defaults(func=_command("report"))
 
     s = sub.add_parser(
         "export-minari",
@@ -545,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
     s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
     s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
-    s.set_defaults(func=cmd_export_minari)
+    s.set_defaults(func=_command("export-minari"))
 
     s = sub.add_parser(
         "fit-tutor",
@@ -575,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--ppc", default=None, help="also write a posterior-predictive check plot (.png)"
     )
     _allow_import(s)
-    s.set_defaults(func=cmd_fit_tutor)
+    s.set_defaults(func=_command("fit-tutor"))
 
     s = sub.add_parser(
         "teach",
@@ -602,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--open", action="store_true", help="open the page in the default browser")
     _allow_import(s)
-    s.set_defaults(func=cmd_teach)
+    s.set_defaults(func=_command("teach"))
     return p
 
 

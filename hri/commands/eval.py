@@ -1,0 +1,21 @@
+"""``hri eval``: run a study (the work is in :mod:`hri.eval.cli`)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def main(args: argparse.Namespace) -> int:
+    from hri import eval as hri_eval
+
+    return hri_eval.cli_eval(
+        args.spec,
+        args.out,
+        args.workers,
+        args.backend,
+        args.address,
+        args.force,
+        yes=args.yes,
+        check=args.check,
+        log_steps=args.log_steps,
+    )

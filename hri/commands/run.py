@@ -1,0 +1,92 @@
+"""``hri run``: a scenario (or a curriculum) for each seed, resumable, into one output directory."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from hri.commands.preflight import preflight
+from hri.errors import HRIError, interrupt_status
+
+
+def main(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from hri.results import RunDir, plot_metric, summarise
+    from hri.run_summary import print_summary
+    from hri.runner import run_scenario
+    from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario, read_toml
+
+    if str(args.scenario).endswith(".toml") and "curriculum" in read_toml(args.scenario):
+        from hri.commands.curriculum import main as run_curriculum
+
+        return run_curriculum(args)
+    # everything is validated before the output directory is touched
+    sc = load_scenario(args.scenario)
+    seeds = sc.seeds.values()
+    if args.seeds is not None:
+        if not 1 <= args.seeds <= MAX_SEEDS:
+            raise HRIError(f"--seeds {args.seeds}: expected 1..{MAX_SEEDS}")
+        if sc.seeds.start + args.seeds - 1 > MAX_SEED:
+            raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
+        seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
+    out = Path(args.out) if args.out else sc.out_dir()
+    step_log = step_log_plan(args, out)
+    preflight(sc)
+    rundir = RunDir(out, sc, force=args.force)
+    rundir.check()
+    n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
+    t0 = time.perf_counter()
+    with rundir.lock():
+        bar = None
+        try:  # from the moment the lock is held: an interrupt always ends with the message below
+            rundir.open()
+            for note in rundir.notes:
+                print(note, file=sys.stderr)
+            todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
+            print(
+                f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
+                f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",
+                file=sys.stderr,
+            )
+            bar = tqdm(
+                total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr
+            )
+            for seed in todo:
+
+                def tick(row: dict[str, Any]) -> None:
+                    bar.update(1)
+                    bar.set_postfix(seed=row["seed"], success=row["success"])
+
+                run_id = f"{sc.name}-s{seed}"
+                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
+                rundir.add(run_id, seed, result.rows, result.summary)
+        except KeyboardInterrupt as exc:
+            if bar is not None:
+                bar.close()
+            print(
+                f"interrupted: {len(rundir.per_run)} finished run(s) kept in {out}/; "
+                "run the same command again to resume",
+                file=sys.stderr,
+            )
+            return interrupt_status(exc)
+        bar.close()
+        summary = summarise(rundir.rows, rundir.per_run, sc.metric)
+        summary["scenario"] = sc.name
+        summary["seconds"] = round(time.perf_counter() - t0, 2)
+        rundir.write_summary(summary)
+        plot_metric(rundir.rows, sc.metric, out / "learning_curve.png")
+    print_summary(sc, summary, out, rundir.rows)
+    return 0
+
+
+def step_log_plan(args: argparse.Namespace, out: Path):
+    """``--log-steps [EPISODES]``: the episodes to log, into ``OUT/steps/`` (hri.steplog)."""
+    if args.log_steps is None:
+        return None
+    from hri.steplog import StepLogPlan, parse_episodes
+
+    return StepLogPlan(out / "steps", parse_episodes(args.log_steps))
