@@ -21,6 +21,7 @@ from typing import Any
 
 from hri.errors import OptionError, Terminated
 from hri.eval import warm
+from hri.eval.schedule import LongestFirst
 from hri.eval.worker import execute_run, failed_outcome
 
 __all__ = [
@@ -164,7 +165,8 @@ def _stop(pool: ProcessPoolExecutor) -> None:
 
 
 def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
-    """Run on a process pool, one task per worker in flight.
+    """Run on a process pool, one task per worker in flight, the longest expected first
+    (:class:`~hri.eval.schedule.LongestFirst`).
 
     A worker that dies (a crash in native code, the OOM killer) breaks the
     whole pool: the runs in flight then are recorded as failed, with a message
@@ -175,7 +177,7 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
     workers = min(workers, max(1, len(tasks)))
     pool = _new_pool(workers)
     finished = False
-    queue = list(reversed(tasks))
+    queue = LongestFirst(tasks)  # the longest expected run next (hri.eval.schedule)
     pending: dict[Future[dict[str, Any]], dict[str, Any]] = {}
     try:
         while queue or pending:
@@ -185,7 +187,7 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
                 try:
                     pending[_submit(pool, task)] = task
                 except BrokenProcessPool:  # a worker died after the last wait returned
-                    queue.append(task)
+                    queue.put_back(task)
                     broken = True
                     break
             if broken:
@@ -201,6 +203,7 @@ def _pool(tasks: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]
                 except BrokenProcessPool:
                     broken = True
                     outcome = failed_outcome(task, _DIED)
+                queue.finished(task, outcome)
                 yield outcome
             if broken:
                 for task in pending.values():

@@ -179,6 +179,7 @@ def _run(
         tasks = [
             {
                 "run_id": r.run_id,
+                "cell": r.cell.label,  # runs of a cell cost about the same (hri.eval.schedule)
                 "scenario": r.scenario,
                 "source": r.source,
                 "seed": r.seed,
