@@ -27,6 +27,13 @@ EVAL_HELP = {
     "(finished runs that are still planned are kept)",
 }
 REPORT_HELP = {"dir": "a study directory written by 'hri eval'"}
+#: what the report imports (matplotlib): imported while the pool runs (run_study's prefetch)
+REPORT_IMPORTS = (
+    "hri.eval.report",
+    "matplotlib.figure",
+    "matplotlib.backends.backend_agg",
+    "matplotlib.style",
+)
 
 
 def cli_eval(
@@ -74,7 +81,16 @@ def cli_eval(
                 "step_log_episodes": log_steps,
             }
         result = run_study(
-            spec_path, out_dir, workers, backend, address, force, progress=True, yes=yes, **extra
+            spec_path,
+            out_dir,
+            workers,
+            backend,
+            address,
+            force,
+            progress=True,
+            yes=yes,
+            prefetch=REPORT_IMPORTS,
+            **extra,
         )
         paths = build_report(out_dir)
     except HRIError as err:

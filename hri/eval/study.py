@@ -9,6 +9,7 @@ traceback) and retried on the next start; the study goes on without them.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from contextlib import closing
 from dataclasses import dataclass
@@ -69,6 +70,7 @@ def run_study(
     scenario_fn: str | None = DEFAULT_SCENARIO_FN,
     yes: bool = False,
     run_kwargs: dict[str, Any] | None = None,
+    prefetch: tuple[str, ...] = (),
 ) -> StudyResult:
     """Run every run of the study ``spec_path`` that ``out_dir`` does not hold yet.
 
@@ -89,6 +91,9 @@ def run_study(
     yes : run a study of more than :data:`~hri.eval.spec.CONFIRM_RUNS` runs (else refused).
     run_kwargs : extra keyword arguments of every call of the run function (builtins: they
         travel with each task to its worker), e.g. ``hri eval --log-steps``'s.
+    prefetch : modules to import in a background thread while a pool runs the runs (``hri
+        eval``: the report's, so that the report does not start with a second of imports
+        after the last run); ignored with one worker, whose runs share this process.
 
     Raises :class:`~hri.errors.ScenarioError` for an invalid spec, a changed one
     without ``force``, a study too large, or an unusable store; a run that raises
@@ -105,11 +110,24 @@ def run_study(
     )
     check_backend(workers=workers, backend=backend, address=address)  # before DIR is touched
     store = Store(out_dir)
-    with store.lock():
-        reused, todo, csv_path = _run(
-            study, store, workers, backend, address, force, progress, run_fn, scenario_fn,
-            run_kwargs or {},
-        )
+    prefetching = _import_in_background(prefetch) if workers > 1 and prefetch else None
+    try:
+        with store.lock():
+            reused, todo, csv_path = _run(
+                study,
+                store,
+                workers,
+                backend,
+                address,
+                force,
+                progress,
+                run_fn,
+                scenario_fn,
+                run_kwargs or {},
+            )
+    finally:
+        if prefetching is not None:  # done by the time we return (it only imports)
+            prefetching.join()
     results = load_results(out_dir)
     cells = summarise_cells(results)
     n_done = sum(r.status == "done" for r in results.runs)
@@ -217,6 +235,24 @@ def _run(
             file=sys.stderr,
         )
     return reused, todo, csv_path
+
+
+def _import_in_background(modules: tuple[str, ...]) -> threading.Thread:
+    """Import ``modules`` in a thread: this process mostly waits on the pool (the GIL is
+    free), and a core is idle while the pool's server preloads. An error is left for the
+    real import to report."""
+    import importlib
+
+    def run() -> None:
+        for name in modules:
+            try:
+                importlib.import_module(name)
+            except Exception:  # the caller's own import says what is wrong
+                continue
+
+    thread = threading.Thread(target=run, name="hri-prefetch")
+    thread.start()
+    return thread
 
 
 def _record_all(outcomes, by_id, store, conn, bar, counts: dict[str, int]) -> None:

@@ -73,3 +73,27 @@ def test_one_worker_and_two_warm_workers_store_the_same_episodes(tmp_path):
 
     assert len(episodes(tmp_path / "one")) == 2 * 3
     assert episodes(tmp_path / "one") == episodes(tmp_path / "two")
+
+
+def test_prefetch_imports_in_the_parent_while_a_pool_runs(tmp_path, monkeypatch):
+    """``hri eval`` imports the report's modules while the pool runs; with one worker the runs
+    share the parent, so nothing is prefetched there."""
+    import sys
+
+    site = tmp_path / "site"
+    site.mkdir()
+    for name in ("hri_probe_prefetch_a", "hri_probe_prefetch_b"):
+        (site / f"{name}.py").write_text(
+            "import threading\nTHREAD = threading.current_thread().name\n"
+        )
+    monkeypatch.syspath_prepend(str(site))
+    for name in ("hri_probe_prefetch_a", "hri_probe_prefetch_b"):
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    spec = _study(tmp_path)
+    run_study(spec, tmp_path / "one", workers=1, progress=False, prefetch=("hri_probe_prefetch_a",))
+    assert "hri_probe_prefetch_a" not in sys.modules
+    modules = ("hri_probe_prefetch_b", "no_such_module_for_prefetch")  # a bad one is skipped
+    result = run_study(spec, tmp_path / "two", workers=2, progress=False, prefetch=modules)
+    assert result.done == 2
+    assert sys.modules["hri_probe_prefetch_b"].THREAD == "hri-prefetch"
+    sys.modules.pop("hri_probe_prefetch_b")
