@@ -65,16 +65,19 @@ def hri_cliff(episodes: int, seed: int) -> int:
     return sum(r["steps"] for r in rows)
 
 
-def alternate(slices: int, episodes: int) -> tuple[float, float]:
-    """Steps/s of the bare loop and of run_scenario, alternating slices."""
-    totals = {"bare": [0, 0.0], "hri": [0, 0.0]}
+def alternate(slices: int, episodes: int) -> dict[str, tuple[float, float]]:
+    """Steps per wall second and per CPU second of the bare loop and of run_scenario,
+    alternating slices."""
+    totals = {"bare": [0, 0.0, 0.0], "hri": [0, 0.0, 0.0]}
+    bare_cliff(1, 0), hri_cliff(1, 0)  # imports outside the timing (start-up is measured below)
     for k in range(slices):
         for name, fn in (("bare", bare_cliff), ("hri", hri_cliff)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             n = fn(episodes, k)
             totals[name][0] += n
             totals[name][1] += time.perf_counter() - t0
-    return totals["bare"][0] / totals["bare"][1], totals["hri"][0] / totals["hri"][1]
+            totals[name][2] += time.process_time() - c0
+    return {name: (n / wall, n / cpu) for name, (n, wall, cpu) in totals.items()}
 
 
 def default_loop(seeds: int) -> tuple[float, float]:
@@ -131,12 +134,15 @@ def main() -> None:
     ap.add_argument("--slices", type=int, default=6)
     ap.add_argument("--episodes", type=int, default=100, help="cliff-walking episodes per slice")
     args = ap.parse_args()
-    bare, ours = alternate(args.slices, args.episodes)
+    rates = alternate(args.slices, args.episodes)
+    (bare, bare_cpu), (ours, ours_cpu) = rates["bare"], rates["hri"]
     print(
-        f"cliff walking Q-learning: bare Gymnasium loop {bare:,.0f} steps/s, run_scenario {ours:,.0f} steps/s"
+        f"cliff walking Q-learning: bare Gymnasium loop {bare:,.0f} steps/s ({bare_cpu:,.0f} per "
+        f"CPU second), run_scenario {ours:,.0f} steps/s ({ours_cpu:,.0f} per CPU second)"
     )
     print(
-        f"  ratio {ours / bare:.2f} (target >= 1.0, goal 2.0) -> {'MET' if ours >= bare else 'NOT MET'}"
+        f"  ratio {ours / bare:.2f} wall, {ours_cpu / bare_cpu:.2f} CPU (target >= 1.0, goal 2.0) "
+        f"-> {'MET' if ours >= bare else 'NOT MET'}"
     )
     full, full_cpu = default_loop(3)
     scene, scene_cpu = default_scene_alone(60)

@@ -22,7 +22,8 @@ Optional hooks, declared here with their defaults (pluggy's "declare the
 contract once"): :attr:`Learner.requires_model` with :meth:`Learner.set_model`
 (planners handed a scene's exact model), :meth:`Learner.demo_segmentation`
 (scored against the ground-truth phases), :meth:`Learner.stats` (extra result
-columns), :meth:`Learner.save` / :meth:`Learner.load` (lifelong learning).
+columns), :meth:`Learner.save` / :meth:`Learner.load` (lifelong learning),
+:meth:`Learner.run_episode` (a whole tutor-free episode of a classic scene at once).
 Check a learner with :func:`hri.testing.check_learner`.
 """
 
@@ -119,6 +120,16 @@ class Learner:
         raise NotImplementedError(
             f"{type(self).__name__} sets requires_model = True but does not implement set_model()"
         )
+
+    def run_episode(self, episode: Any) -> bool:
+        """The run loop's fast path: play the whole episode ``episode`` -- a scene without
+        tutors as a plain state machine (:class:`hri.scenes.classic.episode_model.TabularEpisode`:
+        ``state``, ``step(action) -> (next state, reward, terminated, truncated)``) -- doing
+        what :meth:`act` and :meth:`observe` would have done at every step, observations
+        being the state index with blank percepts. Return False, before any step, if this
+        learner cannot (the run loop then steps the scene as usual); default False.
+        """
+        return False
 
     def demo_segmentation(self) -> list[np.ndarray]:
         """Skill labels ``(n_steps + 1,)`` per recorded demonstration, in the order they were

@@ -177,6 +177,11 @@ def _run_episode(
     feats = [demo_features(obs)] if recording else []
     phases = [session.infos["robot"]["phase"]] if recording else []
     ret, steps = 0.0, 0
+    # nothing watches the steps: a learner may play a tutor-free episode at once
+    model = session.episode_model() if film is None and rec is None and not recording else None
+    if model is not None and learner.run_episode(model):
+        session.finish_episode_model(model)
+        ret, steps = model.ret, model.t
     while not session.done:
         obs, reward, terminated, truncated, info = session.step(learner.act(obs))
         ret += reward

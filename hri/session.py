@@ -273,6 +273,20 @@ class TutorSession:
             robot_info(infos[ROBOT]),
         )
 
+    def episode_model(self) -> Any:
+        """The episode just started as the scene's plain state machine, for a learner's
+        :meth:`~hri.learner_api.Learner.run_episode`; None unless the scene has no tutor,
+        renders nothing, has taken no step and offers one (the classic scenes)."""
+        scene = self.scene
+        if scene.options.n_tutors or scene.render_mode is not None or scene._t or self._live:
+            return None
+        return scene.episode_model()
+
+    def finish_episode_model(self, model: Any) -> None:
+        """Take the scene's state after a learner played ``model`` to its end."""
+        obs, _, _, _, infos = model.finish()
+        self.observations, self.infos = obs, infos
+
     def end_episode(self) -> None:
         """Tell the tutors that acted that the episode is over (fatigue, memory)."""
         for _, seat, _ in self._live:

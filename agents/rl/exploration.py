@@ -22,9 +22,11 @@ import numpy as np
 __all__ = [
     "DecaySchedule",
     "argmax_random",
+    "epsilon_greedy_list",
     "epsilon_greedy_probs",
     "greedy_probs",
     "sample",
+    "sample_list",
     "softmax_probs",
 ]
 
@@ -60,15 +62,19 @@ def epsilon_greedy_probs(values: np.ndarray, epsilon: float) -> np.ndarray:
     if not 0.0 <= epsilon <= 1.0:
         raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
     vals = values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
-    n = len(vals)
     if math.isnan(sum(vals)):  # NaN values: numpy's answer, as before
-        return (1.0 - epsilon) * greedy_probs(values) + epsilon / n
+        return (1.0 - epsilon) * greedy_probs(values) + epsilon / len(vals)
+    return np.array(epsilon_greedy_list(vals, epsilon))
+
+
+def epsilon_greedy_list(vals: list[float], epsilon: float) -> list[float]:
+    """:func:`epsilon_greedy_probs` on a list of finite floats, as a list (the run loop's
+    fast path calls it directly; no checks)."""
     threshold = max(vals) - 1e-12  # greedy_probs' ties
     best = [v >= threshold for v in vals]
-    count = sum(best)
-    keep, spread = 1.0 - epsilon, epsilon / n  # (1 - eps) * greedy + eps / n
-    on, off = keep * (1.0 / count) + spread, keep * 0.0 + spread
-    return np.array([on if b else off for b in best])
+    keep, spread = 1.0 - epsilon, epsilon / len(vals)  # (1 - eps) * greedy + eps / n
+    on, off = keep * (1.0 / sum(best)) + spread, keep * 0.0 + spread
+    return [on if b else off for b in best]
 
 
 def softmax_probs(values: np.ndarray, temperature: float) -> np.ndarray:
@@ -92,9 +98,19 @@ def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
     q = [v / total for v in vals]  # p / total
     if min(q) < 0.0:
         raise ValueError(f"probabilities are not non-negative: {p}")
+    return _draw(q, rng.random())
+
+
+def sample_list(vals: list[float], rng: np.random.Generator) -> int:
+    """:func:`sample` on a list of non-negative floats with a positive finite sum (the
+    run loop's fast path calls it; no checks): the same draw, the same index."""
+    total = sum(vals) if len(vals) < 8 else float(np.add.reduce(np.array(vals)))
+    return _draw([v / total for v in vals], rng.random())
+
+
+def _draw(q: list[float], u: float) -> int:
     # rng.choice(len(p), p=q), spelled out: one rng.random() against the running sum
     # normalised by its last value (searchsorted, side="right"); the same draw and index
-    u = rng.random()
     cdf = list(itertools.accumulate(q))
     last = cdf[-1]
     for i, c in enumerate(cdf):

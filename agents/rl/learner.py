@@ -31,6 +31,7 @@ from agents.rl.cues import (
     skill_distribution,
 )
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
+from agents.rl.fast_episode import play_tabular_episode
 from agents.rl.feedback import FeedbackStrategy, make_strategy
 from agents.rl.state_keys import state_key
 from agents.rl.td import ConstantAlphaMC, TD0Prediction, TDControl
@@ -278,6 +279,10 @@ class TabularLearner(Learner):
         self._ep["steps"] += 1
         self._ep["demonstrated_steps"] += float(int(observation.get("demonstrated", 0)) == 1)
         self._state = s2
+
+    def run_episode(self, episode: Any) -> bool:
+        """A tutor-free classic episode at once (:mod:`agents.rl.fast_episode`)."""
+        return play_tabular_episode(self, episode)
 
     def _td_step(
         self, s: Hashable, a: int, r: float, s2: Hashable, terminated: bool, truncated: bool

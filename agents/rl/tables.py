@@ -2,8 +2,7 @@
 
 A tabular learner does not know its state set in advance (the grid scene's
 state is a tuple of cells built from the observation), so the tables grow: a
-``state -> row`` index (``dict``) in front of a ``(n_rows, n_actions)`` float
-array that doubles its capacity when full. Rows of unseen states read as the
+``state -> row`` index (``dict``) in front of a list of rows. Rows of unseen states read as the
 initial value without being created (``row(s)``), and are created on the first
 write (``ensure(s)``).
 """
@@ -24,15 +23,21 @@ class ActionValueTable:
     ----------
     n_actions : number of actions (columns).
     init : value of every entry of a state never written (optimistic if > 0).
+
+    The rows are lists of Python floats: a learner reads and writes a handful of
+    numbers per step, where numpy's per-call cost would dominate; the arithmetic is the
+    same IEEE double arithmetic as on a float64 array.
     """
 
-    def __init__(self, n_actions: int, init: float = 0.0, capacity: int = 64) -> None:
+    def __init__(self, n_actions: int, init: float = 0.0) -> None:
         if n_actions < 1:
             raise ValueError(f"n_actions must be >= 1, got {n_actions}")
         self.n_actions = int(n_actions)
         self.init = float(init)
         self.index: dict[Hashable, int] = {}
-        self._values = np.full((max(int(capacity), 1), self.n_actions), self.init)
+        #: row ``index[s]`` holds ``Q(s, .)``, in the order states were first written
+        self.rows: list[list[float]] = []
+        self._unseen = [self.init] * self.n_actions  # read-only: what an unseen state reads
 
     def __len__(self) -> int:
         return len(self.index)
@@ -47,36 +52,32 @@ class ActionValueTable:
         """The row of ``state``, created (filled with ``init``) if new."""
         i = self.index.get(state)
         if i is None:
-            i = len(self.index)
-            if i == len(self._values):
-                grown = np.full((2 * len(self._values), self.n_actions), self.init)
-                grown[:i] = self._values
-                self._values = grown
-            self.index[state] = i
+            i = self.index[state] = len(self.rows)
+            self.rows.append([self.init] * self.n_actions)
         return i
 
     def row(self, state: Hashable) -> np.ndarray:
         """``(n_actions,)`` values of ``state`` (a copy; ``init`` if unseen)."""
+        return np.array(self.values(state))
+
+    def values(self, state: Hashable) -> list[float]:
+        """The values of ``state`` as a list (``init`` if unseen): read it, never write it."""
         i = self.index.get(state)
-        if i is None:
-            return np.full(self.n_actions, self.init)
-        return self._values[i].copy()
+        return self._unseen if i is None else self.rows[i]
 
     def get(self, state: Hashable, action: int) -> float:
         i = self.index.get(state)
-        return self.init if i is None else float(self._values[i, action])
+        return self.init if i is None else self.rows[i][action]
 
     def set(self, state: Hashable, action: int, value: float) -> None:
-        i = self.ensure(state)  # before indexing: ensure() may reallocate the array
-        self._values[i, action] = value
+        self.rows[self.ensure(state)][action] = float(value)
 
     def add(self, state: Hashable, action: int, delta: float) -> None:
-        i = self.ensure(state)
-        self._values[i, action] += delta
+        self.rows[self.ensure(state)][action] += float(delta)
 
     def as_array(self) -> np.ndarray:
         """``(n_states, n_actions)`` values in the order states were first written."""
-        return self._values[: len(self.index)].copy()
+        return np.array(self.rows, dtype=float).reshape(len(self.rows), self.n_actions)
 
 
 class StateValueTable:

@@ -15,6 +15,7 @@ together they reproduce the random walk of Example 6.2.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Hashable
 from typing import Literal
 
@@ -22,10 +23,24 @@ import numpy as np
 
 from agents.rl.tables import ActionValueTable, StateValueTable
 
-__all__ = ["METHODS", "ConstantAlphaMC", "TD0Prediction", "TDControl"]
+__all__ = ["METHODS", "ConstantAlphaMC", "TD0Prediction", "TDControl", "max_value"]
 
 Method = Literal["q_learning", "sarsa", "expected_sarsa"]
 METHODS: tuple[str, ...] = ("q_learning", "sarsa", "expected_sarsa")
+
+
+def max_value(vals: list[float]) -> float:
+    """``max(vals)`` exactly as numpy's ``max`` of the array: a NaN anywhere is the
+    maximum, and a zero maximum takes the sign numpy gives it (the last zero below 9
+    values; numpy's own answer from 9 on)."""
+    if math.isnan(sum(vals)) and any(map(math.isnan, vals)):  # (inf + -inf is NaN too)
+        return math.nan
+    best = max(vals)
+    if best == 0.0:
+        if len(vals) >= 9:
+            return float(np.max(np.array(vals)))
+        return next(v for v in reversed(vals) if v == 0.0)
+    return best
 
 
 class TDControl:
@@ -76,17 +91,17 @@ class TDControl:
         """
         if terminal:
             return float(reward)
-        row = self.q.row(next_state)
+        vals = self.q.values(next_state)
         if self.method == "q_learning":
-            boot = row.max()
+            boot = max_value(vals)
         elif self.method == "sarsa" and next_action is not None:
-            boot = row[next_action]
+            boot = vals[next_action]
         elif self.method == "sarsa" and next_probs is None:
             raise ValueError("sarsa needs the next executed action (next_action)")
         else:  # expected Sarsa, or Sarsa without a next action (an episode cut short)
             if next_probs is None:
                 raise ValueError("expected_sarsa needs the policy at the next state (next_probs)")
-            boot = float(np.dot(next_probs, row))
+            boot = float(np.dot(next_probs, np.array(vals)))
         return float(reward) + self.gamma * float(boot)
 
     def update(

@@ -168,6 +168,13 @@ class SocialScene(ParallelEnv):
     def _after_step(self) -> None:
         """Called once the step's cues are perceived, before the observations (default: nothing)."""
 
+    def episode_model(self) -> Any:
+        """The episode ``reset`` just started as a plain state machine for a learner's
+        :meth:`~hri.learner_api.Learner.run_episode`, or None (default: the scene has none;
+        the classic scenes' :class:`~hri.scenes.classic.episode_model.TabularEpisode`).
+        Asked only of a scene without tutors (:meth:`hri.session.TutorSession.episode_model`)."""
+        return None
+
     def _render_rgb(self) -> np.ndarray:
         raise NotImplementedError
 

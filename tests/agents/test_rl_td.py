@@ -26,11 +26,14 @@ from agents.rl.planning import value_iteration as vi
 
 # -- tables -------------------------------------------------------------------------
 def test_action_value_table_grows_and_reads_init_for_unseen_states():
-    q = ActionValueTable(3, init=0.5, capacity=2)
+    q = ActionValueTable(3, init=0.5)
     assert q.row(("never", 1)).tolist() == [0.5, 0.5, 0.5]
+    assert q.values(("never", 1)) == [0.5, 0.5, 0.5]
     assert len(q) == 0  # reading does not create a row
-    for i in range(10):  # forces several reallocations
+    for i in range(10):
         q.add(i, i % 3, 1.0)
+    q.row(7)[1] = 99.0  # row() is a copy
+    assert q.values(7) == [0.5, 1.5, 0.5]
     assert len(q) == 10
     assert q.get(7, 1) == 1.5 and q.get(7, 0) == 0.5
     assert q.as_array().shape == (10, 3)

@@ -23,6 +23,7 @@ from gymnasium import spaces
 from pydantic import Field
 
 from hri.scenes.base import Oracle, SceneOptions, SocialScene
+from hri.scenes.classic.episode_model import TabularEpisode
 from hri.scenes.classic.mdp import (
     Outcome,
     TransitionModel,
@@ -125,7 +126,7 @@ class TabularScene(SocialScene):
                         key = (int(s_next), float(reward))
                         merged[key] = merged.get(key, 0.0) + float(prob)
                 total = sum(merged.values())
-                if not np.isclose(total, 1.0):
+                if not abs(total - 1.0) <= 1e-8 + 1e-5:  # np.isclose(total, 1.0), without its cost
                     raise AssertionError(f"state {s} action {a}: probabilities sum to {total}")
                 P[s][a] = [(p, sn, r, bool(self.terminal[sn])) for (sn, r), p in merged.items()]
         return P
@@ -183,6 +184,10 @@ class TabularScene(SocialScene):
         self._ended = done
         self._succeeded = done and s_next in self.success_states
         return reward
+
+    def episode_model(self) -> TabularEpisode:
+        """This episode as a :class:`~hri.scenes.classic.episode_model.TabularEpisode`."""
+        return TabularEpisode(self)
 
     def _task_done(self) -> bool:
         return self._ended
