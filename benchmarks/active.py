@@ -5,14 +5,17 @@ also gets the HTML report), then prints, per map and over all maps (median of ep
 criterion over seeds; a run that never reaches it scores its budget + 1; the floor is 20,
 the success window; no demonstrations, so no condition sits at the floor by construction):
 
-1. **asking**: the asking learner against the same learner not asking, at equal total tutor
-   effort (demonstrated steps + points + gazes + labels, per run, mean over seeds): the
-   not-asking conditions (L = 0.1, 0.3, 0.5, unprompted cues) trace episodes to criterion
+1. **asking** (fetch among 6 objects): the asking learner against the same learner not
+   asking, at equal total tutor effort (demonstrated steps + points + gazes + labels, per
+   run, mean over seeds): the not-asking conditions (L = 0.1, 0.3, 0.5, unprompted cues) trace episodes to criterion
    against effort, read at the asking learner's effort by linear interpolation (or the
    nearest end, said so). Target ratio <= 0.6, goal 0.4. Also the ratio to the same
    tutor not asked (less effort), and a plot ``DIR/effort.png`` of episodes to criterion
    against effort.
-2. **graded** vs **binary** feedback at the same rate and consistency: target <= 0.8.
+2. **graded** vs **binary** feedback at the same rate and consistency: target <= 0.8; the
+   intensity read as |h| labels (``graded``) or calibrated as the teacher's confidence
+   (``graded_calibrated``), and binary labels that are always right (``binary_c1``: the
+   ceiling of any reading of intensity as accuracy).
 3. **trust**: three tutors (good C = 0.95, noisy C = 0.6 with 0.3 rad pointing, misleading
    C = 0.2 pointing at a wrong referent half the time): trust weighting within 1.2x of the
    good tutor alone, naive pooling beside it; the estimated consistencies after 50
@@ -49,6 +52,8 @@ def collect(out: Path) -> dict[tuple[str, str], dict]:
         if not runs:
             continue
         layout = str(cell["params"].get("scene.options.layout", "?"))
+        if "scene.options.floor_seed" in cell["params"]:  # a study over generated floors
+            layout = f"{layout}-{cell['params']['scene.options.floor_seed']}"
         entry = {
             "scores": [score(r.numeric("success"), r.budget) for r in runs],
             "effort": float(
@@ -141,12 +146,16 @@ def report(table, out: Path) -> None:
                 f"{a / ref:.2f} (target <= 0.6, goal 0.4): {verdict(a / ref <= 0.6)}; vs the same "
                 f"tutor not asked ({pick('passive')['effort']:.0f} effort) {a / same:.2f}"
             )
-        b, g = pick("binary"), pick("graded")
-        if b and g:
+        b = pick("binary")
+        for name in ("graded", "graded_calibrated", "binary_c1"):
+            g = pick(name)
+            if not (b and g):
+                continue
             rb, rg = float(np.median(b["scores"])), float(np.median(g["scores"]))
+            target = "" if name == "binary_c1" else f" (target <= 0.8): {verdict(rg / rb <= 0.8)}"
             print(
-                f"graded: {rg:.1f} vs binary {rb:.1f} episodes -> ratio {rg / rb:.2f} "
-                f"(target <= 0.8): {verdict(rg / rb <= 0.8)}; effort {g['effort']:.0f} vs {b['effort']:.0f}"
+                f"{name}: {rg:.1f} vs binary {rb:.1f} episodes -> ratio {rg / rb:.2f}{target}; "
+                f"effort {g['effort']:.0f} vs {b['effort']:.0f}"
             )
         alone, pooled, trusted = pick("good_alone"), pick("pooled"), pick("trusted")
         if alone and pooled and trusted:

@@ -162,6 +162,9 @@ def effort_curve_figure(results: Results, cells: list[CellStats]) -> Figure | No
             min(s.effort.point for pts in points.values() for _, s in pts), 1e-9
         ):
             ax.set_xscale("log")
+            from matplotlib.ticker import NullFormatter
+
+            ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a log axis
         ax.set_xlabel("tutor effort per run (mean, all channels)")
         ax.set_ylabel("episodes to criterion (IQM, lower is better)")
         fig.legend(loc="outside right upper", ncols=1, fontsize="small")
