@@ -63,6 +63,7 @@ from agents.skills.values import (
     walk_key,
 )
 from hri.learner_api import Learner, demo_features
+from hri.scenes.robot_signals import ASK_JUDGE
 
 __all__ = ["Option", "SkillLearner"]
 
@@ -135,6 +136,7 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self.segmenter_ = None
         self.segment_counts_: dict[str, int] = {}
         self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
+        self._asked_credit = credit_weights("point", 1)  # an answer judges the step before
         self.history = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
         cues = None
@@ -276,6 +278,8 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         if self.params.look and opt is not None and opt.referent is not None:
             self._look = opt.referent.index + 1
         out = {"move": move, "look": self._look, "ask": self._ask}
+        if self._ask == ASK_JUDGE:  # the answer, next step, is about this step's action
+            self._judged_step = int(self._ep["steps"])
         self._ask = 0
         return out
 
@@ -340,6 +344,7 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self._run: Running | None = None
         self._proposed: int | None = None
         self._ask, self._look = 0, 0
+        self._judged_step = -2
         self.asker_.start_episode()
         self._demo_steps: list[DemoStep] = []
         self._feats = [demo_features(observation)]
@@ -465,23 +470,29 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             self.trust_.see_labels(heard)
         if self.calibration_ is not None:
             self.calibration_.see_labels(heard)
+        # the answer to "was that right?" judges the action asked about, one step back
+        answer = self._judged_step == self._ep["steps"] - 1 and self.params.ask_credit == "asked"
+        credit = (
+            self._asked_credit if answer and len(self._asked_credit) <= len(self.credit_) else None
+        )
         for tutor, h in heard:
             self._ep["feedback_received"] += 1
             weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
             value = float(np.clip(h, -1.0, 1.0))
             if self.calibration_ is not None:  # what a label of this intensity is worth
                 value = float(np.sign(h)) * self.calibration_.weight(tutor, h)
-            self._credit_feedback(value * weight, cue_evidence=True)
+            self._credit_feedback(value * weight, cue_evidence=True, credit=credit)
         if not heard and self._silence and not demonstrated_step(observation):
             self._credit_feedback(
                 self._silence, cue_evidence=False
             )  # silence, as the model reads it
 
-    def _credit_feedback(self, sign: float, cue_evidence: bool) -> None:
+    def _credit_feedback(self, sign: float, cue_evidence: bool, credit=None) -> None:
         """One label of value ``sign`` (its intensity and tutor weight included) on the options
-        running at the credited steps."""
+        running at the credited steps (``credit``: weights over lags, the learner's own if None)."""
         p = self.params
-        for entry, _, w in self.history.credited(self.credit_):
+        weights = self.credit_ if credit is None else credit
+        for entry, _, w in self.history.credited(weights):
             if entry is None:
                 continue
             state, okey, referent = entry

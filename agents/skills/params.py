@@ -110,6 +110,11 @@ class SkillParams(LearnerParams):
         0.05, ge=0.0, description="ask for a judgement when the best two scores are this close"
     )
     ask_novelty: bool = Field(True, description="also ask in a state never met before")
+    ask_credit: Literal["asked", "window"] = Field(
+        "asked",
+        description="labels heard on the step after asking for a judgement: credited to the "
+        "step asked about (the tutor answers on the next step), or like any label ('window')",
+    )
     look: bool = Field(
         True,
         description="with robot signals: look at the referent the running option is bound to",

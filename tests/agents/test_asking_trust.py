@@ -180,3 +180,25 @@ def test_trust_in_a_run_with_three_tutors_estimates_their_consistency():
     c = [last[f"trust_c_{i}"] for i in range(3)]
     print("estimated C after 50 episodes", c)
     np.testing.assert_allclose(c, (0.95, 0.6, 0.2), atol=0.1)
+
+
+def test_an_answered_judgement_is_credited_to_the_step_asked_about():
+    """The tutor answers "was that right?" on the next step: the label lands on the action
+    the robot asked about (lag 1), not spread over the credit window (lags 2-4 here)."""
+    learner = SkillLearner(ask_credit="asked", feedback_lag=3, credit="uniform")
+    learner.credit_ = np.array([0.0, 0.0, 1 / 3, 1 / 3, 1 / 3])
+    learner._asked_credit = np.array([0.0, 1.0])
+    seen = []
+    learner._credit_feedback = lambda sign, cue_evidence, credit=None: seen.append(credit)
+    learner.trust_ = learner.calibration_ = None
+    learner._silence = 0.0
+    learner._ep = {"steps": 5.0, "feedback_received": 0.0}
+    learner._judged_step = 4  # asked with the action of step 4; this is step 5's observation
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    learner._judged_step = 2  # an unprompted label: the learner's own window
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    assert seen[0].tolist() == [0.0, 1.0] and seen[1] is None
+    learner.params = learner.params.model_copy(update={"ask_credit": "window"})
+    learner._judged_step = 4
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    assert seen[2] is None
