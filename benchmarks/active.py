@@ -15,7 +15,7 @@ the success window; no demonstrations, so no condition sits at the floor by cons
 2. **graded** vs **binary** feedback at the same rate and consistency: target <= 0.8; the
    intensity read as |h| labels (``graded``) or calibrated as the teacher's confidence
    (``graded_calibrated``), and binary labels that are always right (``binary_c1``: the
-   ceiling of any reading of intensity as accuracy).
+   ceiling of any reading of intensity as accuracy); the same at C = 0.6 (``*_c06``).
 3. **trust**: three tutors (good C = 0.95, noisy C = 0.6 with 0.3 rad pointing, misleading
    C = 0.2 pointing at a wrong referent half the time): trust weighting within 1.2x of the
    good tutor alone, naive pooling beside it; the estimated consistencies after 50
@@ -146,15 +146,16 @@ def report(table, out: Path) -> None:
                 f"{a / ref:.2f} (target <= 0.6, goal 0.4): {verdict(a / ref <= 0.6)}; vs the same "
                 f"tutor not asked ({pick('passive')['effort']:.0f} effort) {a / same:.2f}"
             )
-        b = pick("binary")
-        for name in ("graded", "graded_calibrated", "binary_c1"):
-            g = pick(name)
+        for name, base in (("graded", "binary"), ("graded_calibrated", "binary"),
+                           ("binary_c1", "binary"), ("graded_c06", "binary_c06"),
+                           ("graded_calibrated_c06", "binary_c06")):  # fmt: skip
+            b, g = pick(base), pick(name)
             if not (b and g):
                 continue
             rb, rg = float(np.median(b["scores"])), float(np.median(g["scores"]))
             target = "" if name == "binary_c1" else f" (target <= 0.8): {verdict(rg / rb <= 0.8)}"
             print(
-                f"{name}: {rg:.1f} vs binary {rb:.1f} episodes -> ratio {rg / rb:.2f}{target}; "
+                f"{name}: {rg:.1f} vs {base} {rb:.1f} episodes -> ratio {rg / rb:.2f}{target}; "
                 f"effort {g['effort']:.0f} vs {b['effort']:.0f}"
             )
         alone, pooled, trusted = pick("good_alone"), pick("pooled"), pick("trusted")
