@@ -29,6 +29,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from agents.rl.exact import np_max, np_sum
+
 __all__ = [
     "GRID_MOVES",
     "KAPPA_MAX",
@@ -78,10 +80,13 @@ def kappa_from_sigma(sigma: float, dim: int = 2) -> float:
 
 def direction_loglik(angles: np.ndarray, kappa: float, dim: int = 2) -> np.ndarray:
     """Log density of a ray at ``angles`` ``(n,)`` (rad) from each mean direction."""
-    cos_m1 = np.cos(np.asarray(angles, float)) - 1.0
+    out = np.cos(np.asarray(angles, float))  # then in place: the same operations, no copies
+    out -= 1.0
+    out *= kappa
     if dim == 2:
-        return kappa * cos_m1 - _log_norm(kappa, dim)
-    return _log_norm(kappa, dim) + kappa * cos_m1
+        out -= _log_norm(kappa, dim)
+        return out
+    return _log_norm(kappa, dim) + out
 
 
 @functools.lru_cache(maxsize=64)
@@ -142,6 +147,7 @@ class ReferentPosterior:
             )
         with np.errstate(divide="ignore"):
             self._log_prior = np.log(p / p.sum())
+        self._log_n = np.log(self.n_referents)
         self.reset()
 
     def reset(self) -> None:
@@ -155,16 +161,17 @@ class ReferentPosterior:
         cached = self.__dict__.get("_cached")
         if cached is not None and cached[0] is self.evidence_:
             return cached[1], cached[2]
+        # numpy's kernels for exp and log; its reductions of these few floats on lists
         z = self._log_prior + self.evidence_
-        z = z - np.max(z)
+        z = z - np_max(z.tolist())
         p = np.exp(z)
-        p = p / p.sum()
+        p = p / np_sum(p.tolist())
         p.flags.writeable = False
         if self.n_referents < 2:
             conf = 1.0
         else:
-            nz = p[p > 0]
-            conf = float(1.0 - (-(nz * np.log(nz)).sum()) / np.log(self.n_referents))
+            nz = p if all(v > 0.0 for v in p.tolist()) else p[p > 0]
+            conf = float(1.0 - (-np_sum((nz * np.log(nz)).tolist())) / self._log_n)
         self._cached = (self.evidence_, p, conf)
         return p, conf
 
@@ -172,10 +179,18 @@ class ReferentPosterior:
         self, rays: np.ndarray, positions: np.ndarray, known: np.ndarray, kappa: float
     ) -> np.ndarray:
         """``(n_referents,)`` summed log-likelihood of the active rows of ``rays`` ``(n_tutors, 1 + 2 dim)``."""
+        total = self._rays_loglik(rays, positions, known, kappa)
+        return np.zeros(self.n_referents) if total is None else total
+
+    def _rays_loglik(
+        self, rays: np.ndarray, positions: np.ndarray, known: np.ndarray, kappa: float
+    ) -> np.ndarray | None:
+        """:meth:`ray_loglik`, None without an active ray. Sums start from the first ray's
+        array: 0.0 + x is x for every x a log-likelihood can be (never -0.0)."""
         rows = np.asarray(rays).tolist()  # float32 -> float is exact, as astype(float) is
         if rows and not isinstance(rows[0], list):
             rows = [rows]
-        total = np.zeros(self.n_referents)
+        total = None
         d = self.dim
         for row in rows:
             if not row[0] >= 0.5:  # the active rows only
@@ -183,7 +198,8 @@ class ReferentPosterior:
             direction = row[1 + d : 1 + 2 * d]
             if math.sqrt(sum(v * v for v in direction)) < 1e-9:
                 continue
-            total += self._ray_ll(tuple(row[1 : 1 + d]), direction, positions, known, kappa)
+            ll = self._ray_ll(tuple(row[1 : 1 + d]), direction, positions, known, kappa)
+            total = ll if total is None else total + ll
             self.n_rays_ += 1
         return total
 
@@ -240,14 +256,14 @@ class ReferentPosterior:
         positions = np.asarray(positions, float)
         known = np.ones(self.n_referents, bool) if known is None else np.asarray(known, bool)
         rays_before = self.n_rays_
-        ll = np.zeros(self.n_referents)
-        if point is not None:
-            ll += self.ray_loglik(point, positions, known, self.kappa_point_)
+        ll = None if point is None else self._rays_loglik(point, positions, known, self.kappa_point_)
         if gaze is not None:
-            ll += self.ray_loglik(gaze, positions, known, self.kappa_gaze_)
+            more = self._rays_loglik(gaze, positions, known, self.kappa_gaze_)
+            ll = more if ll is None else ll if more is None else ll + more
         if self.n_rays_ == rays_before and self.n_rays_ == 0:
             return self.posterior()  # no evidence yet, none now: decay * 0 + 0 is 0, unchanged
-        self.evidence_ = self.decay * self.evidence_ + ll
+        # + 0.0 without a ray, as adding the zero array did (it turns a -0.0 into 0.0)
+        self.evidence_ = self.decay * self.evidence_ + (0.0 if ll is None else ll)
         return self.posterior()
 
     def posterior(self) -> np.ndarray:

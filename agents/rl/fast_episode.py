@@ -17,9 +17,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from agents.rl.exact import np_max
 from agents.rl.exploration import epsilon_greedy_list, sample, sample_list
 from agents.rl.feedback import FeedbackStrategy
-from agents.rl.td import max_value
 
 if TYPE_CHECKING:
     from agents.rl.learner import TabularLearner
@@ -63,7 +63,7 @@ def play_tabular_episode(learner: TabularLearner, episode: Any) -> bool:
         learner._proposed = a
         s2, r, terminated, truncated = episode.step(a)
         if q_learning:  # TDControl.update, spelled out on the table's rows
-            target = r if terminated else r + gamma * max_value(q.values(s2))
+            target = r if terminated else r + gamma * np_max(q.values(s2))
             i = index.get(s)
             row = rows[i] if i is not None else rows[q.ensure(s)]
             row[a] += alpha * (target - row[a])

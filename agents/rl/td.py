@@ -15,32 +15,18 @@ together they reproduce the random walk of Example 6.2.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Hashable
 from typing import Literal
 
 import numpy as np
 
+from agents.rl.exact import np_max
 from agents.rl.tables import ActionValueTable, StateValueTable
 
-__all__ = ["METHODS", "ConstantAlphaMC", "TD0Prediction", "TDControl", "max_value"]
+__all__ = ["METHODS", "ConstantAlphaMC", "TD0Prediction", "TDControl"]
 
 Method = Literal["q_learning", "sarsa", "expected_sarsa"]
 METHODS: tuple[str, ...] = ("q_learning", "sarsa", "expected_sarsa")
-
-
-def max_value(vals: list[float]) -> float:
-    """``max(vals)`` exactly as numpy's ``max`` of the array: a NaN anywhere is the
-    maximum, and a zero maximum takes the sign numpy gives it (the last zero below 9
-    values; numpy's own answer from 9 on)."""
-    if math.isnan(sum(vals)) and any(map(math.isnan, vals)):  # (inf + -inf is NaN too)
-        return math.nan
-    best = max(vals)
-    if best == 0.0:
-        if len(vals) >= 9:
-            return float(np.max(np.array(vals)))
-        return next(v for v in reversed(vals) if v == 0.0)
-    return best
 
 
 class TDControl:
@@ -93,7 +79,7 @@ class TDControl:
             return float(reward)
         vals = self.q.values(next_state)
         if self.method == "q_learning":
-            boot = max_value(vals)
+            boot = np_max(vals)
         elif self.method == "sarsa" and next_action is not None:
             boot = vals[next_action]
         elif self.method == "sarsa" and next_probs is None:

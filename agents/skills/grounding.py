@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from agents.rl.cues import ReferentPosterior
+from agents.rl.exact import np_max, np_sum
 from agents.skills.symbols import Referent
 from agents.skills.values import Option
 
@@ -36,6 +37,7 @@ class Grounding:
         self.reliability = reliability
         self.scale = scale
         self.agreement = [2.0, 1.0]  # (agreed, disagreed): the Beta(2, 1) prior
+        self._log_n = np.log(max(self.n, 2))
         self.reset()
 
     def reset(self) -> None:
@@ -75,12 +77,13 @@ class Grounding:
         z = self.evidence.copy()
         if self.cues is not None:
             z += np.log(np.maximum(self.cues.posterior(), 1e-300))
-        z -= z.max()
+        # numpy's exp and log; its reductions of these few floats on lists (agents.rl.exact)
+        z -= np_max(z.tolist())
         g = np.exp(z)
-        g = g / g.sum()
+        g = g / np_sum(g.tolist())
         g.flags.writeable = False
-        nz = g[g > 0]
-        confidence = 1.0 + float((nz * np.log(nz)).sum()) / np.log(max(self.n, 2))
+        nz = g if all(v > 0.0 for v in g.tolist()) else g[g > 0]
+        confidence = 1.0 + float(np_sum((nz * np.log(nz)).tolist())) / self._log_n
         rho = self.reliability * confidence  # a vague belief says little
         scaled = (g * self.n).tolist()
         self._belief = (source, g, rho, scaled)

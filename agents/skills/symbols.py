@@ -16,8 +16,7 @@ Positions are read from each observation only to act (navigation, cues).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -27,9 +26,11 @@ __all__ = ["Referent", "SymbolicState", "grid_referents", "held_key", "symbolic_
 SymbolicState = tuple
 
 
-@dataclass(frozen=True)
-class Referent:
-    """One thing the robot can see, in the scene's referent order (objects, then places)."""
+class Referent(NamedTuple):
+    """One thing the robot can see, in the scene's referent order (objects, then places).
+
+    Immutable and hashed by its fields, as a frozen dataclass would be, but built about
+    four times faster: a learner builds one per object and place of every new view."""
 
     key: tuple  # ("object", colour, shape) | ("place", k)
     kind: str  # "object" | "place"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from agents.skills.library import Skill
 from agents.skills.symbols import Referent
@@ -25,9 +26,9 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Option:
-    """A skill bound to a referent (or a primitive, ``referent`` None)."""
+class Option(NamedTuple):
+    """A skill bound to a referent (or a primitive, ``referent`` None); a named tuple, which
+    a learner builds several times per step faster than a frozen dataclass."""
 
     skill: Skill
     referent: Referent | None

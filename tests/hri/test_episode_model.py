@@ -4,13 +4,10 @@ the Q table and the scene state that stepping the scene gives."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from agents.rl.exploration import epsilon_greedy_list, epsilon_greedy_probs, sample, sample_list
-from agents.rl.td import max_value
 from hri.runner import make_learner, run_scenario
 from hri.scenario import scenario_from_dict
 from hri.scenes.classic.episode_model import TabularEpisode
@@ -139,16 +136,3 @@ def test_list_exploration_is_the_numpy_functions_draw_for_draw():
             a, b = np.random.default_rng(n), np.random.default_rng(n)
             assert [sample_list(lst, a) for _ in range(5)] == [sample(arr, b) for _ in range(5)]
             assert a.bit_generator.state == b.bit_generator.state
-
-
-def test_max_value_is_numpys_max_nan_and_signed_zeros_included():
-    rng = np.random.default_rng(3)
-    pool = [0.0, -0.0, -1.0, 1.0, math.nan, math.inf, -math.inf]
-    for n in range(1, 12):
-        for _ in range(200):
-            vals = [float(v) for v in rng.choice(pool, size=n)]
-            ours, theirs = max_value(vals), float(np.max(np.array(vals)))
-            if math.isnan(theirs):
-                assert math.isnan(ours)
-            else:
-                assert ours == theirs and math.copysign(1, ours) == math.copysign(1, theirs)
