@@ -18,7 +18,9 @@ speed-up two idle cores would give.
 Then, end to end as a user runs a study (``--fresh``, on by default): each study in a
 fresh interpreter, ``run_study`` with 1 and with 2 workers, for this benchmark study and
 for ``scenarios/studies/small.toml`` (start-up, imports, the pool's warm server and the
-runs all inside the timing), and the parent process's peak memory (ru_maxrss) during a
+runs all inside the timing), with the CPU seconds on each one's critical path (the parent,
+plus for 2 workers the server's preload and the busier worker's runs: what 2 idle cores
+would take, whatever the machine's other load), and the parent process's peak memory (ru_maxrss) during a
 1,000-run study of short textbook runs on 2 workers.
 
 Targets (issue 12): 2 workers >= 1.8x one worker end to end; Ray at most 15% slower
@@ -28,12 +30,14 @@ moves these figures; the runs are identical in every configuration (checked at t
     python benchmarks/batch.py                # 40 runs of 20 episodes, best of 2
     python benchmarks/batch.py --runs 60 --skip-ray
     python benchmarks/batch.py --skip-ray --no-fresh   # the in-process part only
+    python benchmarks/batch.py --fresh-only --repeat 3 # whole studies in fresh interpreters only
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sqlite3
 import subprocess
 import sys
@@ -84,6 +88,8 @@ class Args:
     """measure every configuration this many times, interleaved; report the best"""
     fresh: bool = True
     """also time whole studies in fresh interpreters, and the memory of a 1,000-run study"""
+    fresh_only: bool = False
+    """only the fresh-interpreter part"""
 
 
 def parse() -> Args:
@@ -106,22 +112,38 @@ def parse() -> Args:
         action="store_true",
         help="skip the fresh-interpreter studies and the 1,000-run memory figure",
     )
+    p.add_argument(
+        "--fresh-only",
+        action="store_true",
+        help="only the fresh-interpreter studies and the memory figure",
+    )
     a = p.parse_args()
     return Args(
-        runs=a.runs, episodes=a.episodes, skip_ray=a.skip_ray, repeat=a.repeat, fresh=not a.no_fresh
+        runs=a.runs,
+        episodes=a.episodes,
+        skip_ray=a.skip_ray,
+        repeat=a.repeat,
+        fresh=not a.no_fresh,
+        fresh_only=a.fresh_only,
     )
 
 
 ROOT = Path(__file__).resolve().parents[1]
 FRESH = """
 import resource, sys, time
-from hri.eval import run_study
 if __name__ == "__main__":
+    from hri.eval import warm
+    if int(sys.argv[3]) > 1:  # as hri eval does: the server preloads while we import
+        warm.start(warm.plugins_of_study(sys.argv[1]))
+    from hri.eval import run_study
     t0 = time.perf_counter()
+    before = time.process_time()  # the imports above overlap the server's preload
     r = run_study(sys.argv[1], sys.argv[2], workers=int(sys.argv[3]), progress=False, yes=True)
     assert r.done == r.planned, (r.done, r.planned)
-    print(time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    print(before, time.process_time(), time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 """
+#: the pool's server preload (hri.eval.warm) in a fresh interpreter, as the server runs it
+PRELOAD = "import hri.eval.warm"
 MEMORY_SCENARIO = """
 name = "random_walk_td0"
 [scene]
@@ -139,9 +161,10 @@ seeds = { n = 1000 }
 """
 
 
-def fresh_study(spec: Path, out: Path, workers: int) -> tuple[float, float]:
-    """Wall seconds of ``run_study`` in a new interpreter (its start-up included) and the
-    parent's peak resident memory in MB."""
+def fresh_study(spec: Path, out: Path, workers: int) -> tuple[float, float, float, float]:
+    """Wall seconds of ``run_study`` in a new interpreter (its start-up included), the
+    parent's peak resident memory in MB, its CPU seconds before ``run_study`` (start-up and
+    imports) and in all."""
     t0 = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-c", FRESH, str(spec), str(out), str(workers)],
@@ -150,8 +173,29 @@ def fresh_study(spec: Path, out: Path, workers: int) -> tuple[float, float]:
         check=True,
     )
     seconds = time.perf_counter() - t0
-    _, rss = done.stdout.split()[-2:]
-    return seconds, float(rss)
+    before, cpu, _, rss = done.stdout.split()[-4:]
+    return seconds, float(rss), float(before), float(cpu)
+
+
+def preload_cpu(spec: Path) -> float:
+    """CPU seconds of the pool server's preload for ``spec`` (a fresh interpreter's)."""
+    from hri.eval import warm
+
+    plugins = ";".join(f"{g}={n}" for g, n in warm.plugins_of_study(spec))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(
+        [sys.executable, "-c", PRELOAD], env={**os.environ, warm.PLUGINS_ENV: plugins}, check=True
+    )
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+
+
+def busiest_worker_cpu(out: Path) -> float:
+    """The largest total of run CPU seconds one worker process spent (from the store)."""
+    conn = sqlite3.connect(out / DB_NAME)
+    rows = conn.execute("SELECT pid, SUM(cpu_seconds) FROM runs GROUP BY pid").fetchall()
+    conn.close()
+    return max(c for _, c in rows)
 
 
 def fresh_figures(root: Path, bench_spec: Path, repeat: int) -> None:
@@ -163,18 +207,34 @@ def fresh_figures(root: Path, bench_spec: Path, repeat: int) -> None:
     print(f"\nend to end, each study in a fresh interpreter (best of {repeat}, interleaved):")
     for name, spec in studies.items():
         best = {1: float("inf"), 2: float("inf")}
+        cpu = {1: float("inf"), 2: float("inf")}
         for rep in range(repeat):
             for w in (1, 2):
                 out = root / f"fresh-{name.split()[0].replace('/', '_')}-{w}-{rep}"
-                best[w] = min(best[w], fresh_study(spec, out, w)[0])
+                seconds, _, imports, parent_cpu = fresh_study(spec, out, w)
+                best[w] = min(best[w], seconds)
+                # CPU seconds on the critical path, which other load does not stretch: one
+                # worker is all in the parent; two: the parent's start-up and imports beside
+                # the server's preload, then the rest of the parent's work (all counted as
+                # serial: an upper bound) and the busier worker's runs
+                serial = parent_cpu
+                if w > 1:
+                    serial += max(0.0, preload_cpu(spec) - imports) + busiest_worker_cpu(out)
+                cpu[w] = min(cpu[w], serial)
         ratio = best[1] / best[2]
-        print(f"  {name}: 1 worker {best[1]:.2f} s, 2 workers {best[2]:.2f} s")
+        print(f"  {name}: 1 worker {best[1]:.2f} s, 2 workers {best[2]:.2f} s (wall)")
         line(f"speed-up 2 vs 1 worker, fresh, {name}", ratio, ">= 1.80", ratio >= 1.8, "x")
+        projected = cpu[1] / cpu[2]
+        print(
+            f"  {name}: critical-path CPU 1 worker {cpu[1]:.2f} s, 2 workers {cpu[2]:.2f} s "
+            "(the interpreter's start-up included)"
+        )
+        line(f"projected on 2 idle cores, {name}", projected, ">= 1.80", projected >= 1.8, "x")
     mem_dir = root / "memory"
     mem_dir.mkdir()
     (mem_dir / "scenario.toml").write_text(MEMORY_SCENARIO)
     (mem_dir / "study.toml").write_text(MEMORY_SPEC)
-    seconds, rss = fresh_study(mem_dir / "study.toml", mem_dir / "out", 2)
+    seconds, rss, _, _ = fresh_study(mem_dir / "study.toml", mem_dir / "out", 2)
     print(f"  1,000-run study (random walk TD(0), 20 episodes each), 2 workers: {seconds:.1f} s")
     line("parent peak memory, 1,000-run study", rss, "< 300 MB", rss < 300, "MB")
 
@@ -221,6 +281,9 @@ def main() -> None:
         f"study: {n_runs} runs of {args.episodes} practice episodes (grid fetch, human tutor, tabular)"
     )
     print(f"directory: {root}")
+    if args.fresh_only:
+        fresh_figures(root, spec, args.repeat)
+        return
 
     load = os.getloadavg()[0]
     cores = os.cpu_count() or 1
