@@ -110,6 +110,11 @@ class SkillParams(LearnerParams):
         0.05, ge=0.0, description="ask for a judgement when the best two scores are this close"
     )
     ask_novelty: bool = Field(True, description="also ask in a state never met before")
+    ask_credit: Literal["asked", "window"] = Field(
+        "asked",
+        description="labels heard on the step after asking for a judgement: credited to the "
+        "step asked about (the tutor answers on the next step), or like any label ('window')",
+    )
     look: bool = Field(
         True,
         description="with robot signals: look at the referent the running option is bound to",
@@ -117,6 +122,13 @@ class SkillParams(LearnerParams):
     silence: Literal["neutral", "positive", "negative"] = Field(
         "neutral",
         description="how a practice step without feedback is read (Cederborg et al. 2015)",
+    )
+    feedback_intensity: Literal["magnitude", "calibrated"] = Field(
+        "magnitude",
+        description="graded feedback: a label of intensity |h| counts |h| labels ('magnitude'), "
+        "or logit(c) / logit(consistency) labels, c the chance a label of its intensity is "
+        "right from a two-component mixture of the tutor's intensities ('calibrated', "
+        "agents.skills.calibration; binary feedback counts 1 either way)",
     )
     silence_weight: float = Field(
         0.1, ge=0.0, le=1.0, description="intensity of a silent step read as positive/negative"
