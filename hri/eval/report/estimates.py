@@ -161,10 +161,12 @@ def effort_curve_figure(results: Results, cells: list[CellStats]) -> Figure | No
         if max(s.effort.point for pts in points.values() for _, s in pts) > 10 * max(
             min(s.effort.point for pts in points.values() for _, s in pts), 1e-9
         ):
-            ax.set_xscale("log")
-            from matplotlib.ticker import NullFormatter
+            from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
-            ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a log axis
+            ax.set_xscale("log")  # ticks at 1, 2, 5 x 10^k, in plain numbers (the minor
+            ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))  # labels collide)
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("tutor effort per run (mean, all channels)")
         ax.set_ylabel("episodes to criterion (IQM, lower is better)")
         fig.legend(loc="outside right upper", ncols=1, fontsize="small")
