@@ -114,7 +114,14 @@ def bootstrap_band(
     n_runs = c.shape[0]
     mean = c.mean(axis=0)
     idx = rng.integers(0, n_runs, size=(n_boot, n_runs))
-    boot = c[idx].mean(axis=1)  # (n_boot, n_points)
+    # the mean of each draw's runs, summed run after run: c[idx].mean(axis=1) to the last
+    # bits or so (numpy's own order of additions depends on the shape), without its
+    # (n_boot, n_runs, n_points) temporary: 2000 x 20 x 1000 floats are 320 MB, and building
+    # them was most of a large study's report time
+    boot = c[idx[:, 0]]  # a copy (fancy indexing)
+    for j in range(1, n_runs):
+        boot += c[idx[:, j]]
+    boot /= n_runs  # (n_boot, n_points)
     alpha = (1.0 - confidence) / 2.0
     low, high = np.quantile(boot, [alpha, 1.0 - alpha], axis=0)
     return mean, low, high

@@ -104,3 +104,18 @@ def test_episodes_to_criterion():
     assert episodes_to_criterion(np.zeros(30), 20, 0.95) == 31  # never: budget + 1
     assert episodes_to_criterion(np.ones(10), 20, 0.95) == 11  # shorter than the window
     assert runner_etc(s) == 29  # the same definition as the run loop's summary
+
+
+@pytest.mark.parametrize("shape", [(1, 7), (2, 3), (5, 40), (20, 300), (33, 2)])
+def test_bootstrap_band_is_the_resampled_mean_of_the_same_draws(shape):
+    """The band sums resampled runs one at a time instead of building (n_boot, runs, points):
+    the quantiles of ``curves[idx].mean(axis=1)`` for the same draws, to rounding."""
+    data = np.random.default_rng(sum(shape))
+    curves = data.normal(size=shape) * 10.0 ** data.integers(-3, 4, size=shape)
+    mean, lo, hi = bootstrap_band(curves, np.random.default_rng(7), n_boot=300)
+    idx = np.random.default_rng(7).integers(0, shape[0], size=(300, shape[0]))
+    want = np.quantile(curves[idx].mean(axis=1), [0.025, 0.975], axis=0)
+    tol = 1e-13 * np.abs(curves).max()
+    assert np.allclose(lo, want[0], rtol=0, atol=tol) and np.allclose(hi, want[1], rtol=0, atol=tol)
+    assert np.array_equal(mean, curves.mean(axis=0))
+    assert not np.allclose(lo, want[1], rtol=0, atol=tol) or shape[0] == 1  # a real band
