@@ -12,11 +12,13 @@
    Targets: <= 0.3 s and <= 0.5 s.
 
     python benchmarks/loop.py [--slices 6] [--episodes 100]
+    python benchmarks/loop.py --startup-only
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -133,7 +135,10 @@ def main() -> None:
     )
     ap.add_argument("--slices", type=int, default=6)
     ap.add_argument("--episodes", type=int, default=100, help="cliff-walking episodes per slice")
+    ap.add_argument("--startup-only", action="store_true", help="only the start-up figures")
     args = ap.parse_args()
+    if args.startup_only:
+        return startup_figures()
     rates = alternate(args.slices, args.episodes)
     (bare, bare_cpu), (ours, ours_cpu) = rates["bare"], rates["hri"]
     print(
@@ -154,13 +159,25 @@ def main() -> None:
         f"  the scene + human tutor alone (random robot): {scene:,.0f} steps/s "
         f"({scene_cpu:,.0f} per CPU second)"
     )
+    startup_figures()
+
+
+def startup_figures() -> None:
+    """``import hri`` and ``hri list`` beside ``python -c pass``; ``hri list`` reads its plugin
+    cache (hri/plugin_cache.py) after the first of the 5 runs, and is also timed without it."""
     py = [sys.executable]
+    hri = str(Path(sys.executable).with_name("hri"))
     base = startup(py + ["-c", "pass"])
     imp = startup(py + ["-c", "import hri"])
-    hri_list = startup([str(Path(sys.executable).with_name("hri")), "list"])
+    hri_list = startup([hri, "list"])
+    verbose = startup([hri, "list", "-v"])
+    os.environ["HRI_NO_CACHE"] = "1"
+    cold = startup([hri, "list"], n=3)
+    del os.environ["HRI_NO_CACHE"]
     print(
         f"start-up (median of 5): python -c pass {base:.2f} s; import hri {imp:.2f} s (target <= 0.3); "
-        f"hri list {hri_list:.2f} s (target <= 0.5)"
+        f"hri list {hri_list:.2f} s (target <= 0.5); hri list -v {verbose:.2f} s; "
+        f"hri list describing every plugin afresh (HRI_NO_CACHE=1, median of 3) {cold:.2f} s"
     )
 
 

@@ -115,10 +115,12 @@ def legend_overlaps(fig: Any) -> list[str]:
     return found
 
 
-def panel_overlaps(fig: Any) -> list[str]:
+def panel_overlaps(fig: Any, *, draw: bool = True) -> list[str]:
     """Panels of ``fig`` that overlap: ``"axes i overlaps axes j"`` for every pair whose
-    boxes (with tick labels, axis labels and their own legends) meet. Empty when none."""
-    fig.canvas.draw()
+    boxes (with tick labels, axis labels and their own legends) meet. Empty when none.
+    ``draw=False`` when the figure was just drawn on its canvas (by :func:`legend_overlaps`)."""
+    if draw:
+        fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     boxes = [
         (i, ax.get_tightbbox(renderer))

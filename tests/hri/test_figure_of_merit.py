@@ -235,6 +235,7 @@ def test_panel_overlap_check_finds_overlapping_panels():
         a.plot([0, 1], [0, 1])
         b.plot([0, 1], [1, 0])
         assert panel_overlaps(fig) == ["axes 0 overlaps axes 1"]
+        assert panel_overlaps(fig, draw=False) == ["axes 0 overlaps axes 1"]  # just drawn
         b.set_position((0.75, 0.75, 0.2, 0.2))
         a.set_position((0.1, 0.1, 0.3, 0.3))
         assert panel_overlaps(fig) == []

@@ -68,7 +68,7 @@ def _render(name: str, fig: Any, caption: str) -> Figure:
         png=buf.getvalue(),
         caption=caption,
         css_size=(round(w * CSS_PX_PER_INCH), round(h * CSS_PX_PER_INCH)),
-        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig)),
+        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig, draw=False)),  # one draw
         svg=svg.getvalue(),
     )
 
