@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from hri.eval import build_report, run_study
+from hri.eval.cli import REPORT_IMPORTS
 from hri.eval.data import EFFORT_COLUMNS, load_results
 from hri.runner import episodes_to_criterion
 
@@ -44,7 +45,7 @@ def main() -> None:
     ap.add_argument("--spec", default=str(SPEC), help="the study spec (default: the shipped one)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    run_study(args.spec, args.out, workers=args.workers, progress=True)
+    run_study(args.spec, args.out, workers=args.workers, progress=True, prefetch=REPORT_IMPORTS)
     build_report(args.out)
     res = load_results(args.out)
     rows = []
@@ -84,7 +85,11 @@ def main() -> None:
         f"  policy shaping vs reward shaping at C=0.8: {ps:.1f} vs {rs:.1f} episodes -> "
         f"{'MET' if ps < rs else 'NOT MET'} (policy shaping should need fewer)"
     )
-    print(f"report: {args.out}/report.html; total {time.perf_counter() - t0:.0f} s")
+    total = time.perf_counter() - t0
+    print(
+        f"report: {args.out}/report.html; total {total:.0f} s (a fresh study: target <= 60 s on "
+        f"2 cores) -> {'MET' if total <= 60 else 'NOT MET'}"
+    )
 
 
 if __name__ == "__main__":

@@ -178,3 +178,19 @@ def test_no_figure_has_a_legend_over_data_or_overlapping_panels(study_dir):
     figs = [f for s in _sections(load_results(study_dir), 0) for f in s.figures]
     assert {"heatmap_final_success", "heatmap_etc", "learning_curves_2"} <= {f.name for f in figs}
     assert [(f.name, f.overlaps) for f in figs if f.overlaps] == []
+
+
+def test_criterion_figure_on_a_log_axis_keeps_the_floor_and_budget_in_view():
+    """Cells from 20 to 1001 episodes put the axis on a log scale; its limits must be
+    positive (matplotlib ignores, with a warning, a limit at or below 0) and hold both the
+    floor (the window) and the budget + 1."""
+    from hri.eval.report.figures import criterion_figure
+
+    def cell(label: str, point: float, budget: int = 1000) -> an.CellStats:
+        iv = an.Interval(point, point * 0.9, point * 1.1)
+        nan = an.Interval(float("nan"), float("nan"), float("nan"))
+        return an.CellStats(label, 20, 20, 0, nan, nan, iv, 20, budget, nan)
+
+    fig = criterion_figure([cell("fast", 21.0), cell("slow", 700.0)], 20, 0.95)
+    assert fig.png.startswith(b"\x89PNG") and b"<svg" in fig.svg
+    assert fig.overlaps == ()

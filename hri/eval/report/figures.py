@@ -255,7 +255,10 @@ def criterion_figure(stats: list[CellStats], window: int, threshold: float) -> F
         if log_x:
             ax.set_xscale("log")
         hi = max([*budgets, *(s.etc_iqm.high for s in rows), window + 1])
-        ax.set_xlim(window - 0.03 * (hi - window) - 0.5, hi + 0.03 * (hi - window) + 0.5)
+        if log_x:  # margins by ratio: the linear ones below can reach 0 or less on a log axis
+            ax.set_xlim(window / 1.15, hi * 1.15)
+        else:
+            ax.set_xlim(window - 0.03 * (hi - window) - 0.5, hi + 0.03 * (hi - window) + 0.5)
         ax.set_xlabel(
             "episodes to criterion (IQM, lower is better)" + (", log scale" if log_x else "")
         )
