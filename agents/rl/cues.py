@@ -256,7 +256,9 @@ class ReferentPosterior:
         positions = np.asarray(positions, float)
         known = np.ones(self.n_referents, bool) if known is None else np.asarray(known, bool)
         rays_before = self.n_rays_
-        ll = None if point is None else self._rays_loglik(point, positions, known, self.kappa_point_)
+        ll = (
+            None if point is None else self._rays_loglik(point, positions, known, self.kappa_point_)
+        )
         if gaze is not None:
             more = self._rays_loglik(gaze, positions, known, self.kappa_gaze_)
             ll = more if ll is None else ll if more is None else ll + more

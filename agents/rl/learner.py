@@ -379,6 +379,22 @@ class TDPredictionLearner(Learner):
     def act(self, observation: dict[str, Any]) -> int:
         return int(self.rng.integers(self.n_actions))
 
+    def run_episode(self, episode: Any) -> bool:
+        """A tutor-free classic episode at once: :meth:`act`'s draw and :meth:`observe`'s
+        update on the state index (unless a subclass changed either)."""
+        cls = type(self)
+        plain = cls.act is TDPredictionLearner.act and cls.observe is TDPredictionLearner.observe
+        if not plain or self._state != episode.state:
+            return False
+        rng, n, update = self.rng, self.n_actions, self.predictor.update
+        s = episode.state
+        while True:
+            s2, r, terminated, truncated = episode.step(int(rng.integers(n)))
+            update(s, r, s2, terminated)
+            s = self._state = s2
+            if terminated or truncated:
+                return True
+
     def observe(
         self,
         observation: dict[str, Any],

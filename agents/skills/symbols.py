@@ -44,8 +44,8 @@ def _object_key(row: np.ndarray) -> tuple:
 
 def grid_referents(obs: Mapping[str, Any]) -> list[Referent]:
     """Every object and place of a grid observation, objects first (the scene's referent order)."""
-    objects = np.asarray(obs["objects"])
-    places = np.asarray(obs["places"])
+    objects = np.asarray(obs["objects"]).tolist()  # floats, exact: int() and > read the same
+    places = np.asarray(obs["places"]).tolist()
     out = []
     for i, row in enumerate(objects):
         visible = row[2] > 0.5

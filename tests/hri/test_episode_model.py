@@ -60,6 +60,23 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("algorithm", ["td0", "mc"])
+def test_fast_path_gives_the_rows_of_the_stepped_loop_for_td_prediction(algorithm, monkeypatch):
+    sc = scenario_from_dict(
+        {
+            "name": "walk",
+            "scene": {"id": "classic/random-walk-v0"},
+            "learner": {"id": "td_prediction", "params": {"algorithm": algorithm}},
+            "budget": {"practice_episodes": 30},
+        },
+        "test",
+    )
+    fast, slow, played = run_both(sc, 2, monkeypatch)
+    assert len(played) == 30 and sum(played) > 60
+    assert fast == slow
+    assert len({r["V[3]"] for r in fast}) > 10  # the values moved
+
+
 @pytest.mark.parametrize(("scene", "options", "params"), CASES)
 def test_fast_path_gives_the_rows_of_the_stepped_loop(scene, options, params, monkeypatch):
     sc = classic(scene, 40, options, **params)

@@ -332,14 +332,19 @@ class GridScene(GridOracle, SocialScene):
 
     def _objects_obs(self) -> np.ndarray:
         """``(n_objects, 5)`` ``[x, y, visible, colour, shape]``, -1 where not visible."""
-        vis = self._visible()
-        objects = np.full((len(self.obj_pos), 5), -1.0, dtype=np.float32)
-        objects[:, 2] = 0.0
-        objects[vis, 0:2] = self.obj_pos[vis]
-        objects[vis, 2] = 1.0
-        objects[vis, 3] = self.object_colour[vis]
-        objects[vis, 4] = self.object_shape[vis]
-        return objects
+        # built from lists (small ints, exact in float32): fancy indexing costs more
+        rows = zip(
+            self._visible().tolist(),
+            self.obj_pos.tolist(),
+            self.object_colour.tolist(),
+            self.object_shape.tolist(),
+            strict=True,
+        )
+        hidden = [-1.0, -1.0, 0.0, -1.0, -1.0]
+        return np.array(
+            [[x, y, 1.0, c, s] if v else hidden for v, (x, y), c, s in rows],
+            dtype=np.float32,
+        ).reshape(len(self.obj_pos), 5)
 
     def _robot_world_obs(self) -> dict:
         # the objects array changes only when an object moves (or, with a view radius, the robot)
