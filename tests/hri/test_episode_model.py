@@ -134,6 +134,11 @@ def test_the_fast_path_is_refused_where_it_would_differ(monkeypatch):
     learner.start_episode(obs)
     model = session.episode_model()
     assert not learner.run_episode(model) and model.t == 0
+    # a scene whose observation hides the state (the aliased corridor) offers none either
+    corridor = TutorSession.make("classic/short-corridor-v0", aliased=True)
+    corridor.seed(0)
+    corridor.start_episode()
+    assert corridor.episode_model() is None
     # a scene with a tutor offers no episode model
     with_tutor = TutorSession.make("classic/cliff-walking-v0", tutors=["feedback"])
     with_tutor.seed(0)

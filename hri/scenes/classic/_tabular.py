@@ -41,6 +41,19 @@ UP, RIGHT, DOWN, LEFT = range(4)
 COMPASS = ((-1, 0), (0, 1), (1, 0), (0, -1))
 
 
+#: the hooks a TabularEpisode reproduces from the transition model
+_EPISODE_HOOKS = (
+    "_make_world",
+    "_decode_robot_action",
+    "_robot_act",
+    "_demonstrate",
+    "_after_step",
+    "_task_done",
+    "_task_success",
+    "_robot_world_obs",
+)
+
+
 class TabularOptions(SceneOptions):
     """Options of every classic scene: the tutor is optional (none by default)."""
 
@@ -185,8 +198,13 @@ class TabularScene(SocialScene):
         self._succeeded = done and s_next in self.success_states
         return reward
 
-    def episode_model(self) -> TabularEpisode:
-        """This episode as a :class:`~hri.scenes.classic.episode_model.TabularEpisode`."""
+    def episode_model(self) -> TabularEpisode | None:
+        """This episode as a :class:`~hri.scenes.classic.episode_model.TabularEpisode`; None
+        for a subclass that changes a step or what the robot observes (the aliased short
+        corridor shows every state as 0), which the model would not reproduce."""
+        cls = type(self)
+        if any(getattr(cls, h) is not getattr(TabularScene, h) for h in _EPISODE_HOOKS):
+            return None
         return TabularEpisode(self)
 
     def _task_done(self) -> bool:
