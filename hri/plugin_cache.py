@@ -40,11 +40,13 @@ NO_CACHE_ENV = "HRI_NO_CACHE"
 FORMAT = 1  # bump when what a record holds changes
 
 
-def cache_dir() -> Path:
+def cache_dir() -> Path | None:
+    """Where the records are kept; None (no cache) when there is no absolute place for them
+    (no home directory: ``~`` would be a folder named ``~`` here)."""
     if os.environ.get(CACHE_DIR_ENV):
         return Path(os.environ[CACHE_DIR_ENV])
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "hri"
+    return Path(base) / "hri" if os.path.isabs(base) else None
 
 
 def _digest(parts: list[str]) -> str:
@@ -113,9 +115,11 @@ class PluginCache:
         self._records: dict[str, Any] = {}
         self._dirty = False
         self.hits = self.misses = 0
-        if self.enabled:
+        where = cache_dir() if self.enabled else None
+        self.enabled = where is not None
+        if where is not None:
             # one file per environment, replaced when the environment changes
-            self.path = cache_dir() / f"plugins-{_digest([sys.prefix])}.json"
+            self.path = where / f"plugins-{_digest([sys.prefix])}.json"
             self._environment = _environment_key()
             try:
                 data = json.loads(self.path.read_text(encoding="utf-8"))

@@ -144,3 +144,14 @@ def test_another_environment_or_a_corrupt_file_is_not_used(cache, capsys, monkey
     assert _out(capsys, "-v") == first and len(calls) == n  # stored again for the new one
     path.write_text("{not json")
     assert _out(capsys, "-v") == first and len(calls) == 2 * n
+
+
+def test_no_home_directory_means_no_cache(capsys, monkeypatch, tmp_path):
+    monkeypatch.delenv(plugin_cache.CACHE_DIR_ENV, raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setenv(plugin_cache.NO_CACHE_ENV, "0")
+    monkeypatch.setattr(plugin_cache.os.path, "expanduser", lambda p: p)  # "~" stays "~"
+    monkeypatch.chdir(tmp_path)
+    assert "combined" in _out(capsys, "learners")
+    assert list(tmp_path.iterdir()) == []  # no folder named "~" here
+    assert plugin_cache.PluginCache().enabled is False
