@@ -212,17 +212,14 @@ class GridScene(GridOracle, SocialScene):
 
     def _refresh_progress(self) -> int:
         """Recompute which subgoals hold; return how many became newly done."""
-        before = int(self.done_mask.sum())
-        if self.task.ordered:
-            ok = True
-            for j in range(len(self.task.subgoals)):
-                ok = ok and self._subgoal_satisfied(j)
-                self.done_mask[j] = ok
-        else:
-            for j in range(len(self.task.subgoals)):
-                self.done_mask[j] = self._subgoal_satisfied(j)
-        self._all_done = bool(self.done_mask.all())
-        return int(self.done_mask.sum()) - before
+        before = sum(self.done_mask.tolist())  # counts on lists: numpy's reductions cost more
+        ordered, ok, done = self.task.ordered, True, []
+        for j in range(len(self.task.subgoals)):
+            ok = (ok or not ordered) and self._subgoal_satisfied(j)  # ordered: all before too
+            done.append(ok)
+        self.done_mask[:] = done
+        self._all_done = all(done)
+        return sum(done) - before
 
     def _robot_act(self, action: int) -> float:
         x, y = self.robot.tolist()
