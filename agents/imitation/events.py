@@ -27,6 +27,10 @@ piecewise-constant Gaussian model pays states for. What a person calls a
    the boundary is its middle (or, if a state column changes around it,
    the least-squares cut of the state columns).
 
+After rule 4, three or more movements in a row that each go back the way the
+one before came (wiping, a wrist shaken while pouring) are one movement
+(:func:`~agents.imitation.event_rules.merge_oscillations`).
+
 Discrete state columns (a holding flag) start a new phase wherever they
 change. The number of phases is the most common count over the
 demonstrations (the larger on a tie); demonstrations with that count seed
@@ -41,6 +45,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from agents.imitation.adaptive import AdaptiveFeatures
+from agents.imitation.event_rules import merge_oscillations
 
 __all__ = ["EventSegmentation", "event_phases"]
 
@@ -74,13 +79,15 @@ class EventSegmentation:
         """Phase boundaries of a new demonstration with the training thresholds."""
         demo = np.asarray(demo, dtype=float)
         raw = self.features.raw(demo)
-        units = _split_drifts(
-            _units(raw, self.features.names_, self.prominence),
-            demo[:, self.features.pos_],
-            self.drift_window,
-            self.drift_min,
-        )
+        units = _units(raw, self.features.names_, self.prominence)
+        units = _refine(units, demo[:, self.features.pos_], self.drift_window, self.drift_min)
         return _boundaries(self.features, units, raw, self.change_min, self.rest_min)
+
+
+def _refine(units: list[list], pos: np.ndarray, w: int, drift_min: float) -> list[list]:
+    """Rule 4 (slow drifts inside rests are movements), then oscillations merged
+    (:mod:`~agents.imitation.event_rules`)."""
+    return merge_oscillations(_split_drifts(units, pos, w, drift_min), pos)
 
 
 def _runs(kind: np.ndarray) -> list[tuple[int, int]]:
@@ -235,7 +242,7 @@ def event_phases(
     ]
     at_rest = np.concatenate(at_rest) if at_rest else np.zeros(0)
     drift_min = DRIFT_FACTOR * float(np.median(at_rest)) if at_rest.size else np.inf
-    units = [_split_drifts(us, p, w, drift_min) for us, p in zip(units, positions, strict=True)]
+    units = [_refine(us, p, w, drift_min) for us, p in zip(units, positions, strict=True)]
     moves = [b - a for us in units for a, b, k in us if k == "move"]
     rests = [b - a for us in units for a, b, k in us if k == "rest"]
     change_min = change_fraction * float(np.median(moves)) if moves else 0.0

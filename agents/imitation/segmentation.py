@@ -82,6 +82,7 @@ from sklearn.exceptions import NotFittedError
 
 from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
 from agents.imitation.adaptive import AdaptiveFeatures, on_lattice
+from agents.imitation.decimate import decimate, stride_for, upsample
 from agents.imitation.events import event_phases
 from agents.imitation.features import (
     FeatureKind,
@@ -298,12 +299,23 @@ class HMMSegmenter(BaseEstimator):
 
     def transform(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps, n_derived)`` standardised features of one demonstration."""
+        demo = self._checked(demo)
+        return upsample(self._transform_working(self._working(demo)), self.stride_, len(demo))
+
+    def _checked(self, demo) -> np.ndarray:
         self._check_fitted()
         demo = np.asarray(demo, dtype=float)
         if demo.ndim != 2 or demo.shape[1] != self.n_features_in_:
             raise ValueError(
                 f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}"
             )
+        return demo
+
+    def _working(self, demo: np.ndarray) -> np.ndarray:
+        """The demonstration at the working rate (see :mod:`~agents.imitation.decimate`)."""
+        return decimate(np.asarray(demo, dtype=float), self.stride_, self.discrete_cols_)
+
+    def _transform_working(self, demo: np.ndarray) -> np.ndarray:
         if self._auto():
             return self.features_.transform(demo)
         return (self._derive(demo) - self.feature_mean_) / self.feature_scale_
@@ -327,6 +339,12 @@ class HMMSegmenter(BaseEstimator):
         self.n_features_in_ = seqs[0].shape[1]
         self._check_demos(seqs)
         self.random_state_ = np.random.default_rng(self.random_state)
+        stacked = np.concatenate(seqs)
+        self.discrete_cols_ = np.array(
+            [len(np.unique(stacked[:, c])) <= 10 for c in range(stacked.shape[1])], dtype=bool
+        )
+        self.stride_ = stride_for([len(s) for s in seqs])
+        seqs = [self._working(s) for s in seqs]
         self.features_ = None
         if self.features == "auto" and not on_lattice(seqs, self._position_dims()):
             self.features_ = AdaptiveFeatures(
@@ -351,7 +369,8 @@ class HMMSegmenter(BaseEstimator):
         if self.n_states is not None:
             candidates = [self.n_states]
         elif self.events_ is not None and self.order == "events":
-            candidates = [int(np.clip(self.events_.n_phases, 1, shortest))]
+            # the events' count, within max_states like any other choice
+            candidates = [int(np.clip(self.events_.n_phases, 1, min(shortest, self.max_states)))]
         else:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
             # a model with more free parameters than data points is degenerate: not a candidate
@@ -492,31 +511,43 @@ class HMMSegmenter(BaseEstimator):
                 start = np.full(n, 1.0 / n)
                 params = "stmc"
             trans = project_transitions(trans, mask)
-            model = MaskedGaussianHMM(
-                n_components=n,
-                covariance_type=self.covariance_type,
-                n_iter=self.n_iter,
-                tol=self.tol,
-                init_params="",
-                implementation="scaling",
-                params=params,
-                random_state=int(self.random_state_.integers(2**31 - 1)),
-            )
-            model.mask = mask
-            model.floor = self.floor_
-            model.n_features = d
-            model.startprob_ = start
-            model.transmat_ = trans
-            model.means_ = means
-            if self.covariance_type == "diag":
-                model.covars_ = var
-            else:
-                model.covars_ = np.stack([np.diag(v) for v in var])
-            model.fit(X, lengths)
+            seed = int(self.random_state_.integers(2**31 - 1))
+            start_params = (start, trans, means, var, mask, params, seed)
+            model = self._em(X, lengths, start_params, "scaling")
+            if not _finite(model):
+                # an outlier far outside every state underflows the scaled forward pass
+                # (0/0): the log-space pass is slower but cannot
+                model = self._em(X, lengths, start_params, "log")
             logprob = model.score(X, lengths)
             if best is None or logprob > best[0]:
                 best = (logprob, model)
         return best[1]
+
+    def _em(self, X, lengths, start_params, implementation: str) -> MaskedGaussianHMM:
+        start, trans, means, var, mask, params, seed = start_params
+        model = MaskedGaussianHMM(
+            n_components=len(start),
+            covariance_type=self.covariance_type,
+            n_iter=self.n_iter,
+            tol=self.tol,
+            init_params="",
+            implementation=implementation,
+            params=params,
+            random_state=seed,
+        )
+        model.mask = mask
+        model.floor = self.floor_
+        model.n_features = X.shape[1]
+        model.startprob_ = start.copy()
+        model.transmat_ = trans.copy()
+        model.means_ = means.copy()
+        if self.covariance_type == "diag":
+            model.covars_ = var.copy()
+        else:
+            model.covars_ = np.stack([np.diag(v) for v in var])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            model.fit(X, lengths)
+        return model
 
     def _n_parameters(self, n: int, d: int) -> int:
         trans = n - 1 if self.topology == "left-right" else n * (n - 1) + (n - 1)
@@ -554,15 +585,16 @@ class HMMSegmenter(BaseEstimator):
         the middle of a rest (measured: pick-and-place F1 0.63 against 0.94 for
         the events), because it gives the whole rest to one neighbour.
         """
-        z = self.transform(demo)
+        demo = self._checked(demo)
+        work, n = self._working(demo), len(demo)
         if self.events_ is not None and self.topology == "left-right":
-            cuts = self.events_.apply(demo)
+            cuts = self.events_.apply(work)
             if len(cuts) + 1 == self.n_states_:
-                edges = np.array([0, *cuts, len(z)])
-                return (np.searchsorted(edges, np.arange(len(z)), side="right") - 1).astype(
-                    np.int64
-                )
-        return self.model_.decode(z)[1].astype(np.int64)
+                edges = np.array([0, *cuts, len(work)])
+                labels = np.searchsorted(edges, np.arange(len(work)), side="right") - 1
+                return upsample(labels.astype(np.int64), self.stride_, n)
+        labels = self.model_.decode(self._transform_working(work))[1].astype(np.int64)
+        return upsample(labels, self.stride_, n)
 
     def boundaries(self, demo: np.ndarray) -> list[int]:
         """Indices at which a new segment starts (0 excluded)."""
@@ -572,5 +604,14 @@ class HMMSegmenter(BaseEstimator):
     def score(self, X, y=None, *, lengths: Sequence[int] | None = None) -> float:
         """Mean log-likelihood per step of demonstrations under the fitted model."""
         seqs = _as_sequences(X, lengths)
-        Z = [self.transform(s) for s in seqs]
+        self._check_fitted()
+        Z = [self._transform_working(self._working(s)) for s in seqs]
         return float(sum(self.model_.score(z) for z in Z) / sum(len(z) for z in Z))
+
+
+def _finite(model: MaskedGaussianHMM) -> bool:
+    return bool(
+        np.all(np.isfinite(model.transmat_))
+        and np.all(np.isfinite(model.means_))
+        and np.all(np.isfinite(model.startprob_))
+    )

@@ -1,0 +1,118 @@
+"""The segmenter on recordings it was not built on: where it works and where it fails.
+
+Scores :class:`~agents.imitation.HMMSegmenter` (defaults, ``position_dims`` from
+each generator) on the held-out generators of ``benchmarks/heldout/`` -- six
+tasks per set from other "labs" (10 Hz to 1 kHz, m/mm/cm/rad/deg/pixels, 2-D to
+7 joints, bell, trapezoidal, asymmetric and constant-speed profiles, marker
+swaps, dropouts, quantisation, drift), written by engineers who did not read
+the segmenter -- and, beside them, our own generators
+(:mod:`agents.imitation.synthetic`). Set A was used while fixing the
+segmenter; set B was scored only afterwards (see the files' headers).
+
+Per task and seed: boundary F1 (tolerance: each generator's, about 100 ms)
+told the true number of phases and choosing it, the number chosen, and fit
+time; beside it the baseline told the count: ruptures' ``KernelCPD`` (linear
+kernel, exact L2 segmentation) on the same hand-made features as
+``benchmarks/imitation.py``, or, without ruptures, equal time slices.
+
+    python benchmarks/segmentation_heldout.py                  # sets A and B, seeds 0 1
+    python benchmarks/segmentation_heldout.py --sets B --seeds 0 1 2 --demos 20
+    python benchmarks/segmentation_heldout.py --sets own A     # with our own generators
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+import warnings
+from collections.abc import Iterator
+
+import numpy as np
+from heldout import recordings_a, recordings_b
+
+from agents.imitation.metrics import boundary_f1, phase_boundaries
+from agents.imitation.segmentation import HMMSegmenter
+from agents.imitation.synthetic import GENERATORS, baseline_features, make_set
+
+SETS = {"A": recordings_a.GENERATORS, "B": recordings_b.GENERATORS}
+
+
+def cases(which: str, seeds: list[int], n_demos: int) -> Iterator[tuple]:
+    """``(task, seed, demos, phases, position_dims, tol)`` of one set."""
+    for seed in seeds:
+        if which == "own":
+            for name in GENERATORS:
+                ds = make_set(name, n_demos, seed)
+                yield name, seed, ds.demos, ds.phases, list(ds.position_dims), ds.tolerance()
+        else:
+            for name, make in SETS[which].items():
+                demos, phases, meta = make(n_demos, seed)
+                yield name, seed, demos, phases, list(meta["position_dims"]), int(meta["tol"])
+
+
+def f1(pred: list[list[int]], phases: list[np.ndarray], tol: int) -> float:
+    return boundary_f1(pred, [phase_boundaries(p) for p in phases], tol=tol).f1
+
+
+def baseline(demos, phases, pos, tol) -> tuple[str, float]:
+    k = len(np.unique(phases[0]))
+    try:
+        import ruptures as rpt
+    except ImportError:
+        pred = [np.linspace(0, len(d), k + 1).astype(int)[1:-1].tolist() for d in demos]
+        return "slices", f1(pred, phases, tol)
+    pred = [
+        rpt.KernelCPD(kernel="linear", min_size=2)
+        .fit(baseline_features(d, tuple(pos)))
+        .predict(n_bkps=k - 1)[:-1]
+        for d in demos
+    ]
+    return "ruptures", f1(pred, phases, tol)
+
+
+def score(demos, phases, pos, tol, n_states) -> tuple[int, float, float]:
+    """``(states, F1, seconds)`` of one fit; a fit that raises scores 0 with -1 states."""
+    t = time.perf_counter()
+    try:
+        seg = HMMSegmenter(n_states=n_states, random_state=0, position_dims=pos).fit(demos)
+        pred = [seg.boundaries(d) for d in demos]
+    except Exception as exc:  # noqa: BLE001 -- a failure is a figure of this benchmark
+        print(f"    fit failed: {type(exc).__name__}: {exc}")
+        return -1, 0.0, time.perf_counter() - t
+    return seg.n_states_, f1(pred, phases, tol), time.perf_counter() - t
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sets", nargs="+", default=["A", "B"], choices=["own", *SETS])
+    p.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
+    p.add_argument("--demos", type=int, default=10, help="demonstrations per fit (default 10)")
+    args = p.parse_args(argv)
+    logging.getLogger("hmmlearn").setLevel(logging.ERROR)
+    warnings.filterwarnings("ignore")
+    print(f"{'set':4s} {'task':22s} seed  K | told  | chose  F1   | baseline told   | fit s")
+    for which in args.sets:
+        rows = []
+        for name, seed, demos, phases, pos, tol in cases(which, args.seeds, args.demos):
+            k = len(np.unique(phases[0]))
+            _, told, _ = score(demos, phases, pos, tol, k)
+            chose, free, secs = score(demos, phases, pos, tol, None)
+            how, base = baseline(demos, phases, pos, tol)
+            rows.append((told, free, chose == k, base))
+            flag = "" if min(told, free) >= 0.9 else "   <- fails" if free < 0.5 else "   <- weak"
+            print(
+                f"{which:4s} {name:22s} {seed:4d} {k:2d} | {told:.2f}  | {chose:3d}  {free:.2f} |"
+                f" {how:8s} {base:.2f} | {secs:5.1f}{flag}",
+                flush=True,
+            )
+        a = np.array(rows, dtype=float)
+        print(
+            f"{which:4s} mean F1 told {a[:, 0].mean():.3f} (baseline {a[:, 3].mean():.3f}), "
+            f"choosing {a[:, 1].mean():.3f}; right count {int(a[:, 2].sum())}/{len(a)}; "
+            f"told >= baseline on {int((a[:, 0] >= a[:, 3]).sum())}/{len(a)}\n"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,159 @@
+"""HMMSegmenter on recordings from generators written apart from it (benchmarks/heldout/).
+
+Set A was used while the segmenter was fixed; set B was scored only afterwards.
+Before the fixes, 5 of the 24 fits (seeds 0, 1) raised ``transmat_ rows must
+sum to 1`` and the 500 Hz pouring took minutes; mean F1 told the count was
+0.35 (A) and 0.40 (B). The floors below hold what is measured now (seed 0,
+10 demonstrations): most of these tasks are still segmented badly -- see
+docs/demonstrations.md, "Recordings it was not built on" -- and
+``python benchmarks/segmentation_heldout.py`` prints every figure.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.imitation.decimate import WORKING_LENGTH, decimate, stride_for, upsample
+from agents.imitation.event_rules import merge_oscillations
+from agents.imitation.metrics import boundary_f1, phase_boundaries
+from agents.imitation.segmentation import HMMSegmenter
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+from heldout import recordings_a, recordings_b  # noqa: E402
+
+logging.getLogger("hmmlearn").setLevel(logging.ERROR)
+
+SETS = {"A": recordings_a.GENERATORS, "B": recordings_b.GENERATORS}
+CASES = [(s, name) for s, gens in SETS.items() for name in gens]
+# mean F1 told the count over the six tasks of a set, seed 0 (measured 0.512 and 0.617)
+TOLD_FLOOR = {"A": 0.45, "B": 0.55}
+
+
+@functools.cache
+def _data(set_name: str, task: str):
+    return SETS[set_name][task](10, 0)
+
+
+@functools.cache
+def _fit(set_name: str, task: str, told: bool) -> tuple[HMMSegmenter, float]:
+    demos, phases, meta = _data(set_name, task)
+    k = len(np.unique(phases[0]))
+    seg = HMMSegmenter(
+        n_states=k if told else None, random_state=0, position_dims=meta["position_dims"]
+    ).fit(demos)
+    pred = [seg.boundaries(d) for d in demos]
+    f1 = boundary_f1(pred, [phase_boundaries(p) for p in phases], tol=int(meta["tol"])).f1
+    print(f"{set_name} {task}: {'told' if told else 'chose'} {seg.n_states_}, F1 {f1:.2f}")
+    return seg, f1
+
+
+@pytest.mark.parametrize(("set_name", "task"), CASES)
+def test_every_heldout_recording_is_segmented_into_ordered_phases(set_name, task):
+    demos, _, _ = _data(set_name, task)
+    seg, _ = _fit(set_name, task, told=False)
+    assert 1 <= seg.n_states_ <= seg.max_states
+    assert np.all(np.isfinite(seg.transmat_))
+    for d in demos[:3]:
+        labels = seg.predict(d)
+        assert labels.shape == (len(d),)
+        assert labels.min() >= 0 and labels.max() < seg.n_states_
+        assert np.all(np.diff(labels) >= 0)  # left-right: phases in order
+
+
+@pytest.mark.parametrize("set_name", sorted(SETS))
+def test_told_the_count_holds_what_is_measured(set_name):
+    f1 = np.mean([_fit(set_name, task, told=True)[1] for task in SETS[set_name]])
+    print(f"set {set_name}: mean F1 told the count {f1:.3f}")
+    assert f1 >= TOLD_FLOOR[set_name]
+
+
+def test_an_outlier_that_underflowed_the_scaled_pass_is_fitted_in_log_space():
+    # the IMU suit's torque spikes: hmmlearn's scaled forward pass divided 0 by 0 here
+    seg, f1 = _fit("A", "screwing_suit", told=True)
+    assert seg.n_states_ == 4 and np.all(np.isfinite(seg.model_.means_))
+    assert f1 > 0.2
+
+
+def test_long_recordings_are_worked_at_a_lower_rate_with_labels_for_every_sample():
+    demos, phases, meta = _data("A", "pouring_arm")  # 500 Hz, 4,000-7,500 samples each
+    seg, f1 = _fit("A", "pouring_arm", told=True)
+    q = seg.stride_
+    assert q == stride_for([len(d) for d in demos]) > 1
+    # the same as fitting the block-averaged recordings and repeating each label q times
+    coarse = [decimate(d, q, seg.discrete_cols_) for d in demos]
+    again = HMMSegmenter(
+        n_states=seg.n_states_, random_state=0, position_dims=meta["position_dims"]
+    )
+    again.fit(coarse)
+    assert again.stride_ == 1
+    for d, c in zip(demos[:3], coarse[:3], strict=True):
+        labels = seg.predict(d)
+        assert labels.shape == (len(d),)
+        assert labels.tolist() == upsample(again.predict(c), q, len(d)).tolist()
+    assert f1 > 0.3  # was a ValueError (scaled pass underflow) after minutes of EM
+
+
+def test_decimation_keeps_flags_discrete_and_maps_back():
+    demo = np.column_stack([np.arange(10.0), [0, 0, 0, 1, 1, 1, 1, 0, 0, 0]])
+    out = decimate(demo, 3, np.array([False, True]))
+    assert out[:, 0].tolist() == [1.0, 4.0, 7.0, 9.0]  # block means; the last block is short
+    assert set(out[:, 1].tolist()) <= {0.0, 1.0}
+    assert upsample(np.array([0, 1, 2, 3]), 3, 10).tolist() == [0, 0, 0, 1, 1, 1, 2, 2, 2, 3]
+    assert stride_for([WORKING_LENGTH * 2 - 1]) == 1 and stride_for([WORKING_LENGTH * 5]) == 5
+
+
+def _wipe(n_demos: int, seed: int, hz: float = 50.0):
+    """Approach, 3-5 back-and-forth strokes (one phase), leave."""
+    rng = np.random.default_rng(seed)
+    demos, phases = [], []
+    for _ in range(n_demos):
+        a = rng.uniform(-0.3, 0.3, 2)
+        b = a + rng.uniform(0.2, 0.4, 2)
+        s = np.linspace(0, 1, int(hz * rng.uniform(0.8, 1.2)))[:, None]
+        reach = a + (10 * s**3 - 15 * s**4 + 6 * s**5) * (b - a)
+        period = rng.uniform(0.5, 0.8)
+        t = np.arange(int(hz * period * rng.integers(3, 6))) / hz
+        wipe = b + np.column_stack([0.1 * np.sin(2 * np.pi * t / period), 0 * t])
+        leave = wipe[-1] + (10 * s**3 - 15 * s**4 + 6 * s**5) * (a - wipe[-1])
+        x = np.vstack([reach, wipe, leave]) + rng.normal(0, 0.002, (len(s) * 2 + len(t), 2))
+        demos.append(x)
+        phases.append(np.repeat([0, 1, 2], [len(s), len(t), len(s)]))
+    return demos, phases
+
+
+def test_back_and_forth_strokes_are_one_phase():
+    demos, phases = _wipe(10, 0)
+    seg = HMMSegmenter(random_state=0, position_dims=[0, 1]).fit(demos)
+    assert seg.n_states_ == 3  # 11 before the oscillation rule: every stroke a phase
+    pred = [seg.boundaries(d) for d in demos]
+    assert boundary_f1(pred, [phase_boundaries(p) for p in phases], tol=3).f1 >= 0.9
+
+
+def _ramps(xs: list[float], n: int = 5) -> tuple[np.ndarray, list[list]]:
+    """Positions going x0 -> x1 -> ..., ``n`` samples per leg, and one movement per leg."""
+    pos = np.concatenate([np.linspace(a, b, n) for a, b in zip(xs[:-1], xs[1:], strict=True)])
+    return pos[:, None], [[i * n, i * n + n, "move"] for i in range(len(xs) - 1)]
+
+
+def test_merge_oscillations_needs_three_reversals_of_similar_strokes():
+    pos, units = _ramps([0.0, 1.0, 0.0, 1.0, 0.0, 3.0])  # +1 -1 +1 -1, then a long +3
+    assert merge_oscillations(units, pos) == [[0, 20, "move"], [20, 25, "move"]]
+    pos, units = _ramps([0.0, 0.5, -0.5, 0.5, -0.5, 0.0])  # half strokes at both ends
+    assert merge_oscillations(units, pos) == [[0, 25, "move"]]
+    pos, units = _ramps([0.0, 1.0, 0.0])  # reach and come back: two movements
+    assert merge_oscillations(units, pos) == units
+    pos, units = _ramps([0.0, 1.0, 0.0, 1.0, 0.0])
+    units[2][2] = "rest"  # a rest in between: not one motion
+    assert merge_oscillations(units, pos) == units
+
+
+def test_the_events_count_stays_within_max_states():
+    demos, _, meta = _data("B", "stack_two_blocks")
+    seg = HMMSegmenter(random_state=0, position_dims=meta["position_dims"], max_states=6)
+    assert seg.fit(demos).n_states_ <= 6
