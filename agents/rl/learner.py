@@ -31,6 +31,7 @@ from agents.rl.cues import (
     skill_distribution,
 )
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
+from agents.rl.fast_episode import play_tabular_episode
 from agents.rl.feedback import FeedbackStrategy, make_strategy
 from agents.rl.state_keys import state_key
 from agents.rl.td import ConstantAlphaMC, TD0Prediction, TDControl
@@ -279,6 +280,10 @@ class TabularLearner(Learner):
         self._ep["demonstrated_steps"] += float(int(observation.get("demonstrated", 0)) == 1)
         self._state = s2
 
+    def run_episode(self, episode: Any) -> bool:
+        """A tutor-free classic episode at once (:mod:`agents.rl.fast_episode`)."""
+        return play_tabular_episode(self, episode)
+
     def _td_step(
         self, s: Hashable, a: int, r: float, s2: Hashable, terminated: bool, truncated: bool
     ) -> None:
@@ -373,6 +378,22 @@ class TDPredictionLearner(Learner):
 
     def act(self, observation: dict[str, Any]) -> int:
         return int(self.rng.integers(self.n_actions))
+
+    def run_episode(self, episode: Any) -> bool:
+        """A tutor-free classic episode at once: :meth:`act`'s draw and :meth:`observe`'s
+        update on the state index (unless a subclass changed either)."""
+        cls = type(self)
+        plain = cls.act is TDPredictionLearner.act and cls.observe is TDPredictionLearner.observe
+        if not plain or self._state != episode.state:
+            return False
+        rng, n, update = self.rng, self.n_actions, self.predictor.update
+        s = episode.state
+        while True:
+            s2, r, terminated, truncated = episode.step(int(rng.integers(n)))
+            update(s, r, s2, terminated)
+            s = self._state = s2
+            if terminated or truncated:
+                return True
 
     def observe(
         self,

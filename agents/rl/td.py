@@ -20,6 +20,7 @@ from typing import Literal
 
 import numpy as np
 
+from agents.rl.exact import np_max
 from agents.rl.tables import ActionValueTable, StateValueTable
 
 __all__ = ["METHODS", "ConstantAlphaMC", "TD0Prediction", "TDControl"]
@@ -76,17 +77,17 @@ class TDControl:
         """
         if terminal:
             return float(reward)
-        row = self.q.row(next_state)
+        vals = self.q.values(next_state)
         if self.method == "q_learning":
-            boot = row.max()
+            boot = np_max(vals)
         elif self.method == "sarsa" and next_action is not None:
-            boot = row[next_action]
+            boot = vals[next_action]
         elif self.method == "sarsa" and next_probs is None:
             raise ValueError("sarsa needs the next executed action (next_action)")
         else:  # expected Sarsa, or Sarsa without a next action (an episode cut short)
             if next_probs is None:
                 raise ValueError("expected_sarsa needs the policy at the next state (next_probs)")
-            boot = float(np.dot(next_probs, row))
+            boot = float(np.dot(next_probs, np.array(vals)))
         return float(reward) + self.gamma * float(boot)
 
     def update(

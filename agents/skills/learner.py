@@ -38,7 +38,9 @@ from agents.rl.cues import ReferentPosterior
 from agents.rl.exploration import DecaySchedule, epsilon_greedy_probs, sample, softmax_probs
 from agents.rl.learner import executed_action
 from agents.skills.asking import Asker, silence_value
+from agents.skills.calibration import IntensityCalibration
 from agents.skills.grounding import Grounding
+from agents.skills.hindsight import Hindsight
 from agents.skills.imitation import DemoLearning
 from agents.skills.library import DemoStep, Skill
 from agents.skills.navigation import MOVES, WallMap
@@ -61,6 +63,7 @@ from agents.skills.values import (
     walk_key,
 )
 from hri.learner_api import Learner, demo_features
+from hri.scenes.robot_signals import ASK_JUDGE
 
 __all__ = ["Option", "SkillLearner"]
 
@@ -133,6 +136,7 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self.segmenter_ = None
         self.segment_counts_: dict[str, int] = {}
         self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
+        self._asked_credit = credit_weights("point", 1)  # an answer judges the step before
         self.history = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
         cues = None
@@ -141,10 +145,22 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             cues = ReferentPosterior(n_ref, p.point_noise, p.gaze_noise, p.cue_decay, dim=dim)
         self.grounding_ = Grounding(n_ref, cues, p.cue_weight, p.cue_scale)
         n_tutors = int(observation_space["feedback"].shape[0]) if "feedback" in keys else 0
+        #: the robot's judgement of its own moves once a trip is over (for trust)
+        self.hindsight_ = Hindsight() if p.trust and n_tutors else None
         self.trust_ = (
-            TutorTrust(n_tutors, p.consistency, p.trust_min_pairs, p.trust_min_cue)
+            TutorTrust(
+                n_tutors,
+                p.consistency,
+                p.trust_min_pairs,
+                p.trust_min_cue,
+                lag=p.feedback_lag,
+                hindsight=self.hindsight_,
+            )
             if p.trust and n_tutors
             else None
+        )
+        self.calibration_ = (
+            IntensityCalibration(p.consistency) if p.feedback_intensity == "calibrated" else None
         )
         self._log_odds = float(np.log(p.consistency / (1.0 - p.consistency)))
         self.episode_ = -1
@@ -262,6 +278,8 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         if self.params.look and opt is not None and opt.referent is not None:
             self._look = opt.referent.index + 1
         out = {"move": move, "look": self._look, "ask": self._ask}
+        if self._ask == ASK_JUDGE:  # the answer, next step, is about this step's action
+            self._judged_step = int(self._ep["steps"])
         self._ask = 0
         return out
 
@@ -326,6 +344,7 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self._run: Running | None = None
         self._proposed: int | None = None
         self._ask, self._look = 0, 0
+        self._judged_step = -2
         self.asker_.start_episode()
         self._demo_steps: list[DemoStep] = []
         self._feats = [demo_features(observation)]
@@ -390,14 +409,21 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         if self._run is not None and not demonstrated:
             cued = self.grounding_.cued()
             self._run.cued = cued if cued is not None else self._run.cued
+        if self.hindsight_ is not None:  # the move, to be judged once its trip is
+            after = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
+            self.hindsight_.see_move(None if demonstrated else before[2], after)
         if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
-            if self.trust_ is not None:  # whose labels and cues led here, and did it pay?
-                here = [r.index for r in before[1] if r.cell == before[2]]
+            if self.hindsight_ is not None:  # where did this trip lead, and did it pay?
                 held = symbolic_held(observation)
                 took = next((r.index for r in self._refs if r.key == held), None) if held else None
-                self.trust_.trip_ended(float(reward) > 0.5, here, took)
+                verdicts = self.hindsight_.trip_ended(
+                    float(reward) > 0.5, took, self.walls_.distances(before[2])
+                )
+                if self.trust_ is not None:  # whose labels and cues led here
+                    here = [r.index for r in before[1] if r.cell == before[2]]
+                    self.trust_.trip_ended(verdicts, here, took)
         self._perceive(observation)
         self.walls_.observe(before[2], a, self._cell)
         r = float(reward)
@@ -442,20 +468,31 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         heard = [(i, float(h)) for i, h in enumerate(labels) if h != 0.0]
         if self.trust_ is not None:
             self.trust_.see_labels(heard)
+        if self.calibration_ is not None:
+            self.calibration_.see_labels(heard)
+        # the answer to "was that right?" judges the action asked about, one step back
+        answer = self._judged_step == self._ep["steps"] - 1 and self.params.ask_credit == "asked"
+        credit = (
+            self._asked_credit if answer and len(self._asked_credit) <= len(self.credit_) else None
+        )
         for tutor, h in heard:
             self._ep["feedback_received"] += 1
             weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
-            self._credit_feedback(float(np.clip(h, -1.0, 1.0)) * weight, cue_evidence=True)
+            value = float(np.clip(h, -1.0, 1.0))
+            if self.calibration_ is not None:  # what a label of this intensity is worth
+                value = float(np.sign(h)) * self.calibration_.weight(tutor, h)
+            self._credit_feedback(value * weight, cue_evidence=True, credit=credit)
         if not heard and self._silence and not demonstrated_step(observation):
             self._credit_feedback(
                 self._silence, cue_evidence=False
             )  # silence, as the model reads it
 
-    def _credit_feedback(self, sign: float, cue_evidence: bool) -> None:
+    def _credit_feedback(self, sign: float, cue_evidence: bool, credit=None) -> None:
         """One label of value ``sign`` (its intensity and tutor weight included) on the options
-        running at the credited steps."""
+        running at the credited steps (``credit``: weights over lags, the learner's own if None)."""
         p = self.params
-        for entry, _, w in self.history.credited(self.credit_):
+        weights = self.credit_ if credit is None else credit
+        for entry, _, w in self.history.credited(weights):
             if entry is None:
                 continue
             state, okey, referent = entry
@@ -473,6 +510,10 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             self._finish()
         if self.trust_ is not None:
             self.trust_.episode_ended()
+        if self.calibration_ is not None:
+            self.calibration_.episode_ended()
+        if self.hindsight_ is not None:  # after trust has read it
+            self.hindsight_.episode_ended()
         if self._demo_steps:
             self._recognise_task(self._demo_steps)
             self.demos_.append(self._demo_steps)

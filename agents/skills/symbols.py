@@ -16,8 +16,7 @@ Positions are read from each observation only to act (navigation, cues).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -27,9 +26,11 @@ __all__ = ["Referent", "SymbolicState", "grid_referents", "held_key", "symbolic_
 SymbolicState = tuple
 
 
-@dataclass(frozen=True)
-class Referent:
-    """One thing the robot can see, in the scene's referent order (objects, then places)."""
+class Referent(NamedTuple):
+    """One thing the robot can see, in the scene's referent order (objects, then places).
+
+    Immutable and hashed by its fields, as a frozen dataclass would be, but built about
+    four times faster: a learner builds one per object and place of every new view."""
 
     key: tuple  # ("object", colour, shape) | ("place", k)
     kind: str  # "object" | "place"
@@ -43,8 +44,8 @@ def _object_key(row: np.ndarray) -> tuple:
 
 def grid_referents(obs: Mapping[str, Any]) -> list[Referent]:
     """Every object and place of a grid observation, objects first (the scene's referent order)."""
-    objects = np.asarray(obs["objects"])
-    places = np.asarray(obs["places"])
+    objects = np.asarray(obs["objects"]).tolist()  # floats, exact: int() and > read the same
+    places = np.asarray(obs["places"]).tolist()
     out = []
     for i, row in enumerate(objects):
         visible = row[2] > 0.5

@@ -113,11 +113,13 @@ def synthetic(trust: TutorTrust, c, steps=1500, rate=0.3, seed=0, outcome_accura
             for i, ci in enumerate(c)
             if rng.random() < rate
         ]
+        trust.hindsight.see_move(None, None)  # a step without a move to judge in hindsight
         trust.see_labels(heard)
         right = (truth > 0) == (rng.random() < outcome_accuracy)
         trust._run_labels = heard  # one trip per action, judged by an imperfect outcome
         trust._judge(([*heard], [None] * trust.n, [], None), right)
         trust._run_labels = []
+    trust.episode_ended()  # the steps' label patterns are counted at the end of an episode
     return trust
 
 
@@ -152,7 +154,7 @@ def test_rays_of_a_tutor_whose_cues_named_the_wrong_referent_are_dropped():
     for _ in range(5):
         trust.filter_rays(positions, known, rays, None)
         trust._trips.append(([], list(trust._cued), [0], 0))
-        trust.trip_ended(True, [0], None)  # delivered referent 0: picked, then paid
+        trust.trip_ended([True, True], [0], None)  # delivered referent 0: picked, then paid
     r = trust.cue_reliability()
     print("cue reliability", r, "noise", trust.cue_noise())
     assert r[0] > 0.8 and r[1] < 0.2 and trust.cue_noise()[0] == pytest.approx(0.0, abs=1e-6)
@@ -177,4 +179,26 @@ def test_trust_in_a_run_with_three_tutors_estimates_their_consistency():
     last = run_scenario(type(sc).model_validate(d), 0).rows[-1]
     c = [last[f"trust_c_{i}"] for i in range(3)]
     print("estimated C after 50 episodes", c)
-    assert c[0] > 0.75 and 0.45 < c[1] < 0.8 and c[2] < 0.35
+    np.testing.assert_allclose(c, (0.95, 0.6, 0.2), atol=0.1)
+
+
+def test_an_answered_judgement_is_credited_to_the_step_asked_about():
+    """The tutor answers "was that right?" on the next step: the label lands on the action
+    the robot asked about (lag 1), not spread over the credit window (lags 2-4 here)."""
+    learner = SkillLearner(ask_credit="asked", feedback_lag=3, credit="uniform")
+    learner.credit_ = np.array([0.0, 0.0, 1 / 3, 1 / 3, 1 / 3])
+    learner._asked_credit = np.array([0.0, 1.0])
+    seen = []
+    learner._credit_feedback = lambda sign, cue_evidence, credit=None: seen.append(credit)
+    learner.trust_ = learner.calibration_ = None
+    learner._silence = 0.0
+    learner._ep = {"steps": 5.0, "feedback_received": 0.0}
+    learner._judged_step = 4  # asked with the action of step 4; this is step 5's observation
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    learner._judged_step = 2  # an unprompted label: the learner's own window
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    assert seen[0].tolist() == [0.0, 1.0] and seen[1] is None
+    learner.params = learner.params.model_copy(update={"ask_credit": "window"})
+    learner._judged_step = 4
+    learner._learn_from_feedback({"feedback": np.array([1.0]), "demonstrated": 0})
+    assert seen[2] is None

@@ -23,6 +23,7 @@ from gymnasium import spaces
 from pydantic import Field
 
 from hri.scenes.base import Oracle, SceneOptions, SocialScene
+from hri.scenes.classic.episode_model import TabularEpisode
 from hri.scenes.classic.mdp import (
     Outcome,
     TransitionModel,
@@ -38,6 +39,19 @@ TUTOR_Y = -0.6
 #: (d_row, d_col) of the four compass moves, in the action order of every classic scene
 UP, RIGHT, DOWN, LEFT = range(4)
 COMPASS = ((-1, 0), (0, 1), (1, 0), (0, -1))
+
+
+#: the hooks a TabularEpisode reproduces from the transition model
+_EPISODE_HOOKS = (
+    "_make_world",
+    "_decode_robot_action",
+    "_robot_act",
+    "_demonstrate",
+    "_after_step",
+    "_task_done",
+    "_task_success",
+    "_robot_world_obs",
+)
 
 
 class TabularOptions(SceneOptions):
@@ -125,7 +139,7 @@ class TabularScene(SocialScene):
                         key = (int(s_next), float(reward))
                         merged[key] = merged.get(key, 0.0) + float(prob)
                 total = sum(merged.values())
-                if not np.isclose(total, 1.0):
+                if not abs(total - 1.0) <= 1e-8 + 1e-5:  # np.isclose(total, 1.0), without its cost
                     raise AssertionError(f"state {s} action {a}: probabilities sum to {total}")
                 P[s][a] = [(p, sn, r, bool(self.terminal[sn])) for (sn, r), p in merged.items()]
         return P
@@ -183,6 +197,15 @@ class TabularScene(SocialScene):
         self._ended = done
         self._succeeded = done and s_next in self.success_states
         return reward
+
+    def episode_model(self) -> TabularEpisode | None:
+        """This episode as a :class:`~hri.scenes.classic.episode_model.TabularEpisode`; None
+        for a subclass that changes a step or what the robot observes (the aliased short
+        corridor shows every state as 0), which the model would not reproduce."""
+        cls = type(self)
+        if any(getattr(cls, h) is not getattr(TabularScene, h) for h in _EPISODE_HOOKS):
+            return None
+        return TabularEpisode(self)
 
     def _task_done(self) -> bool:
         return self._ended
