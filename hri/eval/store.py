@@ -96,8 +96,9 @@ CREATE TABLE IF NOT EXISTS episodes (
 );
 """
 
-#: an episode column: an identifier, or a learner statistic such as ``V[3]`` (always quoted in SQL)
-_COLUMN_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\[\]-]{0,99}$")
+#: an episode column: any name a learner gives a statistic (``V[3]``, ``success rate (%)``), at most
+#: 100 printable characters; always quoted in SQL (``_quote``), so no name can break a statement
+_COLUMN_RE = re.compile(r"^[^\x00-\x1f\x7f]{1,100}$")
 #: what an existing database must have to be opened as a study store
 _REQUIRED = {
     "study": {"name", "spec_path", "spec_text", "spec_json", "spec_hash", "created"},
@@ -320,8 +321,12 @@ class Store:
             for row in rows:
                 for key in row:
                     if key not in named:
-                        if not _COLUMN_RE.match(key):
-                            raise ValueError(f"episode column {key!r} is not an identifier")
+                        if not isinstance(key, str) or not _COLUMN_RE.match(key):
+                            raise ScenarioError(
+                                f"run {run_id}: the episode column {key!r} cannot be stored: "
+                                "expected a name of 1 to 100 printable characters (a learner's "
+                                "stats() key)"
+                            )
                         if key not in columns:
                             conn.execute(f"ALTER TABLE episodes ADD COLUMN {_quote(key)}")
                             columns.append(key)
