@@ -76,20 +76,19 @@ from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
-from hmmlearn.hmm import GaussianHMM
 from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 
-from agents.imitation._hmm import MaskedGaussianHMM, expected_durations, project_transitions
+from agents.imitation._hmm import expected_durations
 from agents.imitation.adaptive import AdaptiveFeatures, on_lattice
+from agents.imitation.decimate import decimate, stride_for, upsample
 from agents.imitation.events import event_phases
 from agents.imitation.features import (
     FeatureKind,
-    change_point_order,
     derive_features,
     feature_kinds,
-    initial_cuts,
 )
+from agents.imitation.hmm_fit import LeftRightEM
 
 __all__ = ["HMMSegmenter", "derive_features", "feature_kinds"]
 
@@ -138,7 +137,7 @@ def _as_sequences(X, lengths) -> list[np.ndarray]:
     return seqs
 
 
-class HMMSegmenter(BaseEstimator):
+class HMMSegmenter(LeftRightEM, BaseEstimator):
     """Segment demonstrations into aligned skills with a left-right Gaussian HMM.
 
     Parameters
@@ -298,12 +297,23 @@ class HMMSegmenter(BaseEstimator):
 
     def transform(self, demo: np.ndarray) -> np.ndarray:
         """``(n_steps, n_derived)`` standardised features of one demonstration."""
+        demo = self._checked(demo)
+        return upsample(self._transform_working(self._working(demo)), self.stride_, len(demo))
+
+    def _checked(self, demo) -> np.ndarray:
         self._check_fitted()
         demo = np.asarray(demo, dtype=float)
         if demo.ndim != 2 or demo.shape[1] != self.n_features_in_:
             raise ValueError(
                 f"expected a demonstration of shape (n_steps, {self.n_features_in_}), got {demo.shape}"
             )
+        return demo
+
+    def _working(self, demo: np.ndarray) -> np.ndarray:
+        """The demonstration at the working rate (see :mod:`~agents.imitation.decimate`)."""
+        return decimate(np.asarray(demo, dtype=float), self.stride_, self.discrete_cols_)
+
+    def _transform_working(self, demo: np.ndarray) -> np.ndarray:
         if self._auto():
             return self.features_.transform(demo)
         return (self._derive(demo) - self.feature_mean_) / self.feature_scale_
@@ -327,6 +337,12 @@ class HMMSegmenter(BaseEstimator):
         self.n_features_in_ = seqs[0].shape[1]
         self._check_demos(seqs)
         self.random_state_ = np.random.default_rng(self.random_state)
+        stacked = np.concatenate(seqs)
+        self.discrete_cols_ = np.array(
+            [len(np.unique(stacked[:, c])) <= 10 for c in range(stacked.shape[1])], dtype=bool
+        )
+        self.stride_ = stride_for([len(s) for s in seqs])
+        seqs = [self._working(s) for s in seqs]
         self.features_ = None
         if self.features == "auto" and not on_lattice(seqs, self._position_dims()):
             self.features_ = AdaptiveFeatures(
@@ -351,7 +367,8 @@ class HMMSegmenter(BaseEstimator):
         if self.n_states is not None:
             candidates = [self.n_states]
         elif self.events_ is not None and self.order == "events":
-            candidates = [int(np.clip(self.events_.n_phases, 1, shortest))]
+            # the events' count, within max_states like any other choice
+            candidates = [int(np.clip(self.events_.n_phases, 1, min(shortest, self.max_states)))]
         else:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
             # a model with more free parameters than data points is degenerate: not a candidate
@@ -412,127 +429,6 @@ class HMMSegmenter(BaseEstimator):
             dtype=float,
         )
 
-    def _mask(self, n: int) -> np.ndarray:
-        if self.topology == "ergodic":
-            return np.ones((n, n), dtype=bool)
-        return np.eye(n, dtype=bool) | np.eye(n, k=1, dtype=bool)
-
-    def _seeded(self, i: int, n: int) -> bool:
-        """Whether demonstration ``i``'s event boundaries seed an ``n``-state fit."""
-        return self.events_ is not None and int(self.events_.counts[i]) == n
-
-    def _seed_labels(self, i: int, length: int, n: int) -> np.ndarray:
-        edges = np.array([0, *self.events_.boundaries[i], length])
-        return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
-
-    def _starts(self) -> list[str]:
-        """How each EM run starts: ``init`` first, then random cuts up to ``n_init`` runs.
-
-        Measured on the outside-style sets (``agents.imitation.synthetic``):
-        also running equal slices and keeping the higher likelihood made the
-        told-count F1 worse on average (pick-and-place 0.98 -> 0.53, letters
-        0.75 -> 1.0): the likelihood optimum is not the true segmentation there.
-        """
-        return [self.init] + ["random"] * (self.n_init - 1)
-
-    def _initial_labels(self, z: np.ndarray, order: np.ndarray, n: int, how: str) -> np.ndarray:
-        """``(len(z),)`` initial state of each step of one standardised demonstration.
-
-        ``"change_points"`` cuts the demonstration at its ``n - 1`` strongest change points
-        (see :func:`~agents.imitation.features.change_point_order`), falling back to equal time slices
-        where there are too few; ``"slices"``: equal slices; ``"random"``: cuts at random times.
-        """
-        length = len(z)
-        if how == "slices":
-            cuts = np.round(np.linspace(0, length, n + 1)[1:-1]).astype(int)
-        elif how == "random":
-            inner = np.sort(self.random_state_.uniform(0, length, n - 1))
-            cuts = np.round(inner).astype(int)
-        else:
-            cuts = initial_cuts(order, length, n - 1)
-        edges = np.concatenate([[0], np.clip(cuts, 0, length), [length]])
-        return np.clip(np.searchsorted(edges, np.arange(length), side="right") - 1, 0, n - 1)
-
-    def _fit_n(self, Z: list[np.ndarray], n: int) -> MaskedGaussianHMM:
-        best = None
-        X = np.concatenate(Z)
-        lengths = [len(z) for z in Z]
-        d = X.shape[1]
-        mask = self._mask(n)
-        orders = [change_point_order(z, self.floor_) for z in Z]
-        for run, how in enumerate(self._starts()):
-            labels = np.concatenate(
-                [
-                    self._seed_labels(i, len(z), n)
-                    if run == 0 and self._seeded(i, n)
-                    else self._initial_labels(z, o, n, how)
-                    for i, (z, o) in enumerate(zip(Z, orders, strict=True))
-                ]
-            )
-            means = np.zeros((n, d))
-            var = np.ones((n, d))
-            for k in range(n):
-                rows = X[labels == k]
-                if len(rows):
-                    means[k] = rows.mean(axis=0)
-                    var[k] = rows.var(axis=0) if len(rows) > 1 else 1.0
-            var = np.maximum(var, self.floor_)
-            mean_len = float(np.mean(lengths))
-            stay = float(np.clip(1.0 - n / mean_len, 0.5, 0.99))
-            if self.topology == "left-right":
-                trans = stay * np.eye(n) + (1.0 - stay) * np.eye(n, k=1)
-                trans[-1, -1] = 1.0
-                start = np.eye(n)[0]
-                params = "tmc"
-            else:
-                off = (1.0 - stay) / max(n - 1, 1)
-                trans = (
-                    np.full((n, n), off) + np.eye(n) * (stay - off) if n > 1 else np.ones((1, 1))
-                )
-                start = np.full(n, 1.0 / n)
-                params = "stmc"
-            trans = project_transitions(trans, mask)
-            model = MaskedGaussianHMM(
-                n_components=n,
-                covariance_type=self.covariance_type,
-                n_iter=self.n_iter,
-                tol=self.tol,
-                init_params="",
-                implementation="scaling",
-                params=params,
-                random_state=int(self.random_state_.integers(2**31 - 1)),
-            )
-            model.mask = mask
-            model.floor = self.floor_
-            model.n_features = d
-            model.startprob_ = start
-            model.transmat_ = trans
-            model.means_ = means
-            if self.covariance_type == "diag":
-                model.covars_ = var
-            else:
-                model.covars_ = np.stack([np.diag(v) for v in var])
-            model.fit(X, lengths)
-            logprob = model.score(X, lengths)
-            if best is None or logprob > best[0]:
-                best = (logprob, model)
-        return best[1]
-
-    def _n_parameters(self, n: int, d: int) -> int:
-        trans = n - 1 if self.topology == "left-right" else n * (n - 1) + (n - 1)
-        cov = n * d if self.covariance_type == "diag" else n * d * (d + 1) // 2
-        return trans + n * d + cov
-
-    def _criterion(self, model: GaussianHMM, Z: list[np.ndarray]) -> float:
-        X = np.concatenate(Z)
-        lengths = [len(z) for z in Z]
-        k = self._n_parameters(model.n_components, X.shape[1])
-        if self.criterion == "bic":
-            fit = model.score(X, lengths)
-        else:
-            fit = sum(model.decode(z)[0] for z in Z)
-        return float(-2.0 * fit + k * np.log(len(X)))
-
     # -- using the fitted model -------------------------------------------------------
     def _check_fitted(self) -> None:
         if not hasattr(self, "model_"):
@@ -554,15 +450,16 @@ class HMMSegmenter(BaseEstimator):
         the middle of a rest (measured: pick-and-place F1 0.63 against 0.94 for
         the events), because it gives the whole rest to one neighbour.
         """
-        z = self.transform(demo)
+        demo = self._checked(demo)
+        work, n = self._working(demo), len(demo)
         if self.events_ is not None and self.topology == "left-right":
-            cuts = self.events_.apply(demo)
+            cuts = self.events_.apply(work)
             if len(cuts) + 1 == self.n_states_:
-                edges = np.array([0, *cuts, len(z)])
-                return (np.searchsorted(edges, np.arange(len(z)), side="right") - 1).astype(
-                    np.int64
-                )
-        return self.model_.decode(z)[1].astype(np.int64)
+                edges = np.array([0, *cuts, len(work)])
+                labels = np.searchsorted(edges, np.arange(len(work)), side="right") - 1
+                return upsample(labels.astype(np.int64), self.stride_, n)
+        labels = self.model_.decode(self._transform_working(work))[1].astype(np.int64)
+        return upsample(labels, self.stride_, n)
 
     def boundaries(self, demo: np.ndarray) -> list[int]:
         """Indices at which a new segment starts (0 excluded)."""
@@ -572,5 +469,6 @@ class HMMSegmenter(BaseEstimator):
     def score(self, X, y=None, *, lengths: Sequence[int] | None = None) -> float:
         """Mean log-likelihood per step of demonstrations under the fitted model."""
         seqs = _as_sequences(X, lengths)
-        Z = [self.transform(s) for s in seqs]
+        self._check_fitted()
+        Z = [self._transform_working(self._working(s)) for s in seqs]
         return float(sum(self.model_.score(z) for z in Z) / sum(len(z) for z in Z))
