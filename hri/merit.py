@@ -14,6 +14,10 @@ plot draws it and the study report tabulates it. Kinds:
 ``values``     learned values against a reference table: one ``[[metric.reference]]`` per
                value, each naming its ``column`` (``V[3]``); the figure is the largest
                absolute difference
+``episodes_by_step``  episodes completed within the first ``at_step`` time steps of
+               practice, counted from the ``steps`` column (the windy gridworld's "about
+               170 episodes in 8000 steps", Sutton & Barto Fig. 6.3); NaN if a run stopped
+               short of ``at_step``
 
 A ``[[metric.reference]]`` is a published value (``label``, ``value``, optional
 ``tolerance``): the run's figure (mean over seeds) is judged within it or not, and the
@@ -29,7 +33,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["KINDS", "Metric", "Reference", "evaluate", "run_figure"]
+__all__ = ["KINDS", "Metric", "Reference", "episodes_by_step", "evaluate", "run_figure"]
 
 #: kind -> (default column, default label, higher is better, default final window)
 KINDS: dict[str, tuple[str | None, str, bool, int]] = {
@@ -37,6 +41,7 @@ KINDS: dict[str, tuple[str | None, str, bool, int]] = {
     "return": ("return", "return per episode", True, 20),
     "rms_error": ("rms_error", "RMS error against the true values", False, 1),
     "values": (None, "learned values against the reference table", False, 1),
+    "episodes_by_step": ("steps", "episodes completed", True, 1),
 }
 
 
@@ -62,8 +67,11 @@ class Reference(_Strict):
 
 
 class Metric(_Strict):
-    kind: Literal["success", "return", "rms_error", "values"] = Field(
+    kind: Literal["success", "return", "rms_error", "values", "episodes_by_step"] = Field(
         "success", description="what the scenario is judged by"
+    )
+    at_step: int | None = Field(
+        None, ge=1, le=10**9, description="kind 'episodes_by_step': the time step counted up to"
     )
     column: str | None = Field(
         None, max_length=100, description="the episode column (default: the kind's)"
@@ -87,6 +95,8 @@ class Metric(_Strict):
                 raise ValueError("kind 'values' needs [[metric.reference]] entries with a column")
         elif any(r.column is not None for r in self.reference):
             raise ValueError("a reference's column is only for kind 'values'")
+        if (self.kind == "episodes_by_step") != (self.at_step is not None):
+            raise ValueError("at_step: expected it with kind 'episodes_by_step', and only then")
         return self
 
     @property
@@ -110,6 +120,8 @@ class Metric(_Strict):
         w = self.final_window
         if self.kind == "values":
             return "largest |learned - reference| over the table, after the last episode"
+        if self.kind == "episodes_by_step":
+            return f"{self.name} within the first {self.at_step} time steps of practice"
         where = "after the last episode" if w == 1 else f"mean over the last {w} practice episodes"
         return f"{self.name}, {where}"
 
@@ -137,9 +149,23 @@ def run_figure(metric: Metric, rows: list[dict[str, Any]]) -> dict[str, Any]:
         learned = {r.column: _num(last.get(r.column)) for r in metric.reference}
         diffs = [abs(learned[r.column] - r.value) for r in metric.reference]
         return {"figure": max(diffs) if diffs else math.nan, "values": learned}
+    if metric.kind == "episodes_by_step":
+        return {"figure": episodes_by_step(_practice(rows), metric.col, metric.at_step)}
     vals = np.array([_num(r.get(metric.col)) for r in tail], dtype=float)
     vals = vals[np.isfinite(vals)]
     return {"figure": float(vals.mean()) if vals.size else math.nan}
+
+
+def episodes_by_step(rows: list[dict[str, Any]], column: str, at_step: int) -> float:
+    """Episodes whose last step falls within the first ``at_step`` steps (``column`` holds each
+    episode's steps); NaN when the rows end before ``at_step`` or lack the column."""
+    steps = np.array([_num(r.get(column)) for r in rows], dtype=float)
+    if not steps.size or not np.isfinite(steps).all():
+        return math.nan
+    ends = np.cumsum(steps)
+    if ends[-1] < at_step:
+        return math.nan  # too few steps were run to count up to at_step
+    return float(np.sum(ends <= at_step))
 
 
 def _interval(x: np.ndarray, seed: int = 0) -> tuple[float, float, float]:

@@ -301,12 +301,17 @@ def plot_metric(
     ``success``: :func:`plot_learning_curve`. ``return`` and ``rms_error``: the column per
     episode (a trailing ``metric.smooth``-episode mean per run), the mean over runs with a
     95% bootstrap band, each reference as a dashed line with its tolerance band.
-    ``values``: learned against reference values, one per reference column."""
+    ``values``: learned against reference values, one per reference column.
+    ``episodes_by_step``: episodes completed against time steps (:mod:`hri.plot_steps`)."""
     if metric.kind == "success":
         return plot_learning_curve(rows, path, title, seed=seed)
     title = title or title_of(rows)
     if metric.kind == "values":
         return _plot_values(rows, metric, path, title, seed)
+    if metric.kind == "episodes_by_step":
+        from hri.plot_steps import plot_episodes_by_step
+
+        return plot_episodes_by_step(rows, metric, path, title, seed)
     x, eps, n_demo = by_run(rows, metric.col)
     n_runs, n_eps = x.shape
     with style():

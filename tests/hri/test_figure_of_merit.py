@@ -44,6 +44,19 @@ def test_run_figure_by_kind():
     assert math.isnan(run_figure(rms, [{"episode": 0, "kind": "practice"}])["figure"])
 
 
+def test_episodes_by_step_counts_the_episodes_done_within_the_first_steps():
+    metric = Metric(kind="episodes_by_step", at_step=200)
+    rows = rows_of("a", "steps", [100, 50, 50, 30])  # episodes end at steps 100, 150, 200, 230
+    assert run_figure(metric, rows)["figure"] == 3
+    assert run_figure(Metric(kind="episodes_by_step", at_step=199), rows)["figure"] == 2
+    # a run that stopped before at_step cannot be counted up to it
+    assert math.isnan(run_figure(Metric(kind="episodes_by_step", at_step=231), rows)["figure"])
+    # demonstration episodes are not practice
+    demo = rows_of("a", "steps", [500], kind="demo")
+    practice = [{**r, "episode": r["episode"] + 1} for r in rows]
+    assert run_figure(metric, demo + practice)["figure"] == 3
+
+
 def test_values_kind_is_the_largest_difference_to_the_table():
     metric = Metric(
         kind="values",
@@ -91,6 +104,9 @@ def test_evaluate_judges_references_on_the_mean_over_runs():
             "tolerance",
         ),
         ({"kind": "return", "ylim": [0, -1]}, "low < high"),
+        ({"kind": "episodes_by_step"}, "at_step: expected it with kind 'episodes_by_step'"),
+        ({"kind": "return", "at_step": 100}, "at_step: expected it with kind"),
+        ({"kind": "episodes_by_step", "at_step": 0}, "at_step"),
         ({"kind": "return", "windw": 3}, "windw"),
     ],
 )
@@ -167,6 +183,18 @@ def test_cliff_walking_online_return_matches_figure_6_4(tmp_path, capsys, name, 
         "S&amp;B Fig. 6.4: Sarsa, about: -25" in svg
         and "S&amp;B Fig. 6.4: Q-learning, about: -50" in svg
     )
+
+
+def test_windy_gridworld_counts_episodes_by_step_8000_as_figure_6_3(tmp_path, capsys):
+    out = tmp_path / "windy"
+    text = run_cli(capsys, str(CLASSIC / "windy_gridworld_sarsa.toml"), "--out", str(out))
+    m = json.loads((out / "summary.json").read_text())["metric"]
+    assert m["kind"] == "episodes_by_step" and 150 <= m["mean"] <= 170, m["mean"]  # 160 today
+    assert m["reference"][0]["value"] == 170 and m["reference"][0]["within"] is True
+    assert "episodes completed within the first 8000 time steps of practice" in m["how"]
+    assert "about 170 episodes in 8000 steps: 170 ± 20" in text and "-> within" in text
+    svg = (out / "learning_curve.svg").read_text()
+    assert "time steps of practice" in svg and "counted at step 8000" in svg
 
 
 def test_gridworld_values_against_the_cs188_table(tmp_path, capsys):
@@ -261,6 +289,8 @@ def test_every_shipped_scenario_reports_its_figure(path, tmp_path):
         "practice_episodes": 2,
     }
     data.setdefault("name", path.stem)
+    if data.get("metric", {}).get("kind") == "episodes_by_step":
+        data["metric"]["at_step"] = 1  # two episodes do not reach the file's count
     sc = scenario_from_dict(data, str(path))
     result = run_scenario(sc, 0)
     summary = summarise(result.rows, {"r": result.summary}, sc.metric)

@@ -122,13 +122,15 @@ def _panels(results: Results) -> list[tuple[str, str, list[Any]]]:
     for label, m in metrics.items():
         if m.kind in ("success", "values"):
             continue
-        refs = [(label, r) for r in m.reference]
+        # a count over time steps is drawn per episode as its column (steps), without the count
+        refs = [] if m.kind == "episodes_by_step" else [(label, r) for r in m.reference]
+        name = "steps per episode" if m.kind == "episodes_by_step" else m.name
         for i, (col, _, got) in enumerate(panels):
             if col == m.col:
-                panels[i] = (col, m.name if col != "success" else panels[i][1], got + refs)
+                panels[i] = (col, name if col != "success" else panels[i][1], got + refs)
                 break
         else:
-            panels.append((m.col, m.name, refs))
+            panels.append((m.col, name, refs))
     return panels
 
 
