@@ -3,8 +3,11 @@
 1. Cliff walking, tabular Q-learning (alpha 0.5, epsilon 0.1): a bare Gymnasium loop
    (``gymnasium.make("CliffWalking-v1")`` and a numpy Q table, 20 lines) against
    ``run_scenario`` on ``scenarios/classic/cliff_walking_q_learning.toml``. The two run
-   in alternating slices so that a load change on a shared machine hits both.
-   Target (issue 12): ratio >= 1.0; goal 2.0.
+   in alternating slices so that a load change on a shared machine hits both, after one
+   warm-up call each (imports are start-up, measured in 3.); the ratio is printed per wall
+   second and per CPU second (the latter moves less with other load). With no tutor in the
+   scene, ``run_scenario`` lets the tabular learner play each episode on the scene's state
+   machine (``Learner.run_episode``; the same rows). Target (issue 12): ratio >= 1.0; goal 2.0.
 2. The default scenario's full loop (scene, human-model tutor, combined learner):
    steps/s, beside the scene alone stepped with the same tutor and a random robot.
    Target: >= 20,000 steps/s; goal 50,000.
