@@ -60,6 +60,23 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("algorithm", ["td0", "mc"])
+def test_fast_path_gives_the_rows_of_the_stepped_loop_for_td_prediction(algorithm, monkeypatch):
+    sc = scenario_from_dict(
+        {
+            "name": "walk",
+            "scene": {"id": "classic/random-walk-v0"},
+            "learner": {"id": "td_prediction", "params": {"algorithm": algorithm}},
+            "budget": {"practice_episodes": 30},
+        },
+        "test",
+    )
+    fast, slow, played = run_both(sc, 2, monkeypatch)
+    assert len(played) == 30 and sum(played) > 60
+    assert fast == slow
+    assert len({r["V[3]"] for r in fast}) > 10  # the values moved
+
+
 @pytest.mark.parametrize(("scene", "options", "params"), CASES)
 def test_fast_path_gives_the_rows_of_the_stepped_loop(scene, options, params, monkeypatch):
     sc = classic(scene, 40, options, **params)
@@ -117,6 +134,11 @@ def test_the_fast_path_is_refused_where_it_would_differ(monkeypatch):
     learner.start_episode(obs)
     model = session.episode_model()
     assert not learner.run_episode(model) and model.t == 0
+    # a scene whose observation hides the state (the aliased corridor) offers none either
+    corridor = TutorSession.make("classic/short-corridor-v0", aliased=True)
+    corridor.seed(0)
+    corridor.start_episode()
+    assert corridor.episode_model() is None
     # a scene with a tutor offers no episode model
     with_tutor = TutorSession.make("classic/cliff-walking-v0", tutors=["feedback"])
     with_tutor.seed(0)

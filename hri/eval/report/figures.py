@@ -68,7 +68,7 @@ def _render(name: str, fig: Any, caption: str) -> Figure:
         png=buf.getvalue(),
         caption=caption,
         css_size=(round(w * CSS_PX_PER_INCH), round(h * CSS_PX_PER_INCH)),
-        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig)),
+        overlaps=tuple(legend_overlaps(fig) + panel_overlaps(fig, draw=False)),  # one draw
         svg=svg.getvalue(),
     )
 
@@ -122,13 +122,15 @@ def _panels(results: Results) -> list[tuple[str, str, list[Any]]]:
     for label, m in metrics.items():
         if m.kind in ("success", "values"):
             continue
-        refs = [(label, r) for r in m.reference]
+        # a count over time steps is drawn per episode as its column (steps), without the count
+        refs = [] if m.kind == "episodes_by_step" else [(label, r) for r in m.reference]
+        name = "steps per episode" if m.kind == "episodes_by_step" else m.name
         for i, (col, _, got) in enumerate(panels):
             if col == m.col:
-                panels[i] = (col, m.name if col != "success" else panels[i][1], got + refs)
+                panels[i] = (col, name if col != "success" else panels[i][1], got + refs)
                 break
         else:
-            panels.append((m.col, m.name, refs))
+            panels.append((m.col, name, refs))
     return panels
 
 
@@ -255,7 +257,10 @@ def criterion_figure(stats: list[CellStats], window: int, threshold: float) -> F
         if log_x:
             ax.set_xscale("log")
         hi = max([*budgets, *(s.etc_iqm.high for s in rows), window + 1])
-        ax.set_xlim(window - 0.03 * (hi - window) - 0.5, hi + 0.03 * (hi - window) + 0.5)
+        if log_x:  # margins by ratio: the linear ones below can reach 0 or less on a log axis
+            ax.set_xlim(window / 1.15, hi * 1.15)
+        else:
+            ax.set_xlim(window - 0.03 * (hi - window) - 0.5, hi + 0.03 * (hi - window) + 0.5)
         ax.set_xlabel(
             "episodes to criterion (IQM, lower is better)" + (", log scale" if log_x else "")
         )

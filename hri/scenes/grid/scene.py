@@ -212,17 +212,14 @@ class GridScene(GridOracle, SocialScene):
 
     def _refresh_progress(self) -> int:
         """Recompute which subgoals hold; return how many became newly done."""
-        before = int(self.done_mask.sum())
-        if self.task.ordered:
-            ok = True
-            for j in range(len(self.task.subgoals)):
-                ok = ok and self._subgoal_satisfied(j)
-                self.done_mask[j] = ok
-        else:
-            for j in range(len(self.task.subgoals)):
-                self.done_mask[j] = self._subgoal_satisfied(j)
-        self._all_done = bool(self.done_mask.all())
-        return int(self.done_mask.sum()) - before
+        before = sum(self.done_mask.tolist())  # counts on lists: numpy's reductions cost more
+        ordered, ok, done = self.task.ordered, True, []
+        for j in range(len(self.task.subgoals)):
+            ok = (ok or not ordered) and self._subgoal_satisfied(j)  # ordered: all before too
+            done.append(ok)
+        self.done_mask[:] = done
+        self._all_done = all(done)
+        return sum(done) - before
 
     def _robot_act(self, action: int) -> float:
         x, y = self.robot.tolist()
@@ -332,14 +329,19 @@ class GridScene(GridOracle, SocialScene):
 
     def _objects_obs(self) -> np.ndarray:
         """``(n_objects, 5)`` ``[x, y, visible, colour, shape]``, -1 where not visible."""
-        vis = self._visible()
-        objects = np.full((len(self.obj_pos), 5), -1.0, dtype=np.float32)
-        objects[:, 2] = 0.0
-        objects[vis, 0:2] = self.obj_pos[vis]
-        objects[vis, 2] = 1.0
-        objects[vis, 3] = self.object_colour[vis]
-        objects[vis, 4] = self.object_shape[vis]
-        return objects
+        # built from lists (small ints, exact in float32): fancy indexing costs more
+        rows = zip(
+            self._visible().tolist(),
+            self.obj_pos.tolist(),
+            self.object_colour.tolist(),
+            self.object_shape.tolist(),
+            strict=True,
+        )
+        hidden = [-1.0, -1.0, 0.0, -1.0, -1.0]
+        return np.array(
+            [[x, y, 1.0, c, s] if v else hidden for v, (x, y), c, s in rows],
+            dtype=np.float32,
+        ).reshape(len(self.obj_pos), 5)
 
     def _robot_world_obs(self) -> dict:
         # the objects array changes only when an object moves (or, with a view radius, the robot)
