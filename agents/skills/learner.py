@@ -16,9 +16,10 @@ Pipeline (every part switchable for ablations, :class:`~agents.skills.params.Ski
           becomes far more likely, the running skill is re-bound
     navigation: a wall map learned from every move (agents.skills.navigation)
 
-Here: choosing, running and ending options, feedback and cues. Learning from the
-demonstrations is :mod:`agents.skills.imitation`, save/load :mod:`agents.skills.persist`
-(both mixins over this class's tables).
+Here: choosing, running and ending options, and cues. Learning from the demonstrations is
+:mod:`agents.skills.imitation`, feedback and the robot's looks and requests
+:mod:`agents.skills.social`, the SMDP value updates :mod:`agents.skills.smdp`, save/load
+:mod:`agents.skills.persist` (all mixins over this class's tables).
 
 What it keeps (values, advice, skills, walls) is the same whichever cells the objects occupy,
 so a skill learned in one layout runs in any other. Grid scenes only (``position``, ``holding``,
@@ -46,6 +47,8 @@ from agents.skills.library import DemoStep, Skill
 from agents.skills.navigation import MOVES, WallMap
 from agents.skills.params import SkillParams
 from agents.skills.persist import SavedLearner
+from agents.skills.smdp import SmdpUpdates
+from agents.skills.social import SocialLearning, demonstrated_step
 from agents.skills.symbols import (
     Referent,
     grid_referents,
@@ -57,21 +60,14 @@ from agents.skills.values import (
     Option,
     OptionValues,
     Running,
-    act_key,
     key_state,
     task_part,
-    walk_key,
 )
 from hri.learner_api import Learner, demo_features
-from hri.scenes.robot_signals import ASK_JUDGE
 
 __all__ = ["Option", "SkillLearner"]
 
 REQUIRED_KEYS = frozenset({"position", "holding", "objects", "places"})
-
-
-def demonstrated_step(observation: dict[str, Any]) -> bool:
-    return int(observation.get("demonstrated", 0)) == 1
 
 
 def _innate_skills(n_actions: int) -> list[Skill]:
@@ -84,7 +80,7 @@ def _innate_skills(n_actions: int) -> list[Skill]:
     return out
 
 
-class SkillLearner(DemoLearning, SavedLearner, Learner):
+class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Learner):
     """Demonstrated skills bound to referents + SMDP Q-learning with feedback and cues (grid)."""
 
     description: ClassVar[str] = (
@@ -262,26 +258,6 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self._ep["options"] += 1
         if self.signals_ and self.params.ask != "never":
             self._ask = self._what_to_ask(state, options, option)
-
-    def _what_to_ask(self, state: tuple, options: list[Option], chosen: Option) -> int:
-        """The request (agents.skills.asking) on choosing ``chosen`` among ``options``."""
-        belief = None
-        if chosen.referent is not None:
-            g = self.grounding_.belief()
-            idx = [o.referent.index for o in options if o.skill.name == chosen.skill.name]
-            belief = g[idx] if len(idx) > 1 else None
-        return self.asker_.decide(task_part(state), belief, self._scores(state, options))
-
-    def _signals(self, move: int) -> dict[str, int]:
-        """The move with the robot's look (its running option's referent) and request."""
-        opt = self._run.option if self._run is not None else None
-        if self.params.look and opt is not None and opt.referent is not None:
-            self._look = opt.referent.index + 1
-        out = {"move": move, "look": self._look, "ask": self._ask}
-        if self._ask == ASK_JUDGE:  # the answer, next step, is about this step's action
-            self._judged_step = int(self._ep["steps"])
-        self._ask = 0
-        return out
 
     def _option_action(self, refs: list[Referent], cell: tuple[int, int]) -> int | None:
         """The running option's next primitive; None when it has nothing left to do."""
@@ -463,48 +439,6 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
         self._ep["steps"] += 1
         self._ep["demonstrated_steps"] += float(demonstrated)
 
-    def _learn_from_feedback(self, observation: dict[str, Any]) -> None:
-        labels = np.asarray(observation.get("feedback", ()), float).ravel()
-        heard = [(i, float(h)) for i, h in enumerate(labels) if h != 0.0]
-        if self.trust_ is not None:
-            self.trust_.see_labels(heard)
-        if self.calibration_ is not None:
-            self.calibration_.see_labels(heard)
-        # the answer to "was that right?" judges the action asked about, one step back
-        answer = self._judged_step == self._ep["steps"] - 1 and self.params.ask_credit == "asked"
-        credit = (
-            self._asked_credit if answer and len(self._asked_credit) <= len(self.credit_) else None
-        )
-        for tutor, h in heard:
-            self._ep["feedback_received"] += 1
-            weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
-            value = float(np.clip(h, -1.0, 1.0))
-            if self.calibration_ is not None:  # what a label of this intensity is worth
-                value = float(np.sign(h)) * self.calibration_.weight(tutor, h)
-            self._credit_feedback(value * weight, cue_evidence=True, credit=credit)
-        if not heard and self._silence and not demonstrated_step(observation):
-            self._credit_feedback(
-                self._silence, cue_evidence=False
-            )  # silence, as the model reads it
-
-    def _credit_feedback(self, sign: float, cue_evidence: bool, credit=None) -> None:
-        """One label of value ``sign`` (its intensity and tutor weight included) on the options
-        running at the credited steps (``credit``: weights over lags, the learner's own if None)."""
-        p = self.params
-        weights = self.credit_ if credit is None else credit
-        for entry, _, w in self.history.credited(weights):
-            if entry is None:
-                continue
-            state, okey, referent = entry
-            if p.feedback == "policy_shaping":
-                key = (key_state(state, okey), okey)
-                self.advice_[key] = self.advice_.get(key, 0.0) + sign * w
-            elif p.feedback == "reward_shaping":
-                self.values_.nudge(state, okey, p.alpha * p.beta * sign * w)
-            if cue_evidence and p.feedback != "none" and referent is not None:
-                # within this episode, feedback on what the robot went for is about the binding
-                self.grounding_.add_feedback(referent.index, sign * w * self._log_odds)
-
     def end_episode(self) -> None:
         if self._run is not None and not self._run.done:
             self._finish()
@@ -519,61 +453,6 @@ class SkillLearner(DemoLearning, SavedLearner, Learner):
             self.demos_.append(self._demo_steps)
             self.demo_features_.append(np.array(self._feats))
             self._learn_from_demos()
-
-    # -- values -------------------------------------------------------------------
-    def _potential(self, state: tuple, terminal: bool) -> float:
-        relations = self.relations_.get(state[3])
-        if terminal or not relations:
-            return 0.0
-        done = len(relations.intersection(state[2]))
-        holding = 0.5 if state[0] in self.carried_[state[3]] else 0.0
-        return self.params.subgoal_bonus * (done + holding)
-
-    def _update(self, state, okey, ret, tau, next_state, next_options, terminal) -> None:
-        p = self.params
-        target = ret
-        if not terminal and next_options:
-            target += p.gamma**tau * float(self._q(next_state, next_options).max())
-        self.values_.update(state, okey, target, p.alpha)
-
-    def _finish(self, terminal: bool = False, interrupted: bool = False) -> None:
-        run, p = self._run, self.params
-        run.done = True
-        if run.tau == 0:
-            return
-        shaping = p.gamma**run.tau * self._potential(self._state, terminal) - self._potential(
-            run.state, False
-        )
-        options = self._available(self._state, self._refs, self._cell)
-        self._update(
-            run.state, run.option.key, run.ret + shaping, run.tau, self._state, options, terminal
-        )
-        if run.cued is not None and run.option.referent is not None and abs(run.ret) > 0.5:
-            self.grounding_.record(run.cued, run.option.referent.index, run.ret)
-        # intra-option learning: a skill that walked and then acted also teaches the walk and the act
-        opt = run.option
-        if not interrupted and opt.skill.learned and run.arrival is not None:
-            a_state, a_refs, a_cell, a_ret, a_tau = run.arrival
-            if a_tau > 0:
-                self._update(
-                    run.state,
-                    walk_key(opt.skill.referent_kind, opt.referent.key),
-                    a_ret,
-                    a_tau,
-                    a_state,
-                    self._available(a_state, a_refs, a_cell),
-                    False,
-                )
-            step_ret = (run.ret - a_ret) / p.gamma**a_tau
-            self._update(
-                a_state,
-                act_key(opt.skill.end_action),
-                step_ret,
-                run.tau - a_tau,
-                self._state,
-                options,
-                terminal,
-            )
 
     # -- imitation ----------------------------------------------------------------
     # -- reporting ----------------------------------------------------------------
