@@ -57,6 +57,36 @@ def _size(width: float = 1.0, height: float = 1.0) -> tuple[float, float]:
     return (w * width, h * height)
 
 
+#: height of one legend line and width of one of its characters (8 pt text), and the least
+#: height of a panel's axes (inches)
+LEGEND_LINE_IN, LEGEND_CHAR_IN, MIN_AXES_IN = 0.2, 0.07, 2.0
+
+
+def _room_for_legends(fig: Any, axes: Any) -> None:
+    """Fit the legends under the panels: entries wider than their panel are wrapped, and the
+    figure grows taller when the legends need it. Without this, six long condition labels and
+    their references made constrained layout shrink the axes to nothing (matplotlib warned
+    "axes sizes collapsed to zero") on the active-teacher study."""
+    import textwrap
+
+    w, h = fig.get_size_inches()
+    chars = max(20, int((w / max(len(axes), 1) - 0.6) / LEGEND_CHAR_IN))
+    lines = 0
+    for ax in axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        n = 0
+        for text in legend.get_texts():
+            wrapped = textwrap.fill(text.get_text(), width=chars, subsequent_indent="  ")
+            text.set_text(wrapped)
+            n += wrapped.count("\n") + 1
+        lines = max(lines, n)
+    need = MIN_AXES_IN + 1.3 + LEGEND_LINE_IN * lines  # axes + title and x label + legend
+    if need > h:
+        fig.set_size_inches(w, need)
+
+
 def _render(name: str, fig: Any, caption: str) -> Figure:
     """PNG bytes of ``fig`` at the style's dpi and SVG (inside :func:`hri.plots.style`)."""
     buf, svg = io.BytesIO(), io.BytesIO()
@@ -203,6 +233,7 @@ def learning_curve_figures(results: Results, seed: int) -> list[Figure]:
                     ax.set_ylim(max(-0.03, lo - 0.05), 1.03)  # fitted; success cannot pass 1
                 # every panel its own legend, below it (never over the curves)
                 ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=1)
+            _room_for_legends(fig, axes)
             part = start // CELLS_PER_FIGURE + 1
             figures.append(
                 _render(
