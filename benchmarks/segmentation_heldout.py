@@ -18,6 +18,7 @@ kernel, exact L2 segmentation) on the same hand-made features as
     python benchmarks/segmentation_heldout.py                  # sets A and B, seeds 0 1
     python benchmarks/segmentation_heldout.py --sets B --seeds 0 1 2 --demos 20
     python benchmarks/segmentation_heldout.py --sets own A     # with our own generators
+    python benchmarks/segmentation_heldout.py --plot docs/demonstrations-heldout.png  # the docs' figure
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import logging
 import time
 import warnings
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 from heldout import recordings_a, recordings_b
@@ -83,14 +85,61 @@ def score(demos, phases, pos, tol, n_states) -> tuple[int, float, float]:
     return seg.n_states_, f1(pred, phases, tol), time.perf_counter() - t
 
 
+#: the docs' figure: a task it gets right and three where it fails, one demonstration each
+PLOTTED = [
+    ("A", "wiping_lowrate"),
+    ("A", "pouring_arm"),
+    ("B", "stack_two_blocks"),
+    ("B", "hammer_nail"),
+]
+
+
+def plot(path: str) -> None:
+    """Demonstration 0 of each task in ``PLOTTED`` (seed 0): every column scaled to [0, 1],
+    the true boundaries dashed, the ones found choosing the count red."""
+    from hri.plots import new_figure, style
+
+    with style():
+        fig = new_figure(figsize=(10.5, 6.4), layout="constrained")
+        axes = fig.subplots(2, 2).ravel()
+        for ax, (which, name) in zip(axes, PLOTTED, strict=True):
+            demos, phases, meta = SETS[which][name](10, 0)
+            seg = HMMSegmenter(random_state=0, position_dims=list(meta["position_dims"]))
+            seg.fit(demos)
+            x, rate = demos[0], float(meta["rate_hz"])
+            t = np.arange(len(x)) / rate
+            for j in range(x.shape[1]):
+                col = x[:, j]
+                colour = f"C{[0, 1, 2, 4, 5, 6, 7, 8, 9][j % 9]}"  # red is for the boundaries
+                ax.plot(t, (col - col.min()) / (np.ptp(col) or 1.0), lw=0.8, alpha=0.8, c=colour)
+            for b in phase_boundaries(phases[0]):
+                ax.axvline(b / rate, color="k", ls="--", lw=1.0)
+            for b in seg.boundaries(x):
+                ax.axvline(b / rate, color="C3", lw=1.4, alpha=0.8)
+            score = f1([seg.boundaries(d) for d in demos], phases, int(meta["tol"]))
+            k = len(np.unique(phases[0]))
+            ax.set_title(
+                f"set {which}: {name} ({rate:g} Hz)\n{k} phases, chose {seg.n_states_}, F1 {score:.2f}"
+            )
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("columns scaled to [0, 1]")
+        fig.suptitle("true boundaries dashed black, boundaries found (choosing the count) red")
+        fig.savefig(Path(path), dpi=110)  # a docs picture: no SVG beside it
+    print(f"wrote {path}")
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sets", nargs="+", default=["A", "B"], choices=["own", *SETS])
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
     p.add_argument("--demos", type=int, default=10, help="demonstrations per fit (default 10)")
+    p.add_argument("--plot", metavar="PNG", help="write the docs' figure there instead")
     args = p.parse_args(argv)
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)
     warnings.filterwarnings("ignore")
+    if args.plot:
+        plot(args.plot)
+        return
     print(f"{'set':4s} {'task':22s} seed  K | told  | chose  F1   | baseline told   | fit s")
     for which in args.sets:
         rows = []
