@@ -342,6 +342,16 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BROKEN_PIPE
 
 
+def os_error_message(exc: OSError) -> str:
+    """``PATH: reason`` of a failed file-system call, on one line (the path shortened)."""
+    name = exc.filename if exc.filename is not None else ""
+    name = str(name)
+    if len(name) > 120:
+        name = f"{name[:60]}...{name[-40:]} ({len(name)} characters)"
+    reason = exc.strerror or str(exc)
+    return f"{name}: {reason}" if name else reason
+
+
 def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -357,6 +367,11 @@ def _main(argv: list[str] | None) -> int:
     except HRIError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:
+        raise  # main() ends quietly
+    except OSError as exc:  # the file system refused a path the user gave (too long, denied...)
+        print(f"error: {os_error_message(exc)}", file=sys.stderr)
+        return HRIError.exit_code
     except KeyboardInterrupt as exc:
         print("interrupted", file=sys.stderr)
         return interrupt_status(exc)
