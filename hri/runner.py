@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from hri import registry
-from hri.errors import HRIError
+from hri.errors import HRIError, ScenarioError
 from hri.learner_api import Learner, demo_features
 from hri.scenario import Scenario
 from hri.scenes.bodies import CHANNELS
@@ -138,9 +138,17 @@ def run_scenario(
 def make_learner(scenario: Scenario, scene: Any, seed: np.random.SeedSequence) -> Learner:
     """The scenario's learner, set up on the robot's spaces."""
     learner = registry.load("hri.learners", scenario.learner.id)(**scenario.learner.params)
-    learner.setup(
-        scene.observation_space("robot"), scene.action_space("robot"), np.random.default_rng(seed)
-    )
+    try:
+        learner.setup(
+            scene.observation_space("robot"),
+            scene.action_space("robot"),
+            np.random.default_rng(seed),
+        )
+    except (ValueError, TypeError) as exc:  # a learner that cannot work on this scene
+        raise ScenarioError(
+            f"{scenario.source}: learner: {scenario.learner.id!r} cannot learn in scene "
+            f"{scenario.scene.id!r}: {exc}"
+        ) from None
     return learner
 
 

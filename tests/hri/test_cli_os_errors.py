@@ -1,4 +1,4 @@
-"""A path the file system refuses is a one-line error, not a traceback."""
+"""A path the file system refuses, or a learner that cannot work on the scene, is a one-line error."""
 
 from __future__ import annotations
 
@@ -28,3 +28,26 @@ def test_os_error_message_names_the_path_and_the_reason():
         "x.toml: No such file or directory"
     )
     assert os_error_message(OSError("disk on fire")) == "disk on fire"
+
+
+def test_a_learner_that_cannot_work_on_the_scene_is_a_one_line_error(tmp_path, capsys):
+    path = tmp_path / "mismatch.toml"
+    path.write_text(
+        'name = "mismatch"\n[scene]\nid = "classic/cliff-walking-v0"\n'
+        '[learner]\nid = "combined"\n[budget]\npractice_episodes = 2\n'
+    )
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "-q"]) == 2
+    last = capsys.readouterr().err.splitlines()[-1]  # after the "running ..." line
+    assert last.startswith(f"error: {path}: learner: 'combined' cannot learn in scene")
+    assert "needs a grid observation" in last
+
+
+def test_inconsistent_learner_parameters_are_a_one_line_error(tmp_path, capsys):
+    path = tmp_path / "rw.toml"
+    path.write_text(
+        'name = "rw"\n[scene]\nid = "classic/random-walk-v0"\n[learner]\nid = "td_prediction"\n'
+        "params = { report_states = [1, 2], true_values = [0.5] }\n[budget]\npractice_episodes = 2\n"
+    )
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "true_values needs report_states of the same length" in err and "Traceback" not in err
