@@ -44,7 +44,17 @@ import numpy as np
 from scipy.special import ndtr
 from sklearn.mixture import GaussianMixture
 
-__all__ = ["SPEED_FLOOR", "AdaptiveFeatures", "hf_noise_var", "on_lattice"]
+__all__ = [
+    "DISCRETE_MAX",
+    "SPEED_FLOOR",
+    "AdaptiveFeatures",
+    "discrete_columns",
+    "hf_noise_var",
+    "on_lattice",
+]
+
+#: a column with at most this many distinct values is discrete (a flag), not continuous
+DISCRETE_MAX = 10
 
 #: two modes of log speed (or log rate) count as "still" and "active" only this far apart (d')
 MODE_SEPARATION = 3.0
@@ -79,6 +89,15 @@ def on_lattice(demos: Sequence[np.ndarray], position_dims: Sequence[int]) -> boo
         if np.max(np.abs(k - np.round(k))) > 1e-6 or step <= 1e-12:
             return False
     return True
+
+
+def discrete_columns(stacked: np.ndarray, discrete_max: int = DISCRETE_MAX) -> np.ndarray:
+    """``(d,)`` bool: which columns of ``stacked`` ``(n, d)`` take at most ``discrete_max``
+    distinct values."""
+    return np.array(
+        [len(np.unique(stacked[:, c])) <= discrete_max for c in range(stacked.shape[1])],
+        dtype=bool,
+    )
 
 
 def hf_noise_var(x: np.ndarray) -> np.ndarray:
@@ -141,7 +160,7 @@ class AdaptiveFeatures:
         self,
         position_dims: Sequence[int],
         *,
-        discrete_max: int = 10,
+        discrete_max: int = DISCRETE_MAX,
         max_half_width: int = 10,
         random_state: int = 0,
         log_speed: bool = True,
@@ -157,9 +176,7 @@ class AdaptiveFeatures:
         self.pos_ = np.asarray(list(self.position_dims), dtype=int)
         self.state_ = np.setdiff1d(np.arange(n_features), self.pos_)
         stacked = np.concatenate(demos)
-        self.continuous_ = np.array(
-            [len(np.unique(stacked[:, c])) > self.discrete_max for c in self.state_], dtype=bool
-        )
+        self.continuous_ = ~discrete_columns(stacked[:, self.state_], self.discrete_max)
         lengths = np.array([len(d) for d in demos])
         weights = lengths / lengths.sum()
         if self.pos_.size:

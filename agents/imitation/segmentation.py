@@ -80,7 +80,7 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 
 from agents.imitation._hmm import expected_durations
-from agents.imitation.adaptive import AdaptiveFeatures, on_lattice
+from agents.imitation.adaptive import AdaptiveFeatures, discrete_columns, on_lattice
 from agents.imitation.decimate import decimate, stride_for, upsample
 from agents.imitation.events import event_phases
 from agents.imitation.features import (
@@ -338,9 +338,7 @@ class HMMSegmenter(LeftRightEM, BaseEstimator):
         self._check_demos(seqs)
         self.random_state_ = np.random.default_rng(self.random_state)
         stacked = np.concatenate(seqs)
-        self.discrete_cols_ = np.array(
-            [len(np.unique(stacked[:, c])) <= 10 for c in range(stacked.shape[1])], dtype=bool
-        )
+        self.discrete_cols_ = discrete_columns(stacked)
         self.stride_ = stride_for([len(s) for s in seqs])
         seqs = [self._working(s) for s in seqs]
         self.features_ = None
