@@ -17,8 +17,8 @@ import numpy as np
 
 from hri.plots import (
     _reference_lines,
-    bootstrap_band,
     by_run,
+    mean_with_band,
     new_figure,
     save_figure,
     style,
@@ -53,12 +53,7 @@ def plot_episodes_by_step(
         ax = fig.add_subplot()
         if horizon > 0:
             done = completed_by_step(steps, grid)
-            mean, low, high = bootstrap_band(done, rng=np.random.default_rng(seed))
-            ax.fill_between(
-                grid, low, high, color="C0", alpha=0.25, lw=0,
-                label=f"95% bootstrap band across {len(steps)} seed(s)",
-            )  # fmt: skip
-            ax.plot(grid, mean, color="C0", label=f"{metric.name} (mean over seeds)")
+            mean_with_band(ax, grid, done, f"{metric.name} (mean over seeds)", seed)
         _reference_lines(ax, metric.reference)
         ax.axvline(
             metric.at_step, color="0.35", ls=":", lw=1.0, label=f"counted at step {metric.at_step}"

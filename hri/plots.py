@@ -252,12 +252,9 @@ def plot_learning_curve(
         fig = new_figure()
         ax = fig.add_subplot()
         if xs.size:
-            mean, low, high = bootstrap_band(rolling, rng=np.random.default_rng(seed))
-            ax.fill_between(
-                xs, low, high, color="C0", alpha=0.25, lw=0,
-                label=f"95% bootstrap band across {n_runs} seed(s)",
-            )  # fmt: skip
-            ax.plot(xs, mean, color="C0", label=f"mean success rate, trailing {k}-episode window")
+            low, high = mean_with_band(
+                ax, xs, rolling, f"mean success rate, trailing {k}-episode window", seed
+            )
             lo, hi = min(low.min(), criterion), max(high.max(), criterion)
         else:
             lo, hi = criterion, criterion
@@ -272,6 +269,20 @@ def plot_learning_curve(
         fig.legend(loc="outside lower center", ncols=2)
         save_figure(fig, path)
     return fig
+
+
+def mean_with_band(
+    ax: Any, xs: np.ndarray, curves: np.ndarray, label: str, seed: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw the mean of ``curves`` ``(n_runs, len(xs))`` with its 95% bootstrap band across
+    runs (legend entries: the band, then ``label`` for the mean); returns the band."""
+    mean, low, high = bootstrap_band(curves, rng=np.random.default_rng(seed))
+    ax.fill_between(
+        xs, low, high, color="C0", alpha=0.25, lw=0,
+        label=f"95% bootstrap band across {len(curves)} seed(s)",
+    )  # fmt: skip
+    ax.plot(xs, mean, color="C0", label=label)
+    return low, high
 
 
 def _reference_lines(ax: Any, refs: list[Any]) -> list[float]:
@@ -326,13 +337,8 @@ def plot_metric(
             lo_i = np.maximum(idx - k, 0)
             smooth = ((c[:, idx] - c[:, lo_i]) / (idx - lo_i))[:, keep]
             xs = eps[keep]
-            mean, low, high = bootstrap_band(smooth, rng=np.random.default_rng(seed))
-            ax.fill_between(
-                xs, low, high, color="C0", alpha=0.25, lw=0,
-                label=f"95% bootstrap band across {n_runs} seed(s)",
-            )  # fmt: skip
             what = "mean over seeds" + (f", trailing {k}-episode mean" if k > 1 else "")
-            ax.plot(xs, mean, color="C0", label=f"{metric.name} ({what})")
+            low, high = mean_with_band(ax, xs, smooth, f"{metric.name} ({what})", seed)
             ys += [float(np.nanmin(low)), float(np.nanmax(high))]
         else:
             ax.text(
