@@ -7,6 +7,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
+from test_eval import episodes  # every stored episode, sorted
 
 from hri.eval import run_study, warm
 from hri.eval.store import DB_NAME
@@ -55,8 +56,9 @@ def test_pool_workers_start_with_the_study_plugins_and_their_libraries_imported(
     conn = sqlite3.connect(out / DB_NAME)
     summaries = [json.loads(s) for (s,) in conn.execute("SELECT summary_json FROM runs")]
     conn.close()
-    # the combined learner declares its HMM libraries in worker_preload
-    for key in ("had_hri.runner", "had_agents.skills", "had_hmmlearn", "had_sklearn"):
+    # the combined learner declares its HMM libraries in worker_preload (hri.runner is not
+    # probed: the probe's own module imports it, so it would be there in any worker)
+    for key in ("had_agents.skills", "had_hmmlearn", "had_sklearn"):
         assert [s[key] for s in summaries] == [1.0] * 2, key
 
 
@@ -64,12 +66,6 @@ def test_one_worker_and_two_warm_workers_store_the_same_episodes(tmp_path):
     spec = _study(tmp_path)
     run_study(spec, tmp_path / "one", workers=1, progress=False)
     run_study(spec, tmp_path / "two", workers=2, progress=False)
-
-    def episodes(out):
-        conn = sqlite3.connect(out / DB_NAME)
-        rows = sorted(conn.execute("SELECT * FROM episodes").fetchall())
-        conn.close()
-        return rows
 
     assert len(episodes(tmp_path / "one")) == 2 * 3
     assert episodes(tmp_path / "one") == episodes(tmp_path / "two")

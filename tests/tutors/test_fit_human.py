@@ -50,10 +50,6 @@ SETS = [  # (seed, parameters): a few fixed sets of the benchmark's kind
 ]
 
 
-def _mean_delay(p):
-    return (p["delay_min"] + p["delay_max"]) / 2 if p["delay_distribution"] == "uniform" else None
-
-
 @pytest.mark.parametrize("seed, true", SETS)
 def test_recovery(seed, true):
     print("seed", seed)
