@@ -26,21 +26,17 @@ the success window; no demonstrations, so no condition sits at the floor by cons
 
 from __future__ import annotations
 
-import argparse
-import time
 from pathlib import Path
 
 import numpy as np
-from study_tools import score, study_paths
+from study_tools import run_benchmark, score
 
-from hri.eval import build_report, run_study
 from hri.eval.data import EFFORT_COLUMNS, load_results
+from hri.eval.report.estimates import true_tutor_value
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "scenarios" / "studies" / "active.toml"
 PASSIVE = ("passive", "passive_L03", "passive_L05", "passive_cues")
-TRUE_C = (0.95, 0.6, 0.2)
-TRUE_CUE = (0.95, 0.95, 0.5)  # 1 - wrong-referent rate (the guidance rate 0.1 points ahead)
 
 
 def collect(out: Path) -> dict[tuple[str, str], dict]:
@@ -62,6 +58,7 @@ def collect(out: Path) -> dict[tuple[str, str], dict]:
             "asks": float(np.mean([_total(r, "robot_asks") for r in runs])),
             "looks": float(np.mean([_total(r, "robot_looks") for r in runs])),
             "trust": _trust(runs),
+            "true": _truth(runs[0]),
         }
         table[(cell["condition"], layout)] = entry
     return table
@@ -84,6 +81,17 @@ def _trust(runs) -> np.ndarray | None:
     )
 
 
+def _truth(run) -> np.ndarray:
+    """``(3, 2)`` the study's true consistency and right-referent rate of each tutor (the
+    scenario the run was made from, tutor defaults filled in; NaN where not given)."""
+    return np.array(
+        [
+            [true_tutor_value(run.scenario, i, p) for p in ("trust_c_", "trust_cue_")]
+            for i in range(3)
+        ]
+    )
+
+
 def merged(table, condition: str) -> dict | None:
     """One condition over every map: the scores pooled, the effort averaged."""
     parts = [v for (c, _), v in table.items() if c == condition]
@@ -95,6 +103,7 @@ def merged(table, condition: str) -> dict | None:
         "asks": float(np.mean([p["asks"] for p in parts])),
         "looks": float(np.mean([p["looks"] for p in parts])),
         "trust": None if parts[0]["trust"] is None else np.concatenate([p["trust"] for p in parts]),
+        "true": parts[0]["true"],
     }
 
 
@@ -169,18 +178,21 @@ def report(table, out: Path) -> None:
         est = pick("trusted_50")
         if est and est["trust"] is not None:
             mean = np.nanmean(est["trust"], axis=0)
-            err = np.abs(est["trust"][:, :, 0] - np.array(TRUE_C))
+            true_c, true_cue = est["true"][:, 0], est["true"][:, 1]
+            err = np.abs(est["trust"][:, :, 0] - true_c)
             within = np.nanmean(err <= 0.1, axis=0)
             print(
-                "trust estimates after 50 episodes (mean over runs; true C "
-                f"{TRUE_C}, true right-referent rate about {TRUE_CUE}):"
+                "trust estimates after 50 episodes (mean over runs; the study's true C "
+                f"{tuple(true_c.round(2).tolist())}, right-referent rate "
+                f"{tuple(true_cue.round(2).tolist())}):"
             )
             for i, name in enumerate(("good", "noisy", "misleading")):
                 print(
-                    f"  {name:10s} C {mean[i, 0]:.2f} (true {TRUE_C[i]}; within 0.1 in "
+                    f"  {name:10s} C {mean[i, 0]:.2f} (true {true_c[i]:g}; within 0.1 in "
                     f"{within[i]:.0%} of runs), cue reliability {mean[i, 1]:.2f}"
+                    f" (true {true_cue[i]:g})"
                 )
-            ok = bool(np.all(np.abs(mean[:, 0] - np.array(TRUE_C)) <= 0.1))
+            ok = bool(np.all(np.abs(mean[:, 0] - true_c) <= 0.1))
             print(f"  mean estimates within 0.1 of the truth: {verdict(ok)}")
     plot(table, out)
 
@@ -219,19 +231,9 @@ def plot(table, out: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    run_benchmark(
+        __doc__, SPEC, 20, "runs/benchmarks/active", lambda out: report(collect(out), out)
     )
-    ap.add_argument("--seeds", type=int, default=20, help="seeds per cell (the study ships 20)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", default="runs/benchmarks/active", help="study directory (resumed)")
-    args = ap.parse_args()
-    t0 = time.perf_counter()
-    spec, out = study_paths(SPEC, 20, args.seeds, args.out)
-    run_study(spec, out, workers=args.workers, progress=False)
-    build_report(out)
-    report(collect(out), out)
-    print(f"report: {out}/report.html; total {time.perf_counter() - t0:.0f} s")
 
 
 if __name__ == "__main__":
