@@ -189,7 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--workers",
         type=int,
-        default=os.cpu_count() or 1,
+        default=min(os.cpu_count() or 1, 256),  # hri.eval.study.MAX_WORKERS (not imported here)
         help="runs in parallel (default: the number of cores, %(default)s here; 1 runs them "
         "in this process)",
     )

@@ -12,21 +12,8 @@ from pathlib import Path
 
 from hri.errors import HRIError, interrupt_status
 
-__all__ = ["EVAL_HELP", "REPORT_HELP", "cli_eval", "cli_report"]
+__all__ = ["cli_eval", "cli_report"]
 
-#: help texts for the lead's argparse parser: dest -> help
-EVAL_HELP = {
-    "spec": "a study spec TOML file (see docs/studies.md)",
-    "out": "study directory: created, or resumed if it holds the same study "
-    "(default: the spec's output key, else runs/studies/NAME)",
-    "workers": "runs in parallel (default: the number of cores; 1 runs them in this process)",
-    "backend": "local: a process pool on this machine; ray: a local Ray instance "
-    "(num_cpus=WORKERS) or the cluster at --address",
-    "address": "Ray cluster address to join, e.g. ray://host:10001 (with --backend ray)",
-    "force": "accept a changed spec or changed scenario files in an existing directory "
-    "(finished runs that are still planned are kept)",
-}
-REPORT_HELP = {"dir": "a study directory written by 'hri eval'"}
 #: what the report imports (matplotlib): imported while the pool runs (run_study's prefetch)
 REPORT_IMPORTS = (
     "hri.eval.report",

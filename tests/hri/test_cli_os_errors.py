@@ -51,3 +51,14 @@ def test_inconsistent_learner_parameters_are_a_one_line_error(tmp_path, capsys):
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "-q"]) == 2
     err = capsys.readouterr().err
     assert "true_values needs report_states of the same length" in err and "Traceback" not in err
+
+
+def test_the_default_number_of_workers_stays_within_the_limit_on_a_big_machine(monkeypatch):
+    from hri import cli
+    from hri.eval.study import MAX_WORKERS
+
+    monkeypatch.setattr(cli.os, "cpu_count", lambda: 1000)
+    args = cli.build_parser().parse_args(["eval", "study.toml"])
+    assert args.workers == MAX_WORKERS
+    monkeypatch.setattr(cli.os, "cpu_count", lambda: None)
+    assert cli.build_parser().parse_args(["eval", "study.toml"]).workers == 1
