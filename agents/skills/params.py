@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from hri.learner_api import LearnerParams
 
@@ -150,3 +150,14 @@ class SkillParams(LearnerParams):
         "less often than this are ignored",
     )
     option_timeout: int = Field(60, ge=1, le=10_000, description="steps before an option gives up")
+
+    @model_validator(mode="after")
+    def _one_reliability_per_label(self):
+        # a calibrated label's weight logit(c)/logit(C) already holds its tutor's reliability
+        # (the mixture is fitted per tutor); trust's logit(C_i)/logit(C) would count it twice
+        if self.trust and self.feedback_intensity == "calibrated":
+            raise ValueError(
+                "trust = true and feedback_intensity = 'calibrated' each weigh a tutor's "
+                "labels by its reliability; choose one"
+            )
+        return self

@@ -65,3 +65,12 @@ def test_with_a_binary_tutor_calibrated_gives_the_same_rows_as_magnitude():
         rows[mode] = run_scenario(type(sc).model_validate(d), 0).rows
     assert rows["magnitude"] == rows["calibrated"]
     assert sum(r["feedback_pos"] + r["feedback_neg"] for r in rows["magnitude"]) > 20
+
+
+def test_calibrated_intensity_and_trust_are_not_combined():
+    """Both weigh a label by its tutor's reliability: together they would count it twice."""
+    from agents.skills.params import SkillParams
+
+    with pytest.raises(ValueError, match="choose one"):
+        SkillParams(trust=True, feedback_intensity="calibrated")
+    assert SkillParams(trust=True).trust and SkillParams(feedback_intensity="calibrated")
