@@ -45,7 +45,9 @@ def main() -> None:
     ap.add_argument("--spec", default=str(SPEC), help="the study spec (default: the shipped one)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    run_study(args.spec, args.out, workers=args.workers, progress=True, prefetch=REPORT_IMPORTS)
+    study = run_study(
+        args.spec, args.out, workers=args.workers, progress=True, prefetch=REPORT_IMPORTS
+    )
     build_report(args.out)
     res = load_results(args.out)
     rows = []
@@ -86,9 +88,13 @@ def main() -> None:
         f"{'MET' if ps < rs else 'NOT MET'} (policy shaping should need fewer)"
     )
     total = time.perf_counter() - t0
+    if study.reused:  # a resumed study's time says nothing about the target
+        verdict = f"not judged: {study.reused} of {study.planned} runs were already done"
+    else:
+        verdict = "MET" if total <= 60 else "NOT MET"
     print(
         f"report: {args.out}/report.html; total {total:.0f} s (a fresh study: target <= 60 s on "
-        f"2 cores) -> {'MET' if total <= 60 else 'NOT MET'}"
+        f"{args.workers} workers) -> {verdict}"
     )
 
 
