@@ -90,14 +90,14 @@ def fit_tutor(
     ]
     text = "\n".join(header) + toml_table("params", result["params"])
     text += "\n# what was fitted (not read by scenarios)\n" + toml_table("fit", _flat_fit(result))
+    if ppc is not None and "predict" not in result:  # refused before anything is written
+        raise HRIError(f"tutor fitter {model!r} gives no predictive simulator: no --ppc plot")
+    from hri.results import write_atomic
+
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out)
+    write_atomic(out, text)
     if ppc is not None:
-        if "predict" not in result:
-            raise HRIError(f"tutor fitter {model!r} gives no predictive simulator: no --ppc plot")
         plot_predictive_check(result["feedback_data"], result["params"], result["predict"], ppc)
     return result
 
