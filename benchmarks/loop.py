@@ -10,7 +10,11 @@
    machine (``Learner.run_episode``; the same rows). Target (issue 12): ratio >= 1.0; goal 2.0.
 2. The default scenario's full loop (scene, human-model tutor, combined learner):
    steps/s, beside the scene alone stepped with the same tutor and a random robot.
-   Target: >= 20,000 steps/s; goal 50,000.
+   Target: >= 20,000 steps/s; goal 50,000. Then where a step's microseconds go, against
+   the target's budget of 50 us: the scene's step, the tutors' act, the rest (the
+   learner's act and observe, its end-of-episode learning, the run loop), and what
+   only handing out observations and infos of the same shape costs (the PettingZoo
+   protocol's floor: fresh dicts and array copies, no logic).
 3. Start-up: ``import hri`` and ``hri list`` (median of 5) beside ``python -c pass``.
    Targets: <= 0.3 s and <= 0.5 s.
 
@@ -123,6 +127,74 @@ def default_scene_alone(episodes: int) -> tuple[float, float]:
     return steps / (time.perf_counter() - t0), steps / (time.process_time() - c0)
 
 
+def default_step_budget(seeds: int) -> dict[str, float]:
+    """Microseconds per step of the default scenario's loop, by part: the scene's step and
+    the tutors' act timed inside the loop (a timer around each costs well under 1 us), the
+    rest by subtraction; and the protocol floor (see :func:`protocol_floor`)."""
+    from hri.runner import run_scenario
+    from hri.scenario import load_scenario
+    from hri.scenes.base import SocialScene
+    from hri.session import TutorSession
+
+    sc = load_scenario(ROOT / "scenarios" / "default.toml")
+    run_scenario(sc, seeds)  # imports and first-use caches outside the timing
+    spent = {"scene step": 0.0, "tutors' act": 0.0}
+    timed = [(SocialScene, "step", "scene step"), (TutorSession, "tutor_actions", "tutors' act")]
+    originals = [(owner, name, getattr(owner, name)) for owner, name, _ in timed]
+
+    def timer(fn, part):
+        def timed_call(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[part] += time.perf_counter() - t0
+
+        return timed_call
+
+    for (owner, name, part), (_, _, fn) in zip(timed, originals, strict=True):
+        setattr(owner, name, timer(fn, part))
+    try:
+        steps, t0 = 0, time.perf_counter()
+        for seed in range(seeds):
+            steps += sum(r["steps"] for r in run_scenario(sc, seed).rows)
+        total = time.perf_counter() - t0
+    finally:
+        for owner, name, fn in originals:
+            setattr(owner, name, fn)
+    out = {part: 1e6 * t / steps for part, t in spent.items()}
+    out["learner and run loop"] = 1e6 * total / steps - sum(out.values())
+    out["whole step"] = 1e6 * total / steps
+    out["protocol floor"] = protocol_floor()
+    return out
+
+
+def protocol_floor(n: int = 20_000) -> float:
+    """Microseconds per step of handing out the default scene's observations, rewards,
+    terminations, truncations and infos for every agent, with nothing computed: the
+    same dicts rebuilt and the same arrays copied, as any PettingZoo scene must per step."""
+    from hri.scenario import load_scenario
+    from hri.session import TutorSession
+
+    session = TutorSession.from_scenario(load_scenario(ROOT / "scenarios" / "default.toml"))
+    session.seed(0)
+    session.start_episode()
+    obs, infos = session.observations, session.infos
+    agents = list(obs)
+
+    def fresh(value):
+        if isinstance(value, np.ndarray):
+            return value.copy()
+        return dict(value) if isinstance(value, dict) else value
+
+    t0 = time.perf_counter()
+    for _ in range(n):
+        {a: {k: fresh(v) for k, v in obs[a].items()} for a in agents}
+        dict.fromkeys(agents, 0.0), dict.fromkeys(agents, False), dict.fromkeys(agents, False)
+        {a: {k: fresh(v) for k, v in infos[a].items()} for a in agents}
+    return 1e6 * (time.perf_counter() - t0) / n
+
+
 def startup(command: list[str], n: int = 5) -> float:
     times = []
     for _ in range(n):
@@ -162,6 +234,13 @@ def main() -> None:
         f"  the scene + human tutor alone (random robot): {scene:,.0f} steps/s "
         f"({scene_cpu:,.0f} per CPU second)"
     )
+    budget = default_step_budget(3)
+    print(
+        f"  where a step goes (us per step; the target's budget is {1e6 / 20_000:.0f} us, "
+        "the goal's 20 us):"
+    )
+    for part, us in budget.items():
+        print(f"    {part:<22} {us:7.1f}")
     startup_figures()
 
 
