@@ -249,13 +249,16 @@ class TutorSession:
     def tutor_actions(self) -> dict[str, dict[str, Any]]:
         """Every tutor's action this step: acting tutors' allowed channels, the rest at rest."""
         out = dict.fromkeys(self.scene.possible_agents[1:], self._rest)
+        showing = False  # a tutor before this one demonstrates this step (the scene takes it)
         for agent, seat, allowed in self._live:
             seen = self.observations[agent]
             proposed = seat.tutor.act(seen)
             asked = "demo" not in allowed and "demo" in seat.tutor.channels
-            if asked and self._demo_requested(agent, seen):
+            if asked and self._demo_requested(agent, seen) and not showing:
                 allowed = allowed | {"demo"}
             else:
+                if asked:  # another tutor answers the request: this one's answer is not used
+                    self._showing.pop(agent, None)
                 asked = False
             if not isinstance(proposed, dict) or not proposed.keys() <= self._names:
                 raise ActionError(
@@ -274,6 +277,7 @@ class TutorSession:
                 ) from None
             if asked:
                 self._answer_lasts(agent, seat, seen, int(proposed["demo"]) > 0)
+            showing = showing or ("demo" in allowed and int(out[agent]["demo"]) > 0)
         return out
 
     def _demo_requested(self, agent: str, seen: dict[str, Any]) -> bool:

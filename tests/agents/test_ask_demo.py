@@ -166,3 +166,31 @@ def test_the_learner_page_example_runs_and_gives_what_it_states():
         exec(compile(block, str(doc), "exec"), {})
     assert out.getvalue().split("\n")[:2] == ["16 2", "['object:a5:empty', 'place:a6:holding']"]
     assert "# 16 2" in block  # what the page says it prints
+
+
+def test_with_two_tutors_asked_one_answers_and_the_other_is_not_left_showing():
+    """Both tutors see the request; the first who demonstrates answers it. The other's demo
+    channel closes (it stayed open before, its steps discarded by the scene, for the whole
+    phase)."""
+    from hri.runner import make_learner
+    from hri.session import TutorSession
+
+    sc = _scenario(episodes=1, tutor={"responsiveness": 1.0})
+    d = sc.model_dump()
+    d["tutors"] = [d["tutors"][0], dict(d["tutors"][0])]
+    session = TutorSession.from_scenario(type(sc).model_validate(d))
+    learner = make_learner(sc, session.scene, session.seed(0))
+    obs, _ = session.start_episode()
+    learner.start_episode(obs)
+    shown, open_at_once = [], 0
+    while not session.done:
+        obs, r, term, trunc, info = session.step(learner.act(obs))
+        learner.observe(obs, r, term, trunc, info)
+        demos = [int(session.actions[t]["demo"]) > 0 for t in ("tutor_0", "tutor_1")]
+        shown.append(demos)
+        open_at_once = max(open_at_once, len(session._showing))
+    shown = np.array(shown)
+    print("steps shown by tutor 0 / tutor 1:", shown.sum(axis=0).tolist())
+    assert shown[:, 0].sum() >= 5  # tutor 0 answered (the first in order)
+    assert shown[:, 1].sum() == 0 and open_at_once <= 1
+    assert session.infos["robot"]["effort"]["demos"] == shown[:, 0].sum()
