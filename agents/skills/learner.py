@@ -148,6 +148,10 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         n_tutors = int(observation_space["feedback"].shape[0]) if "feedback" in keys else 0
         #: the robot's judgement of its own moves once a trip is over (for trust)
         self.hindsight_ = Hindsight() if p.trust and n_tutors else None
+        if p.tutor_point_noise is not None and len(p.tutor_point_noise) != n_tutors:
+            raise ValueError(
+                f"tutor_point_noise has {len(p.tutor_point_noise)} values for {n_tutors} tutors"
+            )
         self.trust_ = (
             TutorTrust(
                 n_tutors,
@@ -158,15 +162,14 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
                 hindsight=self.hindsight_,
                 point_noise=p.point_noise,
                 gaze_noise=p.gaze_noise,
+                known_point_noise=(
+                    None if p.tutor_point_noise is None else tuple(p.tutor_point_noise)
+                ),
             )
             if p.trust and n_tutors
             else None
         )
         if cues is not None and p.tutor_point_noise is not None:
-            if len(p.tutor_point_noise) != n_tutors:
-                raise ValueError(
-                    f"tutor_point_noise has {len(p.tutor_point_noise)} values for {n_tutors} tutors"
-                )
             cues.set_point_noise(tuple(p.tutor_point_noise))
         #: each tutor's pointing read with its estimated noise (agents.skills.pointing_noise)
         self._noise_from_trust = (

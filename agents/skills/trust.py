@@ -86,6 +86,7 @@ class TutorTrust:
         point_noise: float = 0.08,
         gaze_noise: float = 0.15,
         min_noise_rays: int = 10,
+        known_point_noise: tuple[float, ...] | None = None,
     ) -> None:
         self.n = n
         self.lag = lag
@@ -101,6 +102,9 @@ class TutorTrust:
         #: each tutor's pointing noise, from the rays of trips that proved right
         self.pointing = PointingNoise(n, point_noise, min_noise_rays)
         self.gaze_noise = gaze_noise
+        #: each tutor's pointing noise when known (the learner's ``tutor_point_noise``):
+        #: the cue reliability reads rays with it instead of the estimate
+        self.known_point_noise = known_point_noise
         self._run_labels: list[tuple[int, float]] = []
         # trips not judged yet: (labels, rays per tutor, referents, picked)
         self._trips: list[tuple] = []
@@ -183,7 +187,7 @@ class TutorTrust:
 
     def _add_cues(self, rays, here: list[int], right: bool | None) -> None:
         """A trip's rays to the cue reliability model (``right`` None: never judged)."""
-        sigmas = self.pointing.for_cues()
+        sigmas = self.reliability_noise()
         fitted = [rays_loglik(seen, sigmas[i], self.gaze_noise) for i, seen in enumerate(rays)]
         self.cues.add(fitted, here, right)
 
@@ -285,6 +289,13 @@ class TutorTrust:
         """``(n,)`` estimated angular noise of each tutor's pointing (rad; NaN before any
         ray of a right trip)."""
         return self.pointing.noise()
+
+    def reliability_noise(self) -> tuple[float, ...]:
+        """Each tutor's pointing noise the cue reliability reads its rays with: the known
+        values if given, else :meth:`point_noise_for_cues`."""
+        if self.known_point_noise is not None:
+            return self.known_point_noise
+        return self.point_noise_for_cues()
 
     def point_noise_for_cues(self) -> tuple[float, ...]:
         """Each tutor's pointing noise for the cue posterior (``point_noise`` until

@@ -179,9 +179,16 @@ def test_known_noise_is_read_as_given_and_must_name_every_tutor():
     assert learner.grounding_.cues.kappa_point_ == tuple(
         kappa_from_sigma(s) for s in (0.08, 0.3, 0.08)
     )
+    # the cue reliability reads the rays with them too (it read the estimates before)
+    assert learner.trust_.reliability_noise() == (0.08, 0.3, 0.08)
+    assert learner.trust_.pointing.for_cues() != (0.08, 0.3, 0.08)  # what it used instead
     d["learner"]["params"]["tutor_point_noise"] = [0.08, 0.3]
     bad = type(sc).model_validate(d)
     session = TutorSession.from_scenario(bad)
+    with pytest.raises(ValueError, match="2 values for 3 tutors"):
+        make_learner(bad, session.scene, session.seed(0))
+    d["learner"]["params"]["use_cues"] = False  # trust alone reads them too: checked as well
+    bad = type(sc).model_validate(d)
     with pytest.raises(ValueError, match="2 values for 3 tutors"):
         make_learner(bad, session.scene, session.seed(0))
 
