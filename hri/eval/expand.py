@@ -167,11 +167,19 @@ class Study:
 def _read_scenario(path: Path, study_path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ScenarioError(f"{study_path}: scenarios: cannot read {path} (no such file)")
-    from hri.scenario import read_params_files
+    # a tutor's params_file is read per cell, after the study's overrides (which may set one)
+    return parse_toml(read_text(path, "scenario file"), path)
 
-    data = parse_toml(read_text(path, "scenario file"), path)
-    read_params_files(data, path)
-    return data
+
+def _study_params_file(spec_path: Path, table: str, key: str, value: Any) -> str:
+    """A params_file a study sets: relative to the study file (a scenario's own are relative
+    to the scenario), so held as an absolute path until the cell's files are read."""
+    if not isinstance(value, str):
+        raise ScenarioError(
+            f"{spec_path}: {table}: {key}: expected a file name (relative to the study), "
+            f"got {value!r}"
+        )
+    return str((spec_path.parent / value).absolute())
 
 
 def _short_names(keys: list[str]) -> dict[str, str]:
@@ -219,6 +227,8 @@ def expand_study(
     :data:`~hri.eval.spec.MAX_RUNS` runs is refused, and so is more than
     ``confirm_above`` runs (``hri eval`` passes its ``--yes`` threshold).
     """
+    from hri.scenario import read_params_files  # here: hri.eval's import stays light
+
     spec_path = Path(spec_path)
     spec, text = load_study(spec_path)
     validate = resolve_target(scenario_fn) if scenario_fn else None
@@ -270,19 +280,17 @@ def expand_study(
                 for table, overrides in layers:
                     for key, value in overrides.items():
                         if key.rsplit(".", 1)[-1] == "params_file":
-                            # the file is read with the scenario, before any override
-                            raise ScenarioError(
-                                f"{spec_path}: {table}: {key}: a params_file is read with the "
-                                "scenario file, so a study cannot set it; name it in the "
-                                "scenario (a copy per fitted file), or set the parameters "
-                                "themselves (tutors.N.params.NAME)"
-                            )
+                            value = _study_params_file(spec_path, table, key, value)
                         try:
                             apply_override(data, key, value)
                         except KeyError as err:
                             raise ScenarioError(
                                 f"{spec_path}: {table}: {err.args[0]} in scenario {path}"
                             ) from None
+                try:  # the scenario's files, or the study's instead
+                    read_params_files(data, path)
+                except ScenarioError as err:
+                    raise ScenarioError(f"{where}: {err}") from None
                 source = f"{path} (as resolved by {where})"
                 if validate is not None:
                     try:

@@ -64,23 +64,46 @@ def test_a_curriculum_reads_it_for_every_stage(scenario_dir):
 def test_a_missing_file_is_named(scenario_dir, tmp_path):
     (scenario_dir / "s.toml").write_text(SCENARIO.replace("human.toml", "nope.toml"))
     spec = tmp_path / "study.toml"
-    spec.write_text('name = "st"\nscenarios = ["sc/s.toml"]\n')
+    spec.write_text('name = "st"\nscenarios = ["sc/s.toml"]\n[seeds]\nn = 1\n')
     with pytest.raises(ScenarioError, match=r"nope\.toml"):
         expand_study(spec)
 
 
-def test_a_study_cannot_set_a_params_file_and_says_what_to_do(scenario_dir, tmp_path):
-    """The file is read with the scenario, before any override: a condition setting one got
-    'unknown key', as if params_file were not a tutor key at all."""
+def test_a_study_sets_params_files_relative_to_itself_and_inline_params_still_win(
+    scenario_dir, tmp_path
+):
+    """A grid over fitted tutors (one file per person): each cell reads its own file, after
+    the overrides; the scenario's inline params override whichever file (it was refused
+    before: the scenario's file was read before any override)."""
+    (scenario_dir / "s.toml").write_text(SCENARIO)
+    (tmp_path / "people").mkdir()
+    for name, c in (("ann", 0.7), ("bo", 0.8)):
+        (tmp_path / "people" / f"{name}.toml").write_text(
+            f'model = "human"\n[params]\nconsistency = {c}\nlikelihood = 0.3\n'
+        )
+    spec = tmp_path / "study.toml"
+    spec.write_text(
+        'name = "st"\nscenarios = ["sc/s.toml"]\n[seeds]\nn = 1\n'
+        '[grid]\n"tutors.0.params_file" = ["people/ann.toml", "people/bo.toml"]\n'
+        '[[conditions]]\nname = "a"\n'
+    )
+    got = [_human(r.scenario["tutors"][0]["params"]) for r in expand_study(spec).runs]
+    assert got == [(0.7, 0.99), (0.8, 0.99)]
+    assert all("params_file" not in r.scenario["tutors"][0] for r in expand_study(spec).runs)
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [("5", r"grid: tutors\.0\.params_file: expected a file name"), ('"nope.toml"', "nope")],
+)
+def test_a_bad_study_params_file_is_named(scenario_dir, tmp_path, value, match):
     (scenario_dir / "s.toml").write_text(SCENARIO)
     spec = tmp_path / "study.toml"
     spec.write_text(
-        'name = "st"\nscenarios = ["sc/s.toml"]\n[seeds]\nn = 1\n[[conditions]]\nname = "a"\n'
-        'set = { "tutors.0.params_file" = "fitted/human.toml" }\n'
+        'name = "st"\nscenarios = ["sc/s.toml"]\n[seeds]\nn = 1\n'
+        f'[grid]\n"tutors.0.params_file" = [{value}]\n'
     )
-    with pytest.raises(
-        ScenarioError, match=r"conditions\.0\.set: tutors\.0\.params_file: .*cannot"
-    ):
+    with pytest.raises(ScenarioError, match=match):
         expand_study(spec)
 
 
