@@ -306,3 +306,32 @@ def test_tutor_point_noise_values_are_checked(bad):
 
     with pytest.raises(ValidationError, match="tutor_point_noise.0"):
         SkillParams(tutor_point_noise=bad)
+
+
+def test_the_cue_reliability_arrays_grow_with_the_trips_and_hold_what_each_trip_said():
+    """EM's arrays are filled as trips come (not rebuilt from the trip list at each refit):
+    every row must be what the trip gave, also after a trip with more referents widens them
+    and after the rows outgrow their first capacity."""
+    rel = CueReliability(2)
+    rng = np.random.default_rng(0)
+    for t in range(40):
+        m = 5 if t < 25 else 7  # a larger floor after 25 trips
+        right = int(rng.integers(m))
+        rays = [
+            rays_loglik(
+                [(np.abs(np.arange(m) - right) * 0.4 + rng.normal(0, 0.05, m), True)], s, 0.15
+            )
+            for s in (0.08, 0.3)
+        ]
+        rel.add(rays, [right], True if t % 3 else None)  # right, or never judged
+    assert len(rel.trips) == 40 and rel._f.shape[0] >= 40 and rel._f.shape[2] == 7
+    for t, (ll, shown, seen, allowed) in enumerate(rel.trips):
+        k = ll.shape[1]
+        z = np.where(seen, ll, -np.inf)
+        np.testing.assert_array_equal(rel._f[t, :, :k], np.exp(z - z.max(axis=1, keepdims=True)))
+        assert not rel._f[t, :, k:].any() and not rel._seen[t, k:].any()
+        np.testing.assert_array_equal(rel._seen[t, :k], seen)
+        np.testing.assert_array_equal(rel._allowed[t, :k], allowed)
+        np.testing.assert_array_equal(rel._shown[t], shown)
+    rho = rel.rho()
+    assert rho[0] > 0.8 and np.all((rho > 0) & (rho < 1))
