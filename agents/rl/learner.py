@@ -361,7 +361,11 @@ class TabularLearner(Learner):
         self.history.push(s, a)
         labels = np.asarray(observation.get("feedback", ()), float).ravel().tolist()
         if self.calibration_ is not None:
-            self.calibration_.see_labels([(i, h) for i, h in enumerate(labels) if h != 0.0])
+            heard = [(i, h) for i, h in enumerate(labels) if h != 0.0]
+            if heard:  # what each label judged, where its credit falls on one step
+                judged = self.history.credited(self.credit_)
+                step = (judged[0][0], judged[0][1]) if len(judged) == 1 else None
+                self.calibration_.see_labels(heard, [step] * len(heard))
         for tutor, h in enumerate(labels):
             if h != 0.0:
                 self._ep["feedback_received"] += 1

@@ -139,6 +139,10 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
         self._asked_credit = credit_weights("point", 1)  # an answer judges the step before
         self.history = StepHistory(len(self.credit_))
+        #: the primitive steps themselves (cell, task part, action), for the intensity
+        #: calibration's agreement between labels on one step (None: demonstrated); the task
+        #: part says what lies where, so one key is one situation across episodes
+        self.steps_ = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
         cues = None
         if p.use_cues:
@@ -342,6 +346,7 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         self.episode_ += 1
         self.epsilon_ = DecaySchedule(p.epsilon, p.epsilon_decay, p.epsilon_min)(self.episode_)
         self.history.clear()
+        self.steps_.clear()
         self.grounding_.reset()
         self._perceive(observation)
         self._run: Running | None = None
@@ -478,6 +483,9 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
             )
             if ended or terminated or truncated:
                 self._finish(terminal=bool(terminated))
+        if self.calibration_ is not None:
+            step = None if demonstrated else (before[2], task_part(before[0]))
+            self.steps_.push(step, a)
         self._learn_from_feedback(observation)
         self._ep["return"] += r
         self._ep["steps"] += 1

@@ -135,7 +135,8 @@ class SkillParams(LearnerParams):
         "magnitude",
         description="graded feedback: a label of intensity |h| counts |h| labels ('magnitude'), "
         "or logit(c) / logit(consistency) labels, c the chance a label of its intensity is "
-        "right from a two-component mixture of the tutor's intensities ('calibrated', "
+        "right, by EM over the tutor's intensities and their agreement on repeated steps "
+        "('calibrated', "
         "agents.rl.feedback.calibration; binary feedback counts 1 either way)",
     )
     silence_weight: float = Field(

@@ -71,13 +71,13 @@ class SocialLearning:
         heard = [(i, float(h)) for i, h in enumerate(labels) if h != 0.0]
         if self.trust_ is not None:
             self.trust_.see_labels(heard)
-        if self.calibration_ is not None:
-            self.calibration_.see_labels(heard)
         # the answer to "was that right?" judges the action asked about, one step back
         answer = self._judged_step == self._ep["steps"] - 1 and self.params.ask_credit == "asked"
         credit = (
             self._asked_credit if answer and len(self._asked_credit) <= len(self.credit_) else None
         )
+        if self.calibration_ is not None and heard:
+            self.calibration_.see_labels(heard, [self._judged_primitive(credit)] * len(heard))
         for tutor, h in heard:
             self._ep["feedback_received"] += 1
             weight = 1.0 if self.trust_ is None else self.trust_.label_weight(tutor)
@@ -89,6 +89,15 @@ class SocialLearning:
             self._credit_feedback(
                 self._silence, cue_evidence=False
             )  # silence, as the model reads it
+
+    def _judged_primitive(self, credit=None):
+        """What a label judged, for the intensity calibration: the primitive step (cell,
+        task part, action) where the label's credit falls on one (else None). The
+        tutor judges the action, so labels on one such step agree when they are right."""
+        judged = self.steps_.credited(self.credit_ if credit is None else credit)
+        if len(judged) != 1 or judged[0][0] is None:
+            return None
+        return judged[0][0], judged[0][1]
 
     def _credit_feedback(self, sign: float, cue_evidence: bool, credit=None) -> None:
         """One label of value ``sign`` (its intensity and tutor weight included) on the options

@@ -12,15 +12,68 @@ from tutors.intensity import Intensity
 
 def heard_labels(c: float, n: int, levels: int, seed: int) -> list[tuple[int, float]]:
     """``n`` labels of the human model's intensity distribution, as the robot hears them."""
+    return [(0, h) for h, _, _ in judged_labels(c, n, levels, seed, steps=None)]
+
+
+def judged_labels(c: float, n: int, levels: int, seed: int, steps: int | None):
+    """``n`` labels ``(value, step judged, right)`` on ``steps`` steps of fixed true
+    evaluation, each label on a step drawn at random (``steps=None``: every label judges
+    its own step)."""
     rng = np.random.default_rng(seed)
     voice = Intensity(levels)
+    truths = rng.choice([-1, 1], steps or 1)
     out = []
     for _ in range(n):
-        truth = 1 if rng.random() < 0.5 else -1
+        step = int(rng.integers(steps)) if steps else None
+        truth = truths[step] if steps else (1 if rng.random() < 0.5 else -1)
         said = truth if rng.random() < c else -truth
         value = voice.say(said, said == truth, rng)
-        out.append((0, feedback_value(feedback_index(value, levels), levels)))
+        out.append((feedback_value(feedback_index(value, levels), levels), step, said == truth))
     return out
+
+
+def _calibrated(labels, with_steps: bool) -> IntensityCalibration:
+    cal = IntensityCalibration(0.8)
+    for h, step, _ in labels:
+        cal.see_labels([(0, h)], [step if with_steps else None])
+    cal.episode_ended()
+    return cal
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_an_always_right_tutor_has_none_of_its_labels_read_as_mistakes(seed):
+    """The intensity mixture alone always found two components (the intensities are clipped
+    at 1 and quantised): 12-37% of a perfect tutor's labels counted against what they said
+    (6 seeds; its consistency read 0.63-0.82). Labels that judge the same step must agree
+    where right, and these always do."""
+    labels = judged_labels(1.0, 200, 5, seed, steps=30)
+    cal = _calibrated(labels, with_steps=True)
+    weights = np.array([cal.weight(0, h) for h, _, _ in labels])
+    assert (weights > 0).all()
+    assert min(cal.consistency(0, s) for s in (1, -1)) > 0.95
+    alone = _calibrated(labels, with_steps=False)  # what the intensities say by themselves
+    assert np.mean([alone.weight(0, h) < 0 for h, _, _ in labels]) > 0.15
+
+
+@pytest.mark.parametrize("c", [0.95, 0.7, 0.6])
+def test_agreement_on_judged_steps_finds_the_consistency_and_the_mistakes(c):
+    """Measured over 6 seeds x 30-300 steps (300 labels): the consistency's mean within 0.02
+    of the truth (single fits 0.51-0.65 at C = 0.6), and a label's sign of weight wrong
+    about its being a mistake for 3-7% of labels at C = 0.95, 12-20% at 0.7 and 0.6, against
+    16-46% and 14-23% from the intensities alone."""
+    labels = judged_labels(c, 300, 5, 3, steps=100)
+    cal, alone = _calibrated(labels, True), _calibrated(labels, False)
+    est = np.mean([cal.consistency(0, s) for s in (1, -1)])
+    assert abs(est - c) < 0.06
+
+    def misread(calibration):
+        return np.mean([(calibration.weight(0, h) < 0) == right for h, _, right in labels])
+
+    assert misread(cal) <= min(0.2, misread(alone))
+    w = [cal.weight(0, lv) for lv in (0.2, 0.4, 0.6, 0.8, 1.0)]
+    assert w[4] >= w[2] >= w[0]  # the louder the praise, the more it counts
+    if c < 0.9:  # (a tutor nearly always right: every level at the cap, c = 0.98)
+        assert w[4] > w[0] and w[0] < 0
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -74,3 +127,46 @@ def test_calibrated_intensity_and_trust_are_not_combined():
     with pytest.raises(ValueError, match="choose one"):
         SkillParams(trust=True, feedback_intensity="calibrated")
     assert SkillParams(trust=True).trust and SkillParams(feedback_intensity="calibrated")
+
+
+@pytest.mark.parametrize("learner_id", ["tabular", "combined"])
+def test_both_learners_tell_the_calibration_which_step_a_label_judged(learner_id):
+    """With one-step credit, every label names its step, and steps are judged repeatedly
+    (the agreement the calibration reads); a perfect graded tutor then has none of its
+    labels counted against it."""
+    from hri.scenario import load_scenario
+    from tests.agents.study_helpers import learner_after
+
+    sc = load_scenario("scenarios/grid/active_fetch.toml")
+    d = sc.model_dump()
+    d["scene"]["options"].update(robot_signals=False, layout="open", n_objects=1)
+    d["scene"]["options"]["target"] = "red ball"
+    d["tutors"] = [
+        {
+            "id": "human",
+            "practice_channels": ["feedback"],
+            "params": {
+                "consistency": 1.0,
+                "likelihood": 0.5,
+                "delay_min": 0,
+                "delay_max": 0,
+                "feedback_levels": 5,
+            },
+        }
+    ]
+    params = {
+        "feedback": "policy_shaping",
+        "feedback_lag": 1,
+        "credit": "point",
+        "feedback_intensity": "calibrated",
+        "consistency": 0.9,
+    }
+    if learner_id == "tabular":
+        params.update(state="directions", exploration="softmax", temperature=0.05)
+    d["learner"] = {"id": learner_id, "params": params}
+    learner = learner_after(type(sc).model_validate(d), 15)[0]
+    labels = learner.calibration_._labels[0]
+    repeats = [n for (step, _, _), n in labels.on_steps.items()]
+    assert sum(repeats) > 40 and not labels.alone and max(repeats) >= 2
+    heard = [(s, lv) for (_, s, lv) in labels.on_steps]
+    assert all(learner.calibration_.weight(0, s * lv) > 0 for s, lv in heard)

@@ -7,27 +7,47 @@ People say right labels with more conviction than mistaken ones (Brennan & Willi
 "The feeling of another's knowing", J. Memory and Language 34; the human model,
 :mod:`tutors.intensity`), but by how much is the teacher's own.
 
-``"calibrated"`` learns it without knowing what was right: per tutor and sign, the
-intensities heard are a mixture of two components with a shared spread -- the labels said
-with conviction (right) and the hesitant ones (mistaken) -- fitted by EM (Dempster, Laird &
-Rubin 1977). The component with the larger mean is taken to be the right labels (the
-assumption above); its weight estimates the tutor's consistency. A label of intensity ``m``
-is then right with probability ``c(m)``, the posterior of that component, and counts
-``logit(c(m)) / logit(C)`` labels -- Advise's log-odds weight of a vote (Griffith et al.
-2013), ``C`` the learner's assumed consistency; a label more likely mistaken than right
-counts negatively. Until ``min_labels`` labels of a sign are heard, and for a sign heard at
-one intensity only (binary feedback), a label counts 1.
+``"calibrated"`` learns it without knowing what was right, per tutor, by EM (Dempster,
+Laird & Rubin 1977) on a model in the manner of Dawid & Skene (1979): every labelled step
+(a state and action, when the label's credit falls on one) has a hidden true evaluation
+``z`` (good with probability ``q``); a label says it with probability ``C_z`` (else the
+opposite), and its intensity is drawn from a Gaussian per sign whose mean is higher for
+the right labels than for the mistaken ones (the assumption above), with a shared spread.
+Labels on the same step must agree where they are right, so repeated labels tell the
+tutor's consistency apart from how its intensities spread; a step labelled once says only
+through its intensity (for such labels the model is a two-component mixture).
+
+A label of sign ``s`` and intensity ``m`` is then right with probability ``c(s, m)``, the
+posterior that ``z = s`` given that label alone, and counts ``logit(c) / logit(C)`` labels
+-- Advise's log-odds weight of a vote (Griffith et al. 2013), ``C`` the learner's assumed
+consistency; a label more likely mistaken than right counts negatively. Until ``min_labels``
+labels of a sign are heard, and for a sign heard at one intensity only (binary feedback),
+a label counts 1.
+
+Why the steps: the intensity mixture alone always finds two components, because the
+human model's intensities are clipped at 1 and quantised, so a tutor who is always right
+had 12-37% of its labels counted against what they said (its consistency read 0.63-0.82,
+6 seeds); calibrated Advise then needed 56.5 episodes where binary labels needed 34
+(open map, 20 seeds), and needs 26.0 with the steps. See docs/interaction.md.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Hashable
 
 import numpy as np
 
 __all__ = ["IntensityCalibration"]
 
 C_LOW, C_HIGH = 0.02, 0.98
+#: EM stops when an iteration gains less than ``TOL`` log-likelihood per label (the test
+#: of scikit-learn's mixtures; a parameter test crawls along the flat ridge of a tutor with
+#: few mistakes), or after ``ITERATIONS``
+TOL, ITERATIONS = 1e-6, 200
+VAR_FLOOR = 1e-4
+#: labels at the sign's mean intensity in each component's mean (see ``_Fit``)
+PSEUDO = 2.0
 
 
 def level_of(h: float) -> float:
@@ -35,71 +55,204 @@ def level_of(h: float) -> float:
     return round(abs(float(h)), 3)
 
 
-def two_components(levels: np.ndarray, counts: np.ndarray, iterations: int = 50):
-    """EM for a two-Gaussian mixture with a shared spread over ``levels: (k,)`` heard
-    ``counts: (k,)`` times; returns ``(p_high (k,), weight of the high component)``, the
-    posterior that a label at each level comes from the component with the larger mean."""
-    x, n = np.asarray(levels, float), np.asarray(counts, float)
-    mu = np.array([x.min(), x.max()])
-    var = max(float(n @ (x - (n @ x) / n.sum()) ** 2 / n.sum()), 1e-4)
-    pi = 0.5
-    for _ in range(iterations):
-        log_lo = math.log(1 - pi) - (x - mu[0]) ** 2 / (2 * var)
-        log_hi = math.log(pi) - (x - mu[1]) ** 2 / (2 * var)
-        p = 1.0 / (1.0 + np.exp(np.clip(log_lo - log_hi, -50, 50)))
-        w_hi, w_lo = n * p, n * (1 - p)
-        if w_hi.sum() < 1e-9 or w_lo.sum() < 1e-9:
-            break
-        mu = np.array([w_lo @ x / w_lo.sum(), w_hi @ x / w_hi.sum()])
-        var = max(float(w_lo @ (x - mu[0]) ** 2 + w_hi @ (x - mu[1]) ** 2) / n.sum(), 1e-4)
-        pi = float(np.clip(w_hi.sum() / n.sum(), 0.01, 0.99))
-    if mu[1] < mu[0]:  # the right labels are the ones said more strongly
-        p, pi = 1.0 - p, 1.0 - pi
-    return p, pi
+class _TutorLabels:
+    """One tutor's labels, counted by the step they judged: ``(step, sign, level) -> n``
+    for labels whose credit fell on one step, ``(sign, level) -> n`` for the others (each
+    its own step)."""
+
+    def __init__(self) -> None:
+        self.on_steps: dict[tuple[Hashable, int, float], int] = {}
+        self.alone: dict[tuple[int, float], int] = {}
+
+    def add(self, sign: int, level: float, step: Hashable | None) -> None:
+        if step is None:
+            self.alone[(sign, level)] = self.alone.get((sign, level), 0) + 1
+        else:
+            key = (step, sign, level)
+            self.on_steps[key] = self.on_steps.get(key, 0) + 1
+
+
+def _log_gauss(x: np.ndarray, mu: float, var: float) -> np.ndarray:
+    return -((x - mu) ** 2) / (2.0 * var) - 0.5 * math.log(2.0 * math.pi * var)
+
+
+class _Fit:
+    """The EM fit of one tutor's labels (see the module docstring)."""
+
+    def __init__(self, labels: _TutorLabels) -> None:
+        groups: dict[Hashable, list[tuple[int, float, int]]] = {}
+        for (step, sign, level), n in labels.on_steps.items():
+            groups.setdefault(step, []).append((sign, level, n))
+        # steps judged by the same labels are exchangeable: EM runs on each label pattern
+        # once, weighted by how many steps had it (a lone label is a pattern of one), so a
+        # refit costs what the distinct patterns cost, not what the steps do
+        patterns: dict[tuple[tuple[int, float, int], ...], int] = {}
+        for items in groups.values():
+            key = tuple(sorted(items))
+            patterns[key] = patterns.get(key, 0) + 1
+        for (s, lv), n in labels.alone.items():
+            patterns[((s, lv, 1),)] = patterns.get(((s, lv, 1),), 0) + n
+        # the few distinct labels (sign, level): likelihoods and sums are per label value
+        values = sorted({(s, lv) for key in patterns for s, lv, _ in key})
+        index = {v: k for k, v in enumerate(values)}
+        rows = [(g, index[(s, lv)], n) for g, key in enumerate(patterns) for s, lv, n in key]
+        self.mult = np.array(list(patterns.values()), float)  # steps with each pattern
+        self.group = np.array([r[0] for r in rows])
+        self.value = np.array([r[1] for r in rows])
+        self.within = np.array([r[2] for r in rows], float)  # the label's count on its step
+        self.sign = np.array([s for s, _ in values])
+        self.level = np.array([lv for _, lv in values], float)
+        count = self.within * self.mult[self.group]
+        self.total = np.bincount(self.value, count, len(values))  # labels of each value
+        self._init()
+        self._run(count)
+
+    def _init(self) -> None:
+        # P(z = good); P(a label says z | z), started above chance (of EM's two mirror-image
+        # solutions, the one of a tutor better than chance) with the right labels the loud ones
+        self.q, self.c = 0.5, {1: 0.8, -1: 0.8}
+        self.mu_hi, self.mu_lo, self.var = {}, {}, {}
+        for s in (1, -1):
+            of = self.sign == s
+            xs, ns = self.level[of], self.total[of]
+            if ns.sum() > 0:
+                mean = float(ns @ xs / ns.sum())
+                self.mu_hi[s], self.mu_lo[s] = float(xs.max()), float(xs.min())
+                self.var[s] = max(float(ns @ (xs - mean) ** 2 / ns.sum()), VAR_FLOOR)
+            else:
+                self.mu_hi[s] = self.mu_lo[s] = 0.5
+                self.var[s] = 1.0
+
+    def _log_likelihoods(self) -> tuple[np.ndarray, np.ndarray]:
+        """log P(sign, level | z) of each label value, for z = good and z = bad."""
+        pos, x = self.sign > 0, self.level
+        good, bad = np.empty(len(x)), np.empty(len(x))
+        for s, rows in ((1, pos), (-1, ~pos)):
+            right = _log_gauss(x[rows], self.mu_hi[s], self.var[s])
+            mistaken = _log_gauss(x[rows], self.mu_lo[s], self.var[s])
+            said_good = s > 0
+            # a label of sign s is right when z = s, else mistaken
+            (good if said_good else bad)[rows] = math.log(self.c[s]) + right
+            (bad if said_good else good)[rows] = math.log(1.0 - self.c[-s]) + mistaken
+        return good, bad
+
+    def _run(self, count: np.ndarray) -> None:
+        pos, x, total = self.sign > 0, self.level, self.total
+        last = -math.inf
+        for _ in range(ITERATIONS):
+            ll_good, ll_bad = self._log_likelihoods()
+            # each step's posterior that it was good: its labels' likelihoods multiply
+            lg = np.bincount(self.group, self.within * ll_good[self.value], len(self.mult))
+            lb = np.bincount(self.group, self.within * ll_bad[self.value], len(self.mult))
+            lg += math.log(self.q)
+            lb += math.log(1.0 - self.q)
+            good = 1.0 / (1.0 + np.exp(np.clip(lb - lg, -50.0, 50.0)))  # per pattern
+            per_label = float(self.mult @ np.logaddexp(lg, lb)) / float(total.sum())
+            said_of_good = np.bincount(self.value, count * good[self.group], len(x))
+            said_of_bad = total - said_of_good
+            self.q = float(
+                np.clip((self.mult @ good + 1.0) / (self.mult.sum() + 2.0), 1e-3, 1 - 1e-3)
+            )
+            # Beta(1, 1): of the labels on good steps, the share that said good
+            self.c[1] = float((said_of_good[pos].sum() + 1.0) / (said_of_good.sum() + 2.0))
+            self.c[-1] = float((said_of_bad[~pos].sum() + 1.0) / (said_of_bad.sum() + 2.0))
+            right = np.where(pos, said_of_good, said_of_bad)  # labels of each value said right
+            self.right_share = {}
+            for s, rows in ((1, pos), (-1, ~pos)):
+                n, a, xs = total[rows], right[rows], x[rows]
+                if n.sum() <= 0:
+                    self.right_share[s] = math.nan
+                    continue
+                b = n - a
+                # each mean also holds PSEUDO labels at the sign's mean intensity: a component
+                # with almost no labels (the mistakes of a tutor who makes none) would
+                # otherwise sit on the few softest labels and claim them
+                centre = float(n @ xs / n.sum())
+                self.mu_hi[s] = float((a @ xs + PSEUDO * centre) / (a.sum() + PSEUDO))
+                self.mu_lo[s] = float((b @ xs + PSEUDO * centre) / (b.sum() + PSEUDO))
+                if self.mu_lo[s] > self.mu_hi[s]:  # the assumption: right labels are louder
+                    wa, wb = a.sum() + PSEUDO, b.sum() + PSEUDO  # (the constrained fit pools)
+                    pooled = (wa * self.mu_hi[s] + wb * self.mu_lo[s]) / (wa + wb)
+                    self.mu_hi[s] = self.mu_lo[s] = float(pooled)
+                spread = a @ (xs - self.mu_hi[s]) ** 2 + b @ (xs - self.mu_lo[s]) ** 2
+                self.var[s] = max(float(spread / n.sum()), VAR_FLOOR)
+                self.right_share[s] = float(a.sum() / n.sum())
+            if per_label - last < TOL:
+                break
+            last = per_label
+
+    def right_chance(self, sign: int, levels: np.ndarray) -> np.ndarray:
+        """``c(sign, m)`` for each level ``m``: the chance such a label, alone, is right."""
+        prior_z = self.q if sign > 0 else 1.0 - self.q
+        hi = math.log(prior_z * self.c[sign]) + _log_gauss(levels, self.mu_hi[sign], self.var[sign])
+        lo = math.log((1.0 - prior_z) * (1.0 - self.c[-sign])) + _log_gauss(
+            levels, self.mu_lo[sign], self.var[sign]
+        )
+        return 1.0 / (1.0 + np.exp(np.clip(lo - hi, -50.0, 50.0)))
 
 
 class IntensityCalibration:
-    """Per tutor and sign: how many labels one label of each intensity counts."""
+    """Per tutor: how many labels one label of each sign and intensity counts."""
 
     def __init__(self, assumed_consistency: float, min_labels: int = 20) -> None:
         self.log_odds_assumed = math.log(assumed_consistency / (1.0 - assumed_consistency))
         self.min_labels = min_labels
-        #: (tutor, sign) -> {level: labels heard}; (tutor, sign, level) -> logit(c) in _table
+        self._labels: dict[int, _TutorLabels] = {}
+        #: (tutor, sign) -> {level: labels heard}
         self.heard: dict[tuple[int, int], dict[float, int]] = {}
-        self._table: dict[tuple[int, int, float], float] = {}
-        self._stale: set[tuple[int, int]] = set()
+        self._table: dict[tuple[int, int, float], float] = {}  # (tutor, sign, level) -> logit(c)
+        self._fits: dict[int, _Fit] = {}
+        self._stale: set[int] = set()
 
-    def see_labels(self, heard: list[tuple[int, float]]) -> None:
-        """The labels ``(tutor, value)`` perceived on one step."""
-        for tutor, h in heard:
-            key = (tutor, 1 if h > 0 else -1)
-            levels = self.heard.setdefault(key, {})
-            levels[level_of(h)] = levels.get(level_of(h), 0) + 1
-            self._stale.add(key)
+    def see_labels(
+        self, heard: list[tuple[int, float]], steps: list[Hashable | None] | None = None
+    ) -> None:
+        """The labels ``(tutor, value)`` perceived on one step; ``steps[k]``: what label ``k``
+        judged (a hashable state-action key) when its credit falls on one step, else None."""
+        for k, (tutor, h) in enumerate(heard):
+            sign, level = (1 if h > 0 else -1), level_of(h)
+            step = None if steps is None else steps[k]
+            self._labels.setdefault(tutor, _TutorLabels()).add(sign, level, step)
+            levels = self.heard.setdefault((tutor, sign), {})
+            levels[level] = levels.get(level, 0) + 1
+            self._stale.add(tutor)
+
+    def _calibrated_signs(self, tutor: int) -> list[int]:
+        """The signs of ``tutor`` heard at several intensities and at least ``min_labels``
+        times (the others: each label counts 1)."""
+        return [
+            s
+            for s in (1, -1)
+            if len(levels := self.heard.get((tutor, s), {})) >= 2
+            and sum(levels.values()) >= self.min_labels
+        ]
 
     def episode_ended(self) -> None:
-        """Refit the mixtures of the signs heard this episode."""
-        for key in self._stale:
-            levels = self.heard[key]
-            for lv in levels:
-                self._table.pop((*key, lv), None)
-            if len(levels) < 2 or sum(levels.values()) < self.min_labels:
-                continue  # one intensity (binary feedback), or too few labels: each counts 1
-            x = np.array(sorted(levels))
-            p, _ = two_components(x, np.array([levels[v] for v in x]))
-            c = np.clip(p, C_LOW, C_HIGH)
-            for lv, ci in zip(x, c, strict=True):
-                self._table[(*key, float(lv))] = math.log(ci / (1 - ci))
+        """Refit the tutors heard this episode."""
+        for tutor in self._stale:
+            for s in (1, -1):
+                for lv in self.heard.get((tutor, s), {}):
+                    self._table.pop((tutor, s, lv), None)
+            signs = self._calibrated_signs(tutor)
+            if not signs:
+                continue
+            fit = self._fits[tutor] = _Fit(self._labels[tutor])
+            for s in signs:
+                x = np.array(sorted(self.heard[(tutor, s)]))
+                c = np.clip(fit.right_chance(s, x), C_LOW, C_HIGH)
+                for lv, ci in zip(x, c, strict=True):
+                    self._table[(tutor, s, float(lv))] = math.log(ci / (1 - ci))
         self._stale = set()
 
     def consistency(self, tutor: int, sign: int) -> float:
         """The estimated share of right labels among ``tutor``'s labels of ``sign`` (NaN if
-        not fitted)."""
-        levels = self.heard.get((tutor, sign), {})
-        if len(levels) < 2:
+        not fitted: too few labels, or one intensity only)."""
+        if sign not in self._calibrated_signs(tutor):
             return math.nan
-        x = np.array(sorted(levels))
-        return float(two_components(x, np.array([levels[v] for v in x]))[1])
+        fit = self._fits.get(tutor)
+        if fit is None or tutor in self._stale:
+            fit = self._fits[tutor] = _Fit(self._labels[tutor])
+        return fit.right_share[sign]
 
     def log_odds(self, tutor: int, h: float) -> float | None:
         """``logit(c)``, ``c`` the chance a label ``h`` of ``tutor`` is right (None until
