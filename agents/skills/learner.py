@@ -139,9 +139,9 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         self.credit_ = credit_weights(p.credit, p.feedback_lag, p.credit_spread, p.credit_shape)
         self._asked_credit = credit_weights("point", 1)  # an answer judges the step before
         self.history = StepHistory(len(self.credit_))
-        #: the primitive steps themselves (cell, task part, action), for the intensity
-        #: calibration's agreement between labels on one step (None: demonstrated); the task
-        #: part says what lies where, so one key is one situation across episodes
+        #: the primitive steps themselves (cell, task part, where the referents are, action),
+        #: for the intensity calibration's agreement between labels on one step (None: shown
+        #: by a tutor, or waited): one key is one situation, in whichever episode it recurs
         self.steps_ = StepHistory(len(self.credit_))
         n_ref = observation_space["objects"].shape[0] + observation_space["places"].shape[0]
         cues = None
@@ -431,6 +431,7 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         if self.hindsight_ is not None:  # the move, to be judged once its trip is
             after = tuple(int(v) for v in np.asarray(observation["position"]).ravel()[:2])
             self.hindsight_.see_move(None if demonstrated else before[2], after)
+        acted = not demonstrated and self._run is not None  # the robot's own move
         if symbolic_held(observation) != before[0][0]:
             # the hand changed: what the tutor showed so far was about the step just done
             self.grounding_.reset()
@@ -483,9 +484,9 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
             )
             if ended or terminated or truncated:
                 self._finish(terminal=bool(terminated))
-        if self.calibration_ is not None:
-            step = None if demonstrated else (before[2], task_part(before[0]))
-            self.steps_.push(step, a)
+        if self.calibration_ is not None:  # what a label on this step judged (see steps_)
+            where = tuple(r.cell for r in before[1])
+            self.steps_.push((before[2], task_part(before[0]), where) if acted else None, a)
         self._learn_from_feedback(observation)
         self._ep["return"] += r
         self._ep["steps"] += 1

@@ -91,9 +91,9 @@ class SocialLearning:
             )  # silence, as the model reads it
 
     def _judged_primitive(self, credit=None):
-        """What a label judged, for the intensity calibration: the primitive step (cell,
-        task part, action) where the label's credit falls on one (else None). The
-        tutor judges the action, so labels on one such step agree when they are right."""
+        """What a label judged, for the intensity calibration: the primitive step (the
+        situation and the action, see ``steps_``) where the label's credit falls on one (else
+        None). The tutor judges the action, so labels on one such step agree when right."""
         judged = self.steps_.credited(self.credit_ if credit is None else credit)
         if len(judged) != 1 or judged[0][0] is None:
             return None

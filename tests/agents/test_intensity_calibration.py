@@ -50,7 +50,7 @@ def test_an_always_right_tutor_has_none_of_its_labels_read_as_mistakes(seed):
     cal = _calibrated(labels, with_steps=True)
     weights = np.array([cal.weight(0, h) for h, _, _ in labels])
     assert (weights > 0).all()
-    assert min(cal.consistency(0, s) for s in (1, -1)) > 0.95
+    assert all(cal.consistency(0, s) > 0.95 for s in (1, -1))  # (NaN: not fitted)
     alone = _calibrated(labels, with_steps=False)  # what the intensities say by themselves
     assert np.mean([alone.weight(0, h) < 0 for h, _, _ in labels]) > 0.15
 
@@ -169,4 +169,5 @@ def test_both_learners_tell_the_calibration_which_step_a_label_judged(learner_id
     repeats = [n for (step, _, _), n in labels.on_steps.items()]
     assert sum(repeats) > 40 and not labels.alone and max(repeats) >= 2
     heard = [(s, lv) for (_, s, lv) in labels.on_steps]
+    assert all(learner.calibration_.log_odds(0, s * lv) is not None for s, lv in heard)
     assert all(learner.calibration_.weight(0, s * lv) > 0 for s, lv in heard)

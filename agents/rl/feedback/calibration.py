@@ -18,8 +18,8 @@ tutor's consistency apart from how its intensities spread; a step labelled once 
 through its intensity (for such labels the model is a two-component mixture).
 
 A label of sign ``s`` and intensity ``m`` is then right with probability ``c(s, m)``, the
-posterior that ``z = s`` given that label alone, and counts ``logit(c) / logit(C)`` labels
--- Advise's log-odds weight of a vote (Griffith et al. 2013), ``C`` the learner's assumed
+posterior that ``z = s`` given that label alone on a step at even odds, and counts
+``logit(c) / logit(C)`` labels -- Advise's log-odds weight of a vote (Griffith et al. 2013), ``C`` the learner's assumed
 consistency; a label more likely mistaken than right counts negatively. Until ``min_labels``
 labels of a sign are heard, and for a sign heard at one intensity only (binary feedback),
 a label counts 1.
@@ -28,7 +28,7 @@ Why the steps: the intensity mixture alone always finds two components, because 
 human model's intensities are clipped at 1 and quantised, so a tutor who is always right
 had 12-37% of its labels counted against what they said (its consistency read 0.63-0.82,
 6 seeds); calibrated Advise then needed 56.5 episodes where binary labels needed 34
-(open map, 20 seeds), and needs 26.0 with the steps. See docs/interaction.md.
+(open map, 20 seeds), and needs 27.5 with the steps. See docs/interaction.md.
 """
 
 from __future__ import annotations
@@ -182,12 +182,11 @@ class _Fit:
             last = per_label
 
     def right_chance(self, sign: int, levels: np.ndarray) -> np.ndarray:
-        """``c(sign, m)`` for each level ``m``: the chance such a label, alone, is right."""
-        prior_z = self.q if sign > 0 else 1.0 - self.q
-        hi = math.log(prior_z * self.c[sign]) + _log_gauss(levels, self.mu_hi[sign], self.var[sign])
-        lo = math.log((1.0 - prior_z) * (1.0 - self.c[-sign])) + _log_gauss(
-            levels, self.mu_lo[sign], self.var[sign]
-        )
+        """``c(sign, m)`` for each level ``m``: the chance such a label is right on a step as
+        likely good as bad. Advise sums votes from even odds, so a vote must carry the label's
+        own evidence only: with the base rate ``q`` in it, every label would add it again."""
+        hi = math.log(self.c[sign]) + _log_gauss(levels, self.mu_hi[sign], self.var[sign])
+        lo = math.log(1.0 - self.c[-sign]) + _log_gauss(levels, self.mu_lo[sign], self.var[sign])
         return 1.0 / (1.0 + np.exp(np.clip(lo - hi, -50.0, 50.0)))
 
 
