@@ -72,8 +72,7 @@ def test_agreement_on_judged_steps_finds_the_consistency_and_the_mistakes(c):
     assert misread(cal) <= min(0.2, misread(alone))
     w = [cal.weight(0, lv) for lv in (0.2, 0.4, 0.6, 0.8, 1.0)]
     assert w[4] >= w[2] >= w[0]  # the louder the praise, the more it counts
-    if c < 0.9:  # (a tutor nearly always right: every level at the cap, c = 0.98)
-        assert w[4] > w[0] and w[0] < 0
+    assert w[4] > w[0] and w[0] < 0  # weak praise is more often a mistake than right
 
 
 @pytest.mark.parametrize("seed", [0, 1])
