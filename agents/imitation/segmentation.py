@@ -542,8 +542,7 @@ class HMMSegmenter(LeftRightEM, BaseEstimator):
             round(100 * SHORT_FRACTION),
             int(np.median(lengths)),
         )
-        keep = set(range(len(seqs))) - set(self.left_out_)
-        return [q for i, q in enumerate(seqs) if i in keep]
+        return [q for i, q in enumerate(seqs) if i not in self.left_out_]
 
     def _events_informative(self) -> bool:
         """Whether the movement events' count is used. Not when they saw a single phase and

@@ -360,19 +360,17 @@ class TabularLearner(Learner):
         self._td_step(s, a, float(reward), s2, bool(terminated), bool(truncated))
         self.history.push(s, a)
         labels = np.asarray(observation.get("feedback", ()), float).ravel().tolist()
-        if self.calibration_ is not None:
-            heard = [(i, h) for i, h in enumerate(labels) if h != 0.0]
-            if heard:  # what each label judged, where its credit falls on one step
-                judged = self.history.credited(self.credit_)
-                step = (judged[0][0], judged[0][1]) if len(judged) == 1 else None
-                self.calibration_.see_labels(heard, [step] * len(heard))
-        for tutor, h in enumerate(labels):
-            if h != 0.0:
-                self._ep["feedback_received"] += 1
-                credited = self.history.credited(self.credit_)
-                if credited:
-                    # the signal with its intensity (graded feedback); binary: exactly +-1
-                    self.strategy.give(credited, self._label_value(tutor, float(h)), self.td)
+        heard = [(i, h) for i, h in enumerate(labels) if h != 0.0]
+        credited = self.history.credited(self.credit_) if heard else []
+        if self.calibration_ is not None and heard:
+            # what each label judged, where its credit falls on one step
+            step = (credited[0][0], credited[0][1]) if len(credited) == 1 else None
+            self.calibration_.see_labels(heard, [step] * len(heard))
+        for tutor, h in heard:
+            self._ep["feedback_received"] += 1
+            if credited:
+                # the signal with its intensity (graded feedback); binary: exactly +-1
+                self.strategy.give(credited, self._label_value(tutor, float(h)), self.td)
         if self.cues_ is not None:
             self._update_cues(observation)
         self._ep["return"] += float(reward)

@@ -485,8 +485,10 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
             if ended or terminated or truncated:
                 self._finish(terminal=bool(terminated))
         if self.calibration_ is not None:  # what a label on this step judged (see steps_)
-            where = tuple(r.cell for r in before[1])
-            self.steps_.push((before[2], task_part(before[0]), where) if acted else None, a)
+            situation = None  # shown by a tutor, or waited: no move of its own was judged
+            if acted:
+                situation = (before[2], task_part(before[0]), tuple(r.cell for r in before[1]))
+            self.steps_.push(situation, a)
         self._learn_from_feedback(observation)
         self._ep["return"] += r
         self._ep["steps"] += 1

@@ -19,10 +19,10 @@ through its intensity (for such labels the model is a two-component mixture).
 
 A label of sign ``s`` and intensity ``m`` is then right with probability ``c(s, m)``, the
 posterior that ``z = s`` given that label alone on a step at even odds, and counts
-``logit(c) / logit(C)`` labels -- Advise's log-odds weight of a vote (Griffith et al. 2013), ``C`` the learner's assumed
-consistency; a label more likely mistaken than right counts negatively. Until ``min_labels``
-labels of a sign are heard, and for a sign heard at one intensity only (binary feedback),
-a label counts 1.
+``logit(c) / logit(C)`` labels -- Advise's log-odds weight of a vote (Griffith et al.
+2013), ``C`` the learner's assumed consistency; a label more likely mistaken than right
+counts negatively. Until ``min_labels`` labels of a sign are heard, and for a sign heard at
+one intensity only (binary feedback), a label counts 1.
 
 Why the steps: the intensity mixture alone always finds two components, because the
 human model's intensities are clipped at 1 and quantised, so a tutor who is always right
