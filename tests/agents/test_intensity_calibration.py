@@ -15,10 +15,14 @@ def heard_labels(c: float, n: int, levels: int, seed: int) -> list[tuple[int, fl
     return [(0, h) for h, _, _ in judged_labels(c, n, levels, seed, steps=None)]
 
 
-def judged_labels(c: float, n: int, levels: int, seed: int, steps: int | None):
+def judged_labels(
+    c: float, n: int, levels: int, seed: int, steps: int | None, loud_mistakes: bool = False
+):
     """``n`` labels ``(value, step judged, right)`` on ``steps`` steps of fixed true
     evaluation, each label on a step drawn at random (``steps=None``: every label judges
-    its own step)."""
+    its own step). ``loud_mistakes``: a teacher unlike the human model, who says its
+    mistakes as loudly as the model says right labels and its right labels as softly as
+    the model's mistakes."""
     rng = np.random.default_rng(seed)
     voice = Intensity(levels)
     truths = rng.choice([-1, 1], steps or 1)
@@ -27,7 +31,7 @@ def judged_labels(c: float, n: int, levels: int, seed: int, steps: int | None):
         step = int(rng.integers(steps)) if steps else None
         truth = truths[step] if steps else (1 if rng.random() < 0.5 else -1)
         said = truth if rng.random() < c else -truth
-        value = voice.say(said, said == truth, rng)
+        value = voice.say(said, (said == truth) != loud_mistakes, rng)
         out.append((feedback_value(feedback_index(value, levels), levels), step, said == truth))
     return out
 
@@ -73,6 +77,27 @@ def test_agreement_on_judged_steps_finds_the_consistency_and_the_mistakes(c):
     w = [cal.weight(0, lv) for lv in (0.2, 0.4, 0.6, 0.8, 1.0)]
     assert w[4] >= w[2] >= w[0]  # the louder the praise, the more it counts
     assert w[4] > w[0] and w[0] < 0  # weak praise is more often a mistake than right
+
+
+@pytest.mark.parametrize("c", [0.9, 0.7])
+def test_a_teacher_who_says_mistakes_loudly_is_not_read_inverted_where_steps_repeat(c):
+    """Every fit has a mirror image of equal likelihood (C read as 1 - C, right and mistaken
+    intensities swapped); the order of the means alone read this teacher inverted, 82-94%
+    of labels the wrong way round (6 seeds). With agreement on repeated steps, a reading
+    worse than chance is taken as the mirror: measured 6-8% / 13-18% misread at C = 0.9 /
+    0.7, against binary labels' 10% / 30%."""
+    read = []
+    for seed in range(4):  # single fits: 0.86-0.93 at C = 0.9, 0.59-0.71 at 0.7 (8 seeds)
+        labels = judged_labels(c, 300, 5, seed, steps=100, loud_mistakes=True)
+        cal = _calibrated(labels, with_steps=True)
+        read.append(np.mean([cal.consistency(0, s) for s in (1, -1)]))
+        misread = np.mean([(cal.weight(0, h) < 0) == right for h, _, right in labels])
+        assert misread < 1 - c  # better than taking every label at its sign (binary)
+        assert cal.weight(0, 1.0) < cal.weight(0, 0.2)  # the loud praise is the suspect one
+        # the intensities alone cannot tell the mirror images apart: still inverted there
+        alone = _calibrated(labels, with_steps=False)
+        assert np.mean([(alone.weight(0, h) < 0) == right for h, _, right in labels]) > 0.5
+    assert abs(np.mean(read) - c) < 0.04
 
 
 @pytest.mark.parametrize("seed", [0, 1])
