@@ -6,6 +6,7 @@ Pipeline (every part switchable for ablations, :class:`~agents.skills.params.Ski
     demonstrations --HMMSegmenter, boundaries snapped to hand events--> segments tied to referents
     segments --(referent kind, end action, hand condition)--> skills (options, agents.skills.library)
     options = learned skills x visible referents + innate walks to a referent + primitive actions
+              + a search for what is out of view (agents.skills.search, limited views only)
     values: SMDP Q-learning over (symbolic state, option), both keyed by attributes, never cells
             + replay of the demonstrated segments (and their walk/primitive parts) with a margin
             + potential-based shaping by the demonstrations' relations reached
@@ -47,6 +48,7 @@ from agents.skills.library import DemoStep, Skill
 from agents.skills.navigation import MOVES, WallMap
 from agents.skills.params import SkillParams
 from agents.skills.persist import SavedLearner
+from agents.skills.search import SEARCH, ViewSearch, out_of_view
 from agents.skills.smdp import SmdpUpdates
 from agents.skills.social import SocialLearning, demonstrated_step
 from agents.skills.symbols import (
@@ -79,6 +81,11 @@ def _innate_skills(n_actions: int) -> list[Skill]:
     ]
     out += [Skill(f"act:a{a}", None, a, "any") for a in range(n_actions) if a not in MOVES]
     return out
+
+
+def _in_view(refs: list[Referent]) -> frozenset:
+    """The objects in view (a search ends when they change)."""
+    return frozenset(r.key for r in refs if r.kind == "object" and r.cell is not None)
 
 
 class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Learner):
@@ -121,6 +128,7 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         self.n_actions = int(moves.n)
         size = int(np.ceil(float(np.max(observation_space["position"].high))))
         self.walls_ = WallMap(size)
+        self.search_ = ViewSearch()
         self.skills_: list[Skill] = _innate_skills(self.n_actions)
         self.values_ = OptionValues(p.q_init, p.transfer)
         self.advice_: dict[tuple, float] = {}
@@ -236,6 +244,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
                 if skill.end_action is None and r.cell == cell:
                     continue  # a walk to where the robot already is would take no step
                 out.append(Option(skill, r))
+        if out_of_view(refs) and self.search_.goal(cell, self.walls_) is not None:
+            out.append(Option(SEARCH, None))
         return out
 
     def _q(self, state: tuple, options: list[Option]) -> np.ndarray:
@@ -283,6 +293,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         finally:
             self.epsilon_ = epsilon
         self._run = Running(option, state)
+        if option.skill is SEARCH:
+            self._run.in_view = _in_view(refs)
         self._ep["options"] += 1
         p = self.params
         # no request while being shown, nor while the answer to one is on its way
@@ -295,6 +307,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         run = self._run
         opt = run.option
         if opt.referent is None:
+            if opt.skill is SEARCH:
+                return self.search_.step(cell, self.walls_)
             return opt.skill.end_action if run.tau == 0 else None
         target = next((r for r in refs if r.key == opt.referent.key), None)
         if target is None or target.cell is None:
@@ -348,6 +362,7 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
         self.history.clear()
         self.steps_.clear()
         self.grounding_.reset()
+        self.search_.start_episode()
         self._perceive(observation)
         self._run: Running | None = None
         self._proposed: int | None = None
@@ -392,6 +407,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
                 self.walls_ = WallMap(extent)
         self._refs, state, self._cell = seen
         self._state = state + (self.task_,)
+        if out_of_view(self._refs):
+            self.search_.see(self._cell, self._refs)
         point, gaze = observation.get("point"), observation.get("gaze")
         if self.trust_ is not None:  # note whom each ray came from; drop distrusted tutors'
             point, gaze = self.trust_.filter_rays(*referent_positions(self._refs), point, gaze)
@@ -477,7 +494,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
             self.history.push((run.state, run.option.key, run.option.referent), a)
             opt = run.option
             ended = (
-                opt.referent is None
+                (opt.referent is None and opt.skill is not SEARCH)
+                or (opt.skill is SEARCH and _in_view(self._refs) != run.in_view)
                 or (opt.skill.end_action is not None and run.arrival is not None)
                 or task_part(self._state) != task_part(run.state)
                 or run.tau >= self.params.option_timeout

@@ -125,6 +125,28 @@ class WallMap:
                 return a
         return None
 
+    def nearest_outside(
+        self, cell: tuple[int, int], cells: set[tuple[int, int]]
+    ) -> tuple[int, int] | None:
+        """The cell nearest ``cell`` (breadth-first over the moves not known to be blocked, in
+        a fixed move order) that is not in ``cells``; None if every reachable one is."""
+        size, open_ = self.size, self._open
+        start = (int(cell[0]), int(cell[1]))
+        visited = {start}
+        queue = deque([start])
+        moves = list(MOVES.items())
+        while queue:
+            x, y = queue.popleft()
+            if (x, y) not in cells:
+                return (x, y)
+            for a, (dx, dy) in moves:
+                nxt = (x + dx, y + dy)
+                if open_[y][x][a] and 0 <= nxt[0] < size and 0 <= nxt[1] < size:
+                    if nxt not in visited:
+                        visited.add(nxt)
+                        queue.append(nxt)
+        return None
+
     def n_walls(self) -> int:
         """Blocked moves learned so far (the edge of the floor excluded)."""
         return int(self.blocked.sum()) - 4 * self.size

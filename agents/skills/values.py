@@ -49,6 +49,7 @@ class Running:
     done: bool = False
     arrival: tuple | None = None  # (state, refs, cell, ret, tau) when it reached its referent
     cued: int | None = None  # the referent the cues last pointed to with confidence
+    in_view: frozenset | None = None  # a search: the objects in view when it started
 
 
 def task_part(state: tuple) -> tuple:
