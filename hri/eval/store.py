@@ -45,6 +45,8 @@ from hri.eval.expand import Cell, Study
 __all__ = ["DB_NAME", "Store"]
 
 DB_NAME = "study.sqlite"
+#: how a study's episodes.csv begins (see Store.export_csv)
+STUDY_CSV_HEAD = b"run_id,condition,"
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS study (
@@ -134,6 +136,33 @@ class Store:
     def __init__(self, out_dir: str | Path) -> None:
         self.out_dir = Path(out_dir)
         self.path = self.out_dir / DB_NAME
+
+    def refuse_foreign_results(self) -> None:
+        """A directory without a study store that holds results of another kind is refused
+        before anything is written: ``hri run``'s (its ``run.json``), or an ``episodes.csv``
+        or report that no study wrote (a study's CSV begins ``run_id,condition,``). What an
+        earlier study left beside a store moved away is the study's to overwrite."""
+        if self.path.exists() or not self.out_dir.is_dir():
+            return
+        csv = self.out_dir / "episodes.csv"
+        try:
+            with csv.open("rb") as fh:
+                ours = fh.read(len(STUDY_CSV_HEAD)) == STUDY_CSV_HEAD
+        except OSError:
+            ours = False
+        theirs = ["run.json"] if (self.out_dir / "run.json").exists() else []
+        if not ours:
+            theirs += [
+                n
+                for n in ("episodes.csv", "report.md", "report.html")
+                if (self.out_dir / n).exists()
+            ]
+        if theirs:
+            raise ScenarioError(
+                f"{self.out_dir}: holds {', '.join(theirs)} but no {DB_NAME}: results that are "
+                "not a study's, which a study would overwrite; choose another --out, or move "
+                "them away"
+            )
 
     # -- connection -------------------------------------------------------------------------
     def _unusable(self, why: str) -> ScenarioError:

@@ -110,6 +110,7 @@ def run_study(
     )
     check_backend(workers=workers, backend=backend, address=address)  # before DIR is touched
     store = Store(out_dir)
+    store.refuse_foreign_results()
     prefetching = _import_in_background(prefetch) if workers > 1 and prefetch else None
     try:
         with store.lock():

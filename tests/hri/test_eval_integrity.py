@@ -66,3 +66,25 @@ def test_a_study_prints_its_size_before_it_starts(tmp_path, capsys):
     run_study(spec, tmp_path / "out", progress=True)
     err = capsys.readouterr().err
     assert "t: 3 runs (1 cells x seeds), at most 12 episodes and 96 steps" in err
+
+
+def test_a_study_refuses_a_directory_of_results_it_did_not_write(tmp_path, capsys):
+    """``hri eval --out DIR`` on an ``hri run`` directory rewrote its episodes.csv with the
+    study's rows (the runs' own were lost, their run.json left describing nothing)."""
+    spec = _spec(tmp_path)
+    theirs = tmp_path / "theirs"
+    assert main(["run", str(tmp_path / "tiny.toml"), "--out", str(theirs), "-q"]) == 0
+    before = (theirs / "episodes.csv").read_bytes()
+    assert main(["eval", str(spec), "--out", str(theirs)]) == 2
+    err = capsys.readouterr().err
+    assert "holds run.json, episodes.csv but no study.sqlite" in err and "Traceback" not in err
+    assert (theirs / "episodes.csv").read_bytes() == before and not (theirs / DB_NAME).exists()
+    # a user's own table, too; but what a study left beside a store moved away is its own
+    own = tmp_path / "own"
+    own.mkdir()
+    (own / "episodes.csv").write_text("a,b\n1,2\n")
+    assert main(["eval", str(spec), "--out", str(own)]) == 2
+    done = tmp_path / "done"
+    run_study(spec, done, progress=False)
+    (done / DB_NAME).rename(tmp_path / "old.sqlite")
+    assert run_study(spec, done, progress=False).done == 3
