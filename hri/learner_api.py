@@ -34,7 +34,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
-from pydantic import BaseModel, ConfigDict
+from pydantic import ConfigDict
+
+from hri.plain_values import PlainValues
 
 __all__ = ["ROBOT_INFO_KEYS", "Learner", "LearnerParams", "demo_features"]
 
@@ -57,7 +59,7 @@ def demo_features(observation: dict[str, Any]) -> np.ndarray | None:
     return np.append(pos, holding)
 
 
-class LearnerParams(BaseModel):
+class LearnerParams(PlainValues):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 

@@ -31,7 +31,9 @@ import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from hri.plain_values import PlainValues
 
 __all__ = ["KINDS", "Metric", "Reference", "episodes_by_step", "evaluate", "run_figure"]
 
@@ -45,7 +47,7 @@ KINDS: dict[str, tuple[str | None, str, bool, int]] = {
 }
 
 
-class _Strict(BaseModel):
+class _Strict(PlainValues):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import (
-    BaseModel,
     ConfigDict,
     Field,
     ValidationError,
@@ -29,6 +28,7 @@ from hri import registry
 from hri.errors import HRIError, ScenarioError
 from hri.merit import Metric
 from hri.model_paths import keys_of
+from hri.plain_values import PlainValues
 from hri.scenes.spec import validation_message
 
 __all__ = [
@@ -65,7 +65,7 @@ def _invalid(message: str) -> PydanticCustomError:
     return PydanticCustomError("invalid", message)
 
 
-class _Strict(BaseModel):
+class _Strict(PlainValues):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 

@@ -30,6 +30,7 @@ One object does, for every entry point alike (``hri run``, :func:`hri.as_gymnasi
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -347,13 +348,30 @@ class TutorSession:
         self.scene.close()
 
 
+_warned: set[str] = set()
+
+
+def _warn_once(message: str) -> None:
+    """A warning per process (a study's runs would repeat it for every seed)."""
+    if message not in _warned:
+        _warned.add(message)
+        logging.getLogger(__name__).warning(message)
+
+
 def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) -> dict[str, Any]:
     """Per-tutor ``point_noise``/``gaze_noise`` options where a tutor's body has its own."""
     bodies = [body_options_of(s.tutor, s.name) for s in seats]
     defaults = {**getattr(factory, "presets", {}), **options}
     out: dict[str, Any] = {}
     for key in ("point_noise", "gaze_noise"):
-        if any(key in b for b in bodies):
+        own = [f"{s.name} ({key} {b[key]})" for s, b in zip(seats, bodies, strict=True) if key in b]
+        if own and key in options:  # the user's scene option: say where it does not apply
+            _warn_once(
+                f"scene option {key} = {options[key]!r} is not used for "
+                f"{', '.join(own)}: a tutor whose body has its own {key} uses that; set it in "
+                "the tutor's params instead"
+            )
+        if own:
             base = defaults.get(key, factory.options_model().model_fields[key].default)
             per = base if isinstance(base, list) else [base] * len(seats)
             out[key] = [float(b.get(key, per[i])) for i, b in enumerate(bodies)]

@@ -35,6 +35,7 @@ from pydantic import BaseModel, ConfigDict
 
 from hri import registry
 from hri.errors import PluginLoadError
+from hri.plain_values import PlainValues
 from hri.scenes import channels as channel_registry
 
 __all__ = [
@@ -85,7 +86,7 @@ _no_cue: tuple[Any, dict[str, int]] = ((), {})
 NO_CUE = {c.name: c.rest for c in channel_registry.BUILTIN}
 
 
-class TutorParams(BaseModel):
+class TutorParams(PlainValues):
     """Base of a tutor's parameters: strict (an unknown key is an error)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -258,6 +258,8 @@ def save_demos(
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_name(path.name + ".npz")
+    if isinstance(demos, GridDemos):  # what record_grid_demos returns: its features and phases
+        demos, phases = demos.features, demos.phases if phases is None else phases
     demos = [np.asarray(d, dtype=float) for d in demos]
     if not demos:
         raise ValueError("save_demos needs at least one demonstration")
@@ -349,7 +351,8 @@ def load_demos(
     ------
     DemoFileError
         (a ``ValueError``) naming the file, the member and what was expected, for a
-        missing, corrupt, foreign or oversized file, an empty demonstration, or NaN/inf values.
+        missing, corrupt, foreign or oversized file, or an empty demonstration (NaN/inf values
+        are kept: dropouts, which the segmenter fills).
     """
     path = Path(path)
     expected = "an .npz archive written by agents.imitation.demos.save_demos (arrays features_<i>, phases_<i>, meta)"
@@ -462,13 +465,9 @@ def _load_members(
     phases: list[np.ndarray] | None = [] if with_phases else None
     for i in range(n):
         key = f"features_{i}"
-        d = _read_member(zf, infos[key]).astype(float, copy=False)
-        finite = np.isfinite(d).all(axis=1)
-        if not finite.all():
-            raise bad(
-                f"{key!r} holds NaN or infinite values (first in row {int(np.argmin(finite))})"
-            )
-        demos.append(d)
+        # NaN / inf are kept: a recorder's dropouts, which the segmenter fills (as it does
+        # those of a CSV table and of arrays passed in); save_demos writes them too
+        demos.append(_read_member(zf, infos[key]).astype(float, copy=False))
         if phases is not None:
             phases.append(_read_member(zf, infos[f"phases_{i}"]).astype(np.int64, copy=False))
     meta = header.get("meta", {})

@@ -30,7 +30,7 @@ import numpy as np
 
 from agents.imitation.columns import infer_position_dims
 from agents.imitation.demo_csv import TABLE_SUFFIXES, load_csv_demos
-from agents.imitation.demos import load_demos
+from agents.imitation.demos import DemoFileError, load_demos
 from agents.imitation.metrics import segmentation_report
 from agents.imitation.segmentation import HMMSegmenter
 
@@ -46,6 +46,11 @@ def read_demonstrations(
     path = Path(path)
     if path.is_dir() or path.suffix.lower() in TABLE_SUFFIXES:
         return load_csv_demos(path)
+    if path.suffix and path.suffix.lower() != ".npz":
+        raise DemoFileError(
+            f"{path}: a {path.suffix!r} file is not read here; expected demonstrations as .npz "
+            f"(docs/demonstrations.md), a table ({', '.join(TABLE_SUFFIXES)}) or a directory of tables"
+        )
     return load_demos(path)
 
 

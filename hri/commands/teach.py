@@ -32,6 +32,7 @@ def main(args: argparse.Namespace) -> int:
     from hri.teach.live import LiveTeaching
 
     out = Path(args.out) if args.out else sc.out_dir().parent / f"{sc.name}-teach"
+    _check_writable(out / "steps")  # before anyone teaches: an episode must have somewhere to go
     sock = bind(args.port)
     live = LiveTeaching(sc, out, seed=args.seed, episodes=args.episodes)
     server = TeachServer(live, step_seconds=args.step_ms / 1000)
@@ -64,3 +65,17 @@ def main(args: argparse.Namespace) -> int:
         saved = f"{n} finished episode(s) in {live.log_path}" if n else "no finished episode"
         print(f"stopped: {saved}", file=sys.stderr)
     return status
+
+
+def _check_writable(folder: Path) -> None:
+    """Create ``folder`` and write a file in it, or say why not (``--out`` names it)."""
+    import tempfile
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise HRIError(
+            f"--out: cannot write the step logs to {folder} ({exc.strerror or exc})"
+        ) from None

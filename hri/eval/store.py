@@ -418,14 +418,31 @@ class Store:
         row = cur.fetchone()
         if row is None:
             raise ScenarioError(f"{self.out_dir}: no study recorded in {self.path}")
-        return dict(zip([d[0] for d in cur.description], row, strict=True))
+        study = dict(zip([d[0] for d in cur.description], row, strict=True))
+        self._parsed(study["spec_json"], "study.spec_json")  # read again by the report
+        return study
+
+    def _parsed(self, text: Any, where: str) -> dict[str, Any]:
+        """A JSON object stored in ``where`` (a table's column), or the store is unusable."""
+        try:
+            value = json.loads(text)
+        except (TypeError, ValueError) as err:
+            raise self._unusable(f"{where} is not valid JSON ({err})") from None
+        if not isinstance(value, dict):
+            raise self._unusable(f"{where} is not a JSON object")
+        return value
 
     def cells(self, conn: sqlite3.Connection) -> list[dict[str, Any]]:
         cur = conn.execute(
             "SELECT label, condition, scenario, params_json FROM cells ORDER BY position"
         )
         return [
-            {"label": lab, "condition": c, "scenario": s, "params": json.loads(p)}
+            {
+                "label": lab,
+                "condition": c,
+                "scenario": s,
+                "params": self._parsed(p, f"cells.params_json of cell {lab!r}"),
+            }
             for lab, c, s, p in cur
         ]
 
@@ -452,8 +469,13 @@ class Store:
         out = []
         for row in cur:
             d = dict(zip(keys, row, strict=True))
-            d["summary"] = json.loads(d["summary"]) if d["summary"] else {}
-            d["scenario"] = json.loads(d["scenario"])
+            run = d["run_id"]
+            d["summary"] = (
+                self._parsed(d["summary"], f"runs.summary_json of run {run!r}")
+                if d["summary"]
+                else {}
+            )
+            d["scenario"] = self._parsed(d["scenario"], f"plan.scenario_json of run {run!r}")
             out.append(d)
         return out
 
@@ -486,7 +508,9 @@ class Store:
         order = [stored.index(c) for c in columns]
         cells = {c["label"]: c for c in self.cells(conn)}
         cell_of = {r["run_id"]: r["cell"] for r in self.runs(conn)}
-        grid = list(json.loads(self.study_row(conn)["spec_json"]).get("grid", {}))
+        grid = list(
+            self._parsed(self.study_row(conn)["spec_json"], "study.spec_json").get("grid", {})
+        )
         design = ["condition", "cell", *(k for k in grid if k not in columns)]
 
         def design_of(run_id: Any) -> list[Any]:

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from hri.plain_values import PlainValues
 
 __all__ = ["NonNegAngle", "SceneOptions"]
 
 NonNegAngle = Annotated[float, Field(ge=0.0, le=3.2)]
 
 
-class SceneOptions(BaseModel):
+class SceneOptions(PlainValues):
     """Options every social scene accepts (subclasses add their own)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -323,14 +323,6 @@ def _zip(path: Path, members: dict[str, bytes | np.ndarray]) -> Path:
 
 
 DEMOS = {
-    "NaN values": (
-        {"features_0": np.array([[0.0, 1.0, np.nan], [1, 2, 3]])},
-        r"'features_0' holds NaN or infinite",
-    ),
-    "inf values": (
-        {"features_0": np.array([[0.0, np.inf, 1.0]])},
-        r"'features_0' holds NaN or infinite",
-    ),
     "zero rows": ({"features_0": np.zeros((0, 3))}, r"'features_0' has shape \(0, 3\)"),
     "one row gives NaN scores": (
         {"features_0": np.zeros((1, 3))},
@@ -386,6 +378,41 @@ def test_bad_demonstrations_file(case, tmp_path, capsys):
     line = one_error_line(capsys, rc, pattern)
     assert "d.npz" in line
     assert not out.exists()
+
+
+def test_dropouts_in_an_npz_are_filled_as_in_a_table(tmp_path, capsys):
+    """save_demos wrote NaN that load_demos then refused, while the CSV reader and the
+    Python API fill them as a tracker's dropouts: one file format now reads like the others."""
+    from agents.imitation.demos import save_demos
+    from agents.imitation.synthetic import make_set
+
+    ds = make_set("pick_place", 6, 0)
+    holed = [d.copy() for d in ds.demos]
+    for d in holed:  # a lost sample here and there, and one glitch
+        d[[7, len(d) // 2], 1] = np.nan
+        d[len(d) // 3, 0] = np.inf
+    meta = {"position_dims": list(ds.position_dims)}
+    for name, data in (("clean", ds.demos), ("holed", holed)):
+        save_demos(tmp_path / f"{name}.npz", data, meta=meta)
+        out = tmp_path / f"{name}.json"
+        assert main(["segment", str(tmp_path / f"{name}.npz"), "--out", str(out)]) == 0
+    capsys.readouterr()
+    clean, filled = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("clean", "holed"))
+    assert filled["n_states"] == clean["n_states"] >= 3
+    for c, f in zip(clean["demos"], filled["demos"], strict=True):
+        assert len(c["boundaries"]) == len(f["boundaries"])
+        assert max(abs(x - y) for x, y in zip(c["boundaries"], f["boundaries"], strict=True)) <= 2
+
+
+def test_a_file_of_another_type_is_named_as_such(tmp_path, capsys):
+    path = tmp_path / "demos.json"
+    path.write_text("{}")
+    line = one_error_line(
+        capsys,
+        main(["segment", str(path), "--out", str(tmp_path / "o.json")]),
+        r"a '\.json' file is not read here; expected demonstrations as \.npz",
+    )
+    assert "BadZipFile" not in line
 
 
 def test_files_that_are_not_npz(tmp_path, capsys):

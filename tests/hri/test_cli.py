@@ -133,7 +133,25 @@ BAD = {
     ),
     "wrong type": (
         '[scene]\nid = "grid/fetch-v0"\n[budget]\npractice_episodes = "ten"\n',
-        r"s.toml: budget.practice_episodes: Input should be a valid integer",
+        r"s.toml: budget.practice_episodes: expected a number, not a string \(got 'ten'\)",
+    ),
+    # lax parsing took these as 1, C = 1.0 and 0.8, and kept what was written
+    "a flag for a number": (
+        '[scene]\nid = "grid/fetch-v0"\n[budget]\nmax_steps = true\n',
+        r"s.toml: budget.max_steps: expected a number, not true or false \(got True\)",
+    ),
+    "a number as a string": (
+        '[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "human"\n'
+        'params = { consistency = "0.8" }\n',
+        r"s.toml: tutors.0.params.consistency: expected a number, not a string",
+    ),
+    "a string for a flag": (
+        '[scene]\nid = "grid/fetch-v0"\noptions = { random_start = "off" }\n',
+        r"s.toml: scene.options.random_start: expected true or false, not a string",
+    ),
+    "a float for a count": (
+        '[scene]\nid = "grid/fetch-v0"\n[seeds]\nn = 2.0\n',
+        r"s.toml: seeds.n: expected a whole number",
     ),
     "out of range": (
         '[scene]\nid = "grid/fetch-v0"\n[budget]\nmax_steps = 0\n',

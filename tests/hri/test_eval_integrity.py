@@ -88,3 +88,20 @@ def test_a_study_refuses_a_directory_of_results_it_did_not_write(tmp_path, capsy
     run_study(spec, done, progress=False)
     (done / DB_NAME).rename(tmp_path / "old.sqlite")
     assert run_study(spec, done, progress=False).done == 3
+
+
+def test_a_store_with_damaged_json_is_refused_in_one_line(tmp_path, capsys):
+    """A store that passes SQLite's quick_check but holds a damaged JSON column gave a
+    JSONDecodeError traceback from ``hri report`` and ``hri eval``."""
+    spec = _spec(tmp_path)
+    out = tmp_path / "out"
+    run_study(spec, out, progress=False)
+    conn = sqlite3.connect(out / DB_NAME)
+    conn.execute("UPDATE runs SET summary_json = '{bad' WHERE rowid = 1")
+    conn.commit()
+    conn.close()
+    for args in (["report", str(out)], ["eval", str(spec), "--out", str(out)]):
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert "runs.summary_json of run" in err and "not a usable study store" in err
+        assert "Traceback" not in err

@@ -102,6 +102,21 @@ def test_as_gymnasium_uses_the_tutors_own_body_noise():
     assert default.scene.options.point_noise == [human_default]
 
 
+def test_a_scene_noise_a_tutors_body_overrides_is_not_silently_dropped(caplog):
+    """With a human tutor, scene options point_noise / gaze_noise of 3.0 gave rows identical
+    to the defaults and no word about it (the body's own noise wins)."""
+    import hri.session
+
+    hri.session._warned.clear()
+    with caplog.at_level("WARNING", logger="hri.session"):
+        env = hri.as_gymnasium("grid/fetch-v0", tutors=["human", "pointer"], point_noise=3.0)
+    human = registry.load("hri.tutors", "human").Params().point_noise
+    assert env.scene.options.point_noise == [human, 3.0]  # the pointer has no body of its own
+    (record,) = [r for r in caplog.records if "point_noise" in r.getMessage()]
+    assert "scene option point_noise = 3.0 is not used for" in record.getMessage()
+    assert "gaze_noise" not in caplog.text  # not given: nothing to say
+
+
 def test_robot_info_carries_no_ground_truth():
     env = hri.as_gymnasium("grid/fetch-v0", tutors=["human"])
     _, info = env.reset(seed=0)

@@ -341,3 +341,17 @@ def test_a_failing_step_stops_the_loop_with_a_message(scenario, tmp_path, capsys
     asyncio.run(asyncio.wait_for(server.run(), 10))
     assert server.error == "the session stopped: RuntimeError: scene exploded"
     assert "hri teach: error: the session stopped" in capsys.readouterr().err
+
+
+def test_an_unwritable_out_is_refused_before_anyone_teaches(tmp_path, capsys):
+    """It was found only when the first episode ended: that episode was lost, the message
+    said it was saved, and the page went on serving."""
+    from hri.cli import main
+
+    (tmp_path / "teachtest.toml").write_text(SCENARIO)
+    (tmp_path / "afile").write_text("")
+    args = ["teach", str(tmp_path / "teachtest.toml"), "--port", "0"]
+    assert main([*args, "--out", str(tmp_path / "afile")]) == 2
+    err = capsys.readouterr().err
+    assert "--out: cannot write the step logs to" in err and "Not a directory" in err
+    assert "Traceback" not in err
