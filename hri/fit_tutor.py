@@ -71,6 +71,9 @@ def fit_tutor(
 
     if not 1 <= max_delay <= 30:
         raise HRIError(f"--max-delay {max_delay}: expected 1..30 steps")
+    if Path(out).is_dir():
+        raise HRIError(f"--out {out}: is a directory; expected the path of the .toml to write")
+    ppc = None if ppc is None else _ppc_path(ppc)  # before the fit: its plot must be writable
     fitter = registry.load("hri.tutor_fitters", model)
     logs = read_step_logs(log_paths)
     result = fitter(logs, tutor=tutor, max_delay=max_delay)
@@ -98,8 +101,28 @@ def fit_tutor(
     out.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(out, text)
     if ppc is not None:
-        plot_predictive_check(result["feedback_data"], result["params"], result["predict"], ppc)
+        result["ppc_path"] = plot_predictive_check(
+            result["feedback_data"], result["params"], result["predict"], ppc
+        )
     return result
+
+
+def _ppc_path(ppc: str | Path) -> Path:
+    """The plot's path: a format matplotlib writes (``.png`` added to a bare name)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    path = Path(ppc)
+    if path.is_dir():
+        raise HRIError(f"--ppc {ppc}: is a directory; expected the path of the plot to write")
+    if not path.suffix:
+        return path.with_name(path.name + ".png")
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if path.suffix[1:].lower() not in formats:
+        raise HRIError(
+            f"--ppc {ppc}: matplotlib does not write {path.suffix!r}; expected one of "
+            + ", ".join(f".{f}" for f in sorted(formats))
+        )
+    return path
 
 
 def _flat_fit(result: dict[str, Any]) -> dict[str, Any]:
@@ -112,6 +135,8 @@ def _flat_fit(result: dict[str, Any]) -> dict[str, Any]:
         if isinstance(est, dict) and "interval" in est and est["interval"] is not None:
             out[f"{key}_interval"] = [round(x, 6) for x in est["interval"]]
             out[f"{key}_n"] = est["n"]
+    if result.get("not_estimated"):
+        out["not_estimated"] = list(result["not_estimated"])
     delay = result.get("estimates", {}).get("delay", {})
     if "mean" in delay:
         out["delay_mean"] = delay["mean"]
@@ -191,7 +216,11 @@ def report_lines(result: dict[str, Any], out: Path) -> list[str]:
             f"positive bias {p['positive_bias']:.3f}",
             f"  delay {p['delay_distribution']} [{p['delay_min']}, {p['delay_max']}]"
             + (f" p={p['delay_p']:.3f}" if p["delay_distribution"] == "geometric" else "")
-            + (f" (mean {est['delay']['mean']:.2f} steps)" if "delay" in est else ""),
+            + (
+                f" (mean {est['delay']['mean']:.2f} steps)"
+                if "delay" in est and "delay_min" not in result.get("not_estimated", ())
+                else ""
+            ),
             f"  fatigue tau {p['fatigue_tau'] if p['fatigue_tau'] is not None else 'none'}   "
             f"attention floor {p['attention_floor']:.3f}",
             f"  pointing noise {p['point_noise']:.4f} rad   gaze noise {p['gaze_noise']:.4f} rad   "
@@ -199,6 +228,12 @@ def report_lines(result: dict[str, Any], out: Path) -> list[str]:
         ]
     else:
         lines += [f"  {key} {_shown(value)}" for key, value in p.items()]
+    if result.get("not_estimated"):
+        lines.append(
+            f"  warning: {data.get('labels', 0)} feedback labels: "
+            f"{', '.join(result['not_estimated'])} not estimated (kept as logged, or the "
+            "defaults); log a session with feedback to fit them"
+        )
     parts = "".join(
         f"; {part} {ll['fitted'][part]:.2f} vs {ll['defaults'][part]:.2f}"
         for part in ll.get("fitted", {})

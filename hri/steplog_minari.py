@@ -55,6 +55,28 @@ def _feedback_given(log: StepLog) -> np.ndarray:
     return total
 
 
+def check_dataset_id(dataset_id: str) -> None:
+    """A well-formed Minari id that no local dataset has yet, or an :class:`HRIError` saying
+    which (checked before any step log is read: Minari refuses to override a dataset)."""
+    _need_minari()
+    from minari.dataset.minari_dataset import parse_dataset_id
+    from minari.storage.datasets_root_dir import get_dataset_path
+
+    try:
+        parse_dataset_id(dataset_id)
+    except ValueError:
+        raise HRIError(
+            f"--id {dataset_id!r}: not a Minari dataset id; expected "
+            "(namespace/)name-v(version), e.g. 'hri/fetch/teach-v0'"
+        ) from None
+    where = get_dataset_path(dataset_id)
+    if where.exists():
+        raise HRIError(
+            f"--id {dataset_id!r}: a Minari dataset of that id exists already ({where}); "
+            "choose another name or version (Minari does not override one)"
+        )
+
+
 def export_minari(
     logs: Sequence[StepLog], dataset_id: str, *, kinds: Sequence[str] = KINDS, **metadata: Any
 ) -> Any:
@@ -62,6 +84,7 @@ def export_minari(
     (every log of one scene); returns the :class:`minari.MinariDataset`. ``metadata``:
     extra arguments of :func:`minari.create_dataset_from_buffers` (author, description...)."""
     minari, EpisodeBuffer = _need_minari()
+    check_dataset_id(dataset_id)
     if not logs:
         raise HRIError("no step logs to export")
     scenes = {log.meta["scene"] for log in logs}

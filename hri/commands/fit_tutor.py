@@ -19,5 +19,5 @@ def main(args: argparse.Namespace) -> int:
     )
     print("\n".join(report_lines(result, Path(args.out))))
     if args.ppc:
-        print(f"wrote {args.ppc}")
+        print(f"wrote {result['ppc_path']}")
     return 0

@@ -148,7 +148,7 @@ def test_corrupt_or_foreign_logs_get_one_line_naming_the_file_and_key(
     with pytest.raises(StepLogError, match=message.replace("(", r"\(").replace("'", "'")) as exc:
         read_step_log(path)
     assert str(path) in str(exc.value) and "\n" not in str(exc.value)
-    assert main(["export-minari", str(path), "--id", "x/y-v0"]) == 2
+    assert main(["export-minari", str(path), "--id", "hri/y-v0"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "Traceback" not in err and str(path) in err
 
@@ -228,3 +228,23 @@ def test_hri_eval_log_steps(tmp_path, monkeypatch):
     assert len(logs) == 2
     for path in logs:
         assert read_step_log(path).episodes["episode"].tolist() == [0, 5]
+
+
+def test_a_bad_or_taken_minari_id_is_one_line_before_any_work(
+    logged, tmp_path, capsys, monkeypatch
+):
+    """Both gave a Minari traceback (a malformed id, a dataset that exists), the second after
+    the logs had been read and converted."""
+    pytest.importorskip("minari")
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    _, log = logged
+    path = tmp_path / "log.npz"
+    log.save(path)
+    assert main(["export-minari", str(path), "--id", "../../evil-v0"]) == 2
+    err = capsys.readouterr().err
+    assert "--id '../../evil-v0': not a Minari dataset id" in err
+    assert main(["export-minari", str(path), "--id", "hri/t/x-v0"]) == 0
+    capsys.readouterr()
+    assert main(["export-minari", str(path), "--id", "hri/t/x-v0"]) == 2
+    err = capsys.readouterr().err
+    assert "a Minari dataset of that id exists already" in err and "Traceback" not in err

@@ -207,3 +207,36 @@ def test_the_summary_of_another_model_lists_its_own_parameters(tmp_path):
     assert lines[0] == "fitted 3 episodes, 40 steps, 9 labels in 0.50 s"
     assert lines[1:3] == ["  rate 0.25", "  mode eager"]
     assert lines[3] == "log-likelihood: fitted -10.00, defaults -12.50 (feedback -10.00 vs -12.50)"
+
+
+def test_cli_checks_its_paths_before_fitting_and_names_what_it_wrote(tmp_path, capsys):
+    """An unknown plot format failed after the fit had written its table (a matplotlib
+    traceback); a bare name was written as name.png but reported as name."""
+    log = _log_file(tmp_path, dict(consistency=0.8, likelihood=0.5), episodes=4)
+    out = tmp_path / "fitted.toml"
+    args = ["fit-tutor", str(log.parent), "--out", str(out)]
+    assert main([*args, "--ppc", str(tmp_path / "plot.xyz")]) == 2
+    assert "matplotlib does not write '.xyz'" in capsys.readouterr().err
+    assert not out.exists()  # refused before anything was written
+    assert main(["fit-tutor", str(log.parent), "--out", str(tmp_path)]) == 2
+    assert "is a directory; expected the path of the .toml" in capsys.readouterr().err
+    assert main([*args, "--ppc", str(tmp_path / "plot")]) == 0
+    assert f"wrote {tmp_path / 'plot.png'}" in capsys.readouterr().out
+    assert (tmp_path / "plot.png").exists()
+
+
+def test_a_log_without_labels_does_not_invent_the_feedback_parameters(tmp_path, capsys):
+    """With no label, EM found consistency 0.012 and it was written as a fit."""
+    log = _log_file(tmp_path, dict(consistency=0.8, likelihood=0.0), episodes=3)
+    out = tmp_path / "fitted.toml"
+    assert main(["fit-tutor", str(log.parent), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "warning: 0 feedback labels: consistency, positive_bias" in text
+    import tomllib
+
+    from tutors.human import HumanParams
+
+    table = tomllib.loads(out.read_text())
+    assert table["params"]["consistency"] == 0.8  # as logged (the simulated tutor's own)
+    assert table["params"]["positive_bias"] == HumanParams().positive_bias
+    assert "consistency" in table["fit"]["not_estimated"]

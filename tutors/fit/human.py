@@ -58,6 +58,13 @@ def _binom_loglik(k: int, n: int, p: float) -> float:
     return k * math.log(p) + (n - k) * math.log(1 - p)
 
 
+#: what the feedback fit cannot say without a single label
+NO_LABEL_KEYS = (
+    "consistency", "positive_bias", "delay_distribution", "delay_min", "delay_max", "delay_p",
+    "fatigue_tau", "attention_floor",
+)  # fmt: skip
+
+
 def fit_human(
     logs: list[StepLog], *, tutor: str | None = None, max_delay: int = 6, fatigue: bool = True
 ) -> dict[str, Any]:
@@ -94,6 +101,10 @@ def fit_human(
     segs = cues.segments
     wrong = _rate(int((segs[:, 0] != segs[:, 1]).sum()), len(segs), defaults["wrong_referent_rate"])
     guidance = _rate(cues.guidance_steps, cues.attending_cue_steps, defaults["guidance_rate"])
+    # no label says how right, how biased or how late the labels are: those stay as logged
+    # (or the defaults) instead of what EM finds on nothing (C 0.012 was written)
+    not_estimated = NO_LABEL_KEYS if fb.n_labels == 0 else ()
+    params.update({k: base[k] for k in not_estimated})
     params.update(
         point_noise=min(point["value"], 3.2),
         gaze_noise=min(gaze["value"], 3.2),
@@ -144,6 +155,7 @@ def fit_human(
             "rays": {k: len(v) for k, v in cues.angles.items()},
             "target_stretches": len(segs),
         },
+        "not_estimated": list(not_estimated),
         "em_iterations": fit.iterations,
         "seconds": time.perf_counter() - t0,
         "feedback_data": fb,
