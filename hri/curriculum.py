@@ -79,6 +79,8 @@ def curriculum_from_dict(data: dict[str, Any], source: str = "<dict>") -> list[S
                 f"{where}: unknown key(s) {sorted(unknown)}; allowed {sorted(_STAGE_KEYS)}"
             )
         name = stage.get("name", f"stage{k}")
+        if str(name) in {st.name for st in out}:  # stages share the run directory by name
+            raise ScenarioError(f"{where}.name: {name!r} is used by an earlier stage already")
         merged = _merge(data, {key: stage[key] for key in ("scene", "budget") if key in stage})
         merged["name"] = f"{data.get('name', 'curriculum')}-{name}"
         out.append(Stage(str(name), scenario_from_dict(merged, where)))

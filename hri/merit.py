@@ -197,6 +197,9 @@ def evaluate(metric: Metric, per_run: dict[str, list[dict[str, Any]]]) -> dict[s
             got = mean
         refs.append({**ref.model_dump(), "figure": got, "within": ref.within(got)})
     judged = [r["within"] for r in refs if r["within"] is not None]
+    present = {k for rows in per_run.values() for r in rows for k in r}
+    wanted = [r.column for r in metric.reference] if metric.kind == "values" else [metric.col]
+    missing = [c for c in wanted if c is not None and present and c not in present]
     return _no_nan(
         {
             "kind": metric.kind,
@@ -211,6 +214,8 @@ def evaluate(metric: Metric, per_run: dict[str, list[dict[str, Any]]]) -> dict[s
             "per_run": {rid: f["figure"] for rid, f in figures.items()},
             "reference": refs,
             "references_met": None if not judged else all(judged),
+            # a column no episode has (a typo, or a learner that does not report it)
+            "missing_columns": missing,
         }
     )
 

@@ -72,6 +72,12 @@ def print_summary(sc: Any, summary: dict[str, Any], out: Path, rows: list[dict[s
         f"in {summary.get('seconds', '?')} s"
     )
     print(f"figure of merit: {metric['how']}")
+    for column in metric.get("missing_columns") or []:
+        known = sorted({k for r in rows for k in r})
+        print(
+            f"warning: metric column {column!r} is in no episode of these runs, so the figure "
+            f"is '-'; the columns are: {', '.join(known)}"
+        )
     by_run: dict[str, list[dict[str, Any]]] = {}
     for r in rows:
         by_run.setdefault(str(r.get("run_id")), []).append(r)

@@ -97,6 +97,15 @@ class TutorSpec(_Strict):
         description="channels it may use in practice episodes (default: all declared but demo)",
     )
 
+    @model_validator(mode="after")
+    def _a_window_that_opens(self):
+        if self.until_episode is not None and self.until_episode <= self.from_episode:
+            raise _invalid(
+                f"until_episode {self.until_episode} is not after from_episode "
+                f"{self.from_episode}: the tutor would never act"
+            )
+        return self
+
 
 class LearnerSpec(_Strict):
     id: str = Field("random", description="registered learner id or 'package.module:Class'")

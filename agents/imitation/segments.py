@@ -74,6 +74,23 @@ def position_dims_of(columns: Sequence[str], meta: dict[str, Any], n_features: i
     return out
 
 
+def _meta_position_dims(demos: Any, dims: Any, features: list[np.ndarray]) -> list[int]:
+    """The file's own ``position_dims``: distinct column indices, or a DemoFileError naming
+    the key (a wrong index was an IndexError deep in the segmenter, -1 and 0.5 passed)."""
+    n = features[0].shape[1]
+    ok = (
+        isinstance(dims, list)
+        and all(isinstance(d, int) and not isinstance(d, bool) and 0 <= d < n for d in dims)
+        and len(set(dims)) == len(dims)
+    )
+    if not ok:
+        raise DemoFileError(
+            f"{demos}: key 'meta.position_dims' is {dims!r}; expected a list of distinct "
+            f"column indices 0..{n - 1} (or give --position-columns)"
+        )
+    return list(dims)
+
+
 def _segments(labels: np.ndarray) -> list[dict[str, int]]:
     starts = np.concatenate([[0], np.flatnonzero(np.diff(labels)) + 1])
     ends = np.concatenate([starts[1:], [len(labels)]])
@@ -159,7 +176,7 @@ def segment_file(
     if position_columns is not None:
         params["position_dims"] = position_dims_of(position_columns, meta, features[0].shape[1])
     elif "position_dims" in meta:
-        params["position_dims"] = list(meta["position_dims"])
+        params["position_dims"] = _meta_position_dims(demos, meta["position_dims"], features)
     else:  # nobody said: the convention, unless the last column moves with the others
         params["position_dims"] = infer_position_dims(features)
     result = segments_json(HMMSegmenter(**params), features, phases)

@@ -857,3 +857,25 @@ def test_an_archive_of_too_many_members_is_refused_from_its_end_record(tmp_path,
     rc = main(["segment", str(path), "--out", str(out)])
     one_error_line(capsys, rc, r"many\.npz: the archive declares 10000000 members; at most 200001")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("dims", [[7], [-1], [0.5], "abc", [0, 0]])
+def test_a_files_own_position_dims_are_checked(dims, tmp_path, capsys):
+    """``--position-columns`` was checked, the same setting in the file's meta was not: [7]
+    on 3 columns gave an IndexError traceback, [-1] and [0.5] passed silently."""
+    meta = json.dumps(
+        {
+            "format": "hri-demonstrations",
+            "version": 1,
+            "n_demos": 1,
+            "has_phases": False,
+            "meta": {"position_dims": dims},
+        }
+    )
+    path = _zip(tmp_path / "d.npz", {"meta": np.array(meta), "features_0": np.zeros((30, 3))})
+    line = one_error_line(
+        capsys,
+        main(["segment", str(path), "--out", str(tmp_path / "o.json")]),
+        r"key 'meta.position_dims' is .*; expected a list of distinct column indices 0..2",
+    )
+    assert "d.npz" in line

@@ -149,6 +149,11 @@ BAD = {
         '[scene]\nid = "grid/fetch-v0"\noptions = { random_start = "off" }\n',
         r"s.toml: scene.options.random_start: expected true or false, not a string",
     ),
+    "a tutor window that never opens": (
+        '[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "human"\n'
+        "from_episode = 5\nuntil_episode = 2\n",
+        r"s.toml: tutors.0: until_episode 2 is not after from_episode 5",
+    ),
     "a float for a count": (
         '[scene]\nid = "grid/fetch-v0"\n[seeds]\nn = 2.0\n',
         r"s.toml: seeds.n: expected a whole number",

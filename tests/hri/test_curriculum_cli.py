@@ -59,3 +59,13 @@ def test_a_malformed_curriculum_is_one_line_and_writes_nothing(tmp_path, capsys)
     err = capsys.readouterr().err
     assert "curriculum[1]" in err and "unknown key" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_two_stages_of_one_name_are_refused_by_name(tmp_path, capsys):
+    """They shared a run directory: the run was refused as another 'hri run' writing to it."""
+    spec = tmp_path / "dup.toml"
+    spec.write_text(CURRICULUM.replace('name = "put"', 'name = "fetch"'))
+    assert 'name = "fetch"' in CURRICULUM
+    assert main(["run", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "curriculum[1].name: 'fetch' is used by an earlier stage already" in err

@@ -301,3 +301,13 @@ def test_every_shipped_scenario_reports_its_figure(path, tmp_path):
     for ref in sc.metric.reference if sc.metric.kind != "values" else []:
         assert any(t.startswith(ref.label) for t in labels), ref.label
     assert legend_overlaps(fig) == []
+
+
+def test_a_metric_column_no_episode_has_is_named():
+    """``column = "nonexistent"`` ran to a figure of '-' and said nothing about why."""
+    rows = {"a": rows_of("a", "return", [1.0, 2.0])}
+    out = evaluate(Metric(kind="return", column="retrun"), rows)
+    assert out["missing_columns"] == ["retrun"] and out["mean"] is None
+    assert evaluate(Metric(kind="return"), rows)["missing_columns"] == []
+    values = Metric(kind="values", reference=[Reference(label="t", value=1.0, column="V[9]")])
+    assert evaluate(values, rows)["missing_columns"] == ["V[9]"]
