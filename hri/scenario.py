@@ -295,6 +295,11 @@ def scenario_from_dict(
         raise ScenarioError(f"{source}: expected a table of keys, got {type(data).__name__}")
     data = dict(data)
     data.pop("source", None)
+    if "scene" not in data and "scenarios" in data:
+        raise ScenarioError(
+            f"{source}: a study spec (it lists 'scenarios'), not a scenario: run it with "
+            "hri eval (docs/studies.md)"
+        )
     try:
         sc = Scenario(**data, source=source)
     except ValidationError as exc:
@@ -371,6 +376,12 @@ def read_params_files(data: dict[str, Any], path: Path) -> None:
         if not isinstance(ref, str):
             raise ScenarioError(f"{path}: tutors.{i}.params_file: expected a file name")
         target = path.parent / ref
+        if not target.is_file():
+            raise ScenarioError(
+                f"{path}: tutors.{i}.params_file: {target} "
+                + ("is a directory" if target.is_dir() else "does not exist")
+                + "; expected a table written by hri fit-tutor (relative to this file)"
+            )
         table = read_toml(target).get("params")
         if not isinstance(table, dict):
             raise ScenarioError(

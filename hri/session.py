@@ -152,6 +152,8 @@ class TutorSession:
     ) -> TutorSession:
         """A session of scene ``scene_id`` with ``tutors`` (ids, ``(id, params)`` pairs or
         scenario tutor specs); keyword arguments are scene options."""
+        if isinstance(tutors, str):  # one tutor id, not a sequence of one-letter ids
+            tutors = [tutors]
         seats = [_seat(t) for t in tutors]
         options = dict(scene_options)
         options["n_tutors"] = len(seats)

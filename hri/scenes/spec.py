@@ -38,11 +38,20 @@ def validation_message(
             here = fields_at(model, err["loc"][:-1]) if model is not None else None
             keys = allowed if here is None else here
             lines.append(f"{key}: unknown {word}; allowed: {', '.join(keys)}")
+        elif err["type"] == "missing":  # the input is the whole table around it: not shown
+            lines.append(f"{key}: missing (it is required)")
         elif loc:
-            lines.append(f"{key}: {err['msg']} (got {err.get('input')!r})")
+            msg = err["msg"].removeprefix("Value error, ")
+            lines.append(f"{key}: {msg} (got {_shown(err.get('input'))})")
         else:  # a check across several options: the message says which
             lines.append(f"{key}: {err['msg'].removeprefix('Value error, ')}")
     return "; ".join(lines)
+
+
+def _shown(value: Any, limit: int = 120) -> str:
+    """The value given, as written, cut short (a table's repr can run to pages)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
 def describe_options(model: type) -> list[tuple[str, str, Any, str]]:

@@ -154,6 +154,10 @@ BAD = {
         "from_episode = 5\nuntil_episode = 2\n",
         r"s.toml: tutors.0: until_episode 2 is not after from_episode 5",
     ),
+    "a study spec": (
+        'name = "st"\nscenarios = ["../default.toml"]\n',
+        r"s.toml: a study spec \(it lists 'scenarios'\), not a scenario: run it with hri eval",
+    ),
     "a float for a count": (
         '[scene]\nid = "grid/fetch-v0"\n[seeds]\nn = 2.0\n',
         r"s.toml: seeds.n: expected a whole number",
@@ -174,7 +178,7 @@ BAD = {
         '[scene]\nid = "grid/fetch-v0"\n[learner]\nid = "genius"\n',
         r"s.toml: learner.id: unknown learner 'genius'",
     ),
-    "missing section": ('name = "x"\n', r"s.toml: scene: Field required"),
+    "missing section": ('name = "x"\n', r"s.toml: scene: missing \(it is required\)$"),
     "invalid TOML": ('[scene\nid = "grid/fetch-v0"\n', r"s.toml: invalid TOML: "),
     "n_tutors given": (
         '[scene]\nid = "grid/fetch-v0"\noptions = { n_tutors = 2 }\n',

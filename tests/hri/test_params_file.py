@@ -65,7 +65,9 @@ def test_a_missing_file_is_named(scenario_dir, tmp_path):
     (scenario_dir / "s.toml").write_text(SCENARIO.replace("human.toml", "nope.toml"))
     spec = tmp_path / "study.toml"
     spec.write_text('name = "st"\nscenarios = ["sc/s.toml"]\n[seeds]\nn = 1\n')
-    with pytest.raises(ScenarioError, match=r"nope\.toml"):
+    with pytest.raises(
+        ScenarioError, match=r"s\.toml: tutors\.0\.params_file: .*nope\.toml does not exist"
+    ):
         expand_study(spec)
 
 

@@ -117,6 +117,12 @@ def test_a_scene_noise_a_tutors_body_overrides_is_not_silently_dropped(caplog):
     assert "gaze_noise" not in caplog.text  # not given: nothing to say
 
 
+def test_one_tutor_id_as_a_string_is_one_tutor():
+    """``tutors="pointer"`` was read as the tutors 'p', 'o', ... ("unknown tutor 'p'")."""
+    env = hri.as_gymnasium("grid/fetch-v0", tutors="pointer")
+    assert [type(s.tutor).__name__ for s in env.session.seats] == ["Pointer"]
+
+
 def test_robot_info_carries_no_ground_truth():
     env = hri.as_gymnasium("grid/fetch-v0", tutors=["human"])
     _, info = env.reset(seed=0)
