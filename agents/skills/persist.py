@@ -159,15 +159,23 @@ class SavedLearner:
             carried = {to_tuples(t): {to_tuples(c) for c in cs} for t, cs in doc["carried"]}
             advice = {(to_tuples(s), to_tuples(o)): float(v) for s, o, v in doc["advice"]}
             blocked = np.zeros_like(self.walls_.blocked)
+            n = self.walls_.size
             for y, x, a in doc["walls"]["blocked"]:
+                if not (0 <= int(y) < n and 0 <= int(x) < n and 0 <= int(a) < blocked.shape[2]):
+                    raise IndexError(f"walls.blocked entry {[y, x, a]} lies outside the floor")
                 blocked[y, x, a] = True
+            # everything is read before anything is set: a bad entry leaves the learner as it was
+            episode = int(doc["episodes"]) - 1
+            n_demos = int(doc.get("n_demos", 0))
+            agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
+            task = to_tuples(doc.get("task"))
         except (TypeError, ValueError, IndexError) as exc:
             raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
         self.skills_, self.values_, self.advice_ = skills, values, advice
         self.relations_, self.carried_ = relations, carried
-        self.task_ = to_tuples(doc.get("task"))
+        self.task_ = task
         self.walls_.restore(blocked)
-        self.episode_ = int(doc["episodes"]) - 1
-        self.n_demos_loaded_ = int(doc.get("n_demos", 0))
-        self.grounding_.agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
+        self.episode_ = episode
+        self.n_demos_loaded_ = n_demos
+        self.grounding_.agreement = agreement
         return self

@@ -160,6 +160,29 @@ def test_a_malformed_table_entry_names_the_entry(tmp_path):
         set_up(scenario({}, [], 0, 1)).load(path)
 
 
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda doc: doc.update(cue_agreement=["x", 1.0]),
+        lambda doc: doc["walls"]["blocked"].append([-1, 0, 1]),
+    ],
+)
+def test_a_bad_entry_leaves_the_learner_as_it_was(tmp_path, damage):
+    """A non-numeric cue_agreement was a bare ValueError after the skills and values had been
+    replaced (half loaded); a negative wall index wrapped round to the other edge."""
+    learner = taught_fetch()
+    path = tmp_path / "robot.json"
+    learner.save(path)
+    doc = json.loads(path.read_text())
+    damage(doc)
+    path.write_text(json.dumps(doc))
+    fresh = set_up(scenario({}, [], 0, 1))
+    skills, values = list(fresh.skills_), fresh.values_.tables()
+    with pytest.raises(LearnerFileError, match="a malformed entry"):
+        fresh.load(path)
+    assert fresh.skills_ == skills and fresh.values_.tables() == values
+
+
 def test_wall_map_learns_a_wall_and_plans_around_it():
     walls = WallMap(5)
     assert walls.step_toward((1, 2), (3, 2)) == 4  # east, nothing known yet
