@@ -33,12 +33,20 @@ def main(args: argparse.Namespace) -> int:
         if sc.seeds.start + args.seeds - 1 > MAX_SEED:
             raise HRIError(f"--seeds {args.seeds}: the last seed would pass {MAX_SEED}")
         seeds = list(range(sc.seeds.start, sc.seeds.start + args.seeds))
+    if args.out is not None and not args.out.strip():
+        raise HRIError("--out '': expected a directory (leave --out out for the scenario's own)")
     out = Path(args.out) if args.out else sc.out_dir()
     step_log = step_log_plan(args, out)
+    n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
+    if step_log is not None and step_log.episodes is not None:
+        if not any(e < n_eps for e in step_log.episodes):  # a log of no episode at all
+            raise HRIError(  # is a file that fit-tutor refuses as corrupt
+                f"--log-steps {args.log_steps}: no episode of the budget's {n_eps} "
+                f"(0..{n_eps - 1}) would be logged"
+            )
     preflight(sc)
     rundir = RunDir(out, sc, force=args.force)
     rundir.check()
-    n_eps = sc.budget.demo_episodes + sc.budget.practice_episodes
     t0 = time.perf_counter()
     with rundir.lock():
         bar = None

@@ -114,6 +114,14 @@ def test_hri_run_log_steps(scenario_file, tmp_path, capsys):
     assert log.episodes["episode"].tolist() == [2, 3]
     assert main(["run", str(scenario_file), "--out", str(tmp_path / "o2"), "--log-steps", "x"]) == 2
     assert "--log-steps 'x': expected 'all' or episodes" in capsys.readouterr().err
+    # episodes past the budget only: the log held its meta alone, refused later as corrupt
+    assert (
+        main(["run", str(scenario_file), "--out", str(tmp_path / "o3"), "--log-steps", "999"]) == 2
+    )
+    assert "no episode of the budget's" in capsys.readouterr().err
+    assert not (tmp_path / "o3").exists()
+    assert main(["run", str(scenario_file), "--out", ""]) == 2
+    assert "--out '': expected a directory" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
