@@ -100,8 +100,20 @@ def cli_eval(
 def cli_report(out_dir: str | Path) -> int:
     """``hri report``: rebuild DIR/report.html and DIR/report.md from the store."""
     from hri.eval.report import build_report
+    from hri.eval.study import check_study
 
     try:
+        bad = check_study(out_dir)  # the report must not pass off a run's part as the whole
+        for run_id, want, got in bad[:5]:
+            print(
+                f"hri report: warning: {run_id}: {got} of {want} episodes stored", file=sys.stderr
+            )
+        if bad:
+            print(
+                f"hri report: warning: {len(bad)} done run(s) lack episodes; the report uses "
+                "what is stored ('hri eval' on the study runs them again)",
+                file=sys.stderr,
+            )
         paths = build_report(out_dir)
     except HRIError as err:
         print(f"hri report: error: {err}", file=sys.stderr)

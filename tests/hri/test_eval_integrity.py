@@ -50,6 +50,8 @@ def test_lost_episodes_are_reported_by_check_and_rerun_on_resume(tmp_path, capsy
     assert main(["eval", str(spec), "--out", str(out), "--check"]) == 1
     report = capsys.readouterr().out
     assert f"{victim}: 2 of 4 episodes stored" in report and "1 done run(s) with missing" in report
+    assert main(["report", str(out)]) == 0  # it was built without a word
+    assert f"warning: {victim}: 2 of 4 episodes stored" in capsys.readouterr().err
 
     again = run_study(spec, out, progress=True)
     err = capsys.readouterr().err
