@@ -25,12 +25,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
 from hri import registry
 from hri.errors import HRIError, ScenarioError
 from hri.learner_api import Learner, demo_features
 from hri.scenario import Scenario
 from hri.scenes.bodies import CHANNELS
+from hri.scenes.spec import validation_message
 from hri.session import TutorSession
 
 __all__ = ["COLUMNS", "RunResult", "episodes_to_criterion", "run_scenario"]
@@ -137,7 +139,13 @@ def run_scenario(
 
 def make_learner(scenario: Scenario, scene: Any, seed: np.random.SeedSequence) -> Learner:
     """The scenario's learner, set up on the robot's spaces."""
-    learner = registry.load("hri.learners", scenario.learner.id)(**scenario.learner.params)
+    cls = registry.load("hri.learners", scenario.learner.id)
+    try:  # a Scenario built in Python (model_validate) has not had its params checked
+        learner = cls(**scenario.learner.params)
+    except ValidationError as exc:
+        allowed = list(cls.Params.model_fields)
+        message = validation_message(exc, allowed, prefix="learner.params.", word="parameter")
+        raise ScenarioError(f"{scenario.source}: {message}") from None
     try:
         learner.setup(
             scene.observation_space("robot"),

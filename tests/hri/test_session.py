@@ -203,3 +203,16 @@ def test_as_gymnasium_passes_box_actions_to_the_tabletop_velocity_mode():
         assert set(info) == {"executed_action", "step", "demo_path"}
     finally:
         env.close()
+
+
+def test_a_scenario_built_in_python_with_bad_learner_params_is_an_hri_error():
+    """``Scenario.model_validate`` (docs/irl_pg.md's pattern) skips the plugins' checks, and a
+    bad learner parameter surfaced as a raw pydantic ValidationError."""
+    from hri.errors import ScenarioError
+    from hri.scenario import Scenario
+
+    sc = Scenario.model_validate(
+        {"scene": {"id": "grid/fetch-v0"}, "learner": {"id": "tabular", "params": {"alpha": "x"}}}
+    )
+    with pytest.raises(ScenarioError, match=r"learner\.params\.alpha: expected a number"):
+        run_scenario(sc, 0)
