@@ -360,6 +360,23 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_dict(data, source=str(path))
 
 
+def _check_params_file(target: Path, tutor_id: Any, table: dict[str, Any]) -> None:
+    """The file's own parameters, checked against the tutor's model where the file is named
+    (a typo in it was reported against the scenario, where the user would not find it)."""
+    if not isinstance(tutor_id, str):
+        return  # the scenario's own check names the id
+    try:
+        cls = registry.load("hri.tutors", tutor_id, allow_import=registry.imports_allowed())
+    except HRIError:
+        return
+    try:
+        cls.Params(**table)
+    except ValidationError as exc:
+        allowed = list(cls.Params.model_fields)
+        message = validation_message(exc, allowed, prefix="params.", word="parameter")
+        raise ScenarioError(f"{target}: {message}") from None
+
+
 def read_params_files(data: dict[str, Any], path: Path) -> None:
     """A tutor's ``params_file = "fitted.toml"`` (relative to the scenario; written by
     ``hri fit-tutor``): its ``[params]`` table, under the tutor's own ``params``, in place.
@@ -393,6 +410,7 @@ def read_params_files(data: dict[str, Any], path: Path) -> None:
                 f"{path}: tutors.{i}.params_file: {ref} holds parameters of tutor {model!r}, "
                 f"not {t.get('id')!r}"
             )
+        _check_params_file(target, t.get("id"), table)
         own = t.get("params") or {}
         if not isinstance(own, dict):
             raise ScenarioError(

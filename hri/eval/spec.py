@@ -282,7 +282,7 @@ def _canonical(value: Any) -> str:
 def validation_message(err: ValidationError, source: str) -> str:
     """One line naming ``source`` and the key path of the first validation error."""
     first = err.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"]) or "<top level>"
+    loc = ".".join(str(p) for p in first["loc"])  # empty: a check across keys names them
     msg = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         path = tuple(first["loc"][:-1])
@@ -292,7 +292,7 @@ def validation_message(err: ValidationError, source: str) -> str:
         msg = "required key is missing"
     more = len(err.errors()) - 1
     tail = f" (and {more} more error{'s' if more > 1 else ''})" if more else ""
-    return f"{source}: {loc}: {msg}{tail}"
+    return f"{source}: {loc + ': ' if loc else ''}{msg}{tail}"
 
 
 def study_from_dict(data: dict[str, Any], source: str) -> StudySpec:

@@ -114,7 +114,7 @@ def test_run_ids_are_stable_and_follow_the_resolved_scenario(tmp_path):
         ),
         (
             'name = "s"\nscenarios = ["tiny.toml"]\n[report]\nbaseline = "x"\n',
-            r"report\.baseline 'x' is not a condition name",
+            r"study\.toml: report\.baseline 'x' is not a condition name",  # not '<top level>:'
         ),
         (
             'name = "s"\nscenarios = ["missing.toml"]\n',

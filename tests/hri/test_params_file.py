@@ -115,3 +115,14 @@ def test_params_beside_a_params_file_must_be_a_table(scenario_dir):
     )
     with pytest.raises(ScenarioError, match=r"tutors\.0\.params: expected a table of parameters"):
         load_scenario(scenario_dir / "s.toml")
+
+
+def test_a_typo_inside_the_file_is_reported_against_the_file(scenario_dir):
+    """It was reported as the scenario's ``tutors.0.params.consistensy``, where the user would
+    look for it in vain."""
+    (scenario_dir / "fitted" / "human.toml").write_text(
+        'model = "human"\n[params]\nconsistensy = 0.61\n'
+    )
+    (scenario_dir / "s.toml").write_text(SCENARIO)
+    with pytest.raises(ScenarioError, match=r"fitted/human\.toml: params\.consistensy: unknown"):
+        load_scenario(scenario_dir / "s.toml")
