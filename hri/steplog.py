@@ -306,8 +306,14 @@ def read_step_log(path: str | Path) -> StepLog:
             f"{where}: not a readable step log (expected an .npz written by hri run --log-steps "
             f"or hri teach): {type(exc).__name__}: {exc}"
         ) from None
+    raw_meta = arrays.pop("meta")
+    if raw_meta.dtype.kind == "U" and "hri-demonstrations" in str(raw_meta):
+        raise StepLogError(  # the other .npz of this project: its meta is a unicode string
+            f"{where}: a demonstrations file (hri segment reads it), not a step log (expected "
+            "an .npz written by hri run --log-steps or hri teach)"
+        )
     try:
-        meta = json.loads(arrays.pop("meta").tobytes().decode())
+        meta = json.loads(raw_meta.tobytes().decode())
     except (UnicodeDecodeError, json.JSONDecodeError, ValueError) as exc:
         raise StepLogError(f"{where}: key 'meta' is not UTF-8 JSON ({exc})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:

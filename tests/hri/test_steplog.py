@@ -256,3 +256,12 @@ def test_a_bad_or_taken_minari_id_is_one_line_before_any_work(
     assert main(["export-minari", str(path), "--id", "hri/t/x-v0"]) == 2
     err = capsys.readouterr().err
     assert "a Minari dataset of that id exists already" in err and "Traceback" not in err
+
+
+def test_a_demonstrations_file_is_named_as_such(tmp_path):
+    """It was "key 'meta' is not UTF-8 JSON", though its meta is JSON: another kind of file."""
+    from agents.imitation.demos import save_demos
+
+    path = save_demos(tmp_path / "demos.npz", [np.zeros((5, 3))])
+    with pytest.raises(StepLogError, match=r"a demonstrations file \(hri segment reads it\)"):
+        read_step_log(path)
