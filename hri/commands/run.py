@@ -55,6 +55,12 @@ def main(args: argparse.Namespace) -> int:
             for note in rundir.notes:
                 print(note, file=sys.stderr)
             todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
+            if step_log is not None and len(todo) < len(seeds):
+                print(
+                    f"--log-steps: {len(seeds) - len(todo)} finished run(s) are kept, not run "
+                    "again, so their steps are not logged (--force runs everything again)",
+                    file=sys.stderr,
+                )
             print(
                 f"running {sc.name}: scene {sc.scene.id}, tutors {sc.tutor_label()}, learner {sc.learner.id}, "
                 f"{len(todo)} seed(s) x {n_eps} episodes (at most {len(todo) * n_eps} episodes) -> {out}/",

@@ -112,6 +112,11 @@ def test_hri_run_log_steps(scenario_file, tmp_path, capsys):
     assert main(["run", str(scenario_file), "--out", str(out), "-q", "--log-steps", "2-3"]) == 0
     log = read_step_log(out / "steps" / "tiny-s0.npz")
     assert log.episodes["episode"].tolist() == [2, 3]
+    capsys.readouterr()
+    assert main(["run", str(scenario_file), "--out", str(out), "-q", "--log-steps", "0"]) == 0
+    assert "finished run(s) are kept, not run again, so their steps are not logged" in (
+        capsys.readouterr().err
+    )  # it said "resuming" and wrote nothing
     assert main(["run", str(scenario_file), "--out", str(tmp_path / "o2"), "--log-steps", "x"]) == 2
     assert "--log-steps 'x': expected 'all' or episodes" in capsys.readouterr().err
     # episodes past the budget only: the log held its meta alone, refused later as corrupt
