@@ -186,6 +186,14 @@ def build_parser() -> argparse.ArgumentParser:
         "every column but the last, and the last too when it moves with the others: "
         "agents/imitation/columns.py)",
     )
+    s.add_argument(
+        "--tolerance",
+        type=int,
+        default=None,
+        metavar="SAMPLES",
+        help="with phases in the file: a boundary within this many samples of a true one is "
+        "right in scores_vs_phases (default 2; at 100 Hz, 0.25 s is 25)",
+    )
     _allow_import(s)
     s.set_defaults(func=_command("segment"))
 

@@ -22,6 +22,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from hri import registry
 from hri.errors import HRIError
@@ -71,6 +72,7 @@ def segment_file(
     n_states: int | None = None,
     seed: int = 0,
     position_columns: list[str] | None = None,
+    tolerance: int | None = None,
 ) -> Path:
     demos, out = Path(demos), Path(out)
     if not demos.exists():
@@ -88,14 +90,18 @@ def segment_file(
     tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
     try:
         with _held_warnings() as held:
-            extra = {} if position_columns is None else {"position_columns": position_columns}
+            extra: dict[str, Any] = {}
+            if position_columns is not None:
+                extra["position_columns"] = position_columns
+            if tolerance is not None:
+                extra["tol"] = tolerance
             try:
                 written = Path(fn(demos, tmp, n_states=n_states, seed=seed, **extra))
             except TypeError as exc:
-                if extra and "position_columns" in str(exc):
-                    raise HRIError(
-                        f"segmenter {method!r} does not take --position-columns"
-                    ) from None
+                flags = {"position_columns": "--position-columns", "tol": "--tolerance"}
+                for key, flag in flags.items():
+                    if key in extra and key in str(exc):
+                        raise HRIError(f"segmenter {method!r} does not take {flag}") from None
                 raise
             except HRIError:
                 raise

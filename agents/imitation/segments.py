@@ -159,6 +159,7 @@ def segment_file(
     n_states: int | None = None,
     seed: int = 0,
     position_columns: Sequence[str] | None = None,
+    tol: int = 2,
 ) -> Path:
     """The ``hri.segmenters`` plugin ``hmm``: segment a demonstrations file, write JSON.
 
@@ -179,7 +180,7 @@ def segment_file(
         params["position_dims"] = _meta_position_dims(demos, meta["position_dims"], features)
     else:  # nobody said: the convention, unless the last column moves with the others
         params["position_dims"] = infer_position_dims(features)
-    result = segments_json(HMMSegmenter(**params), features, phases)
+    result = segments_json(HMMSegmenter(**params), features, phases, tol=tol)
     result["source"] = {"file": str(demos), "meta": meta}
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

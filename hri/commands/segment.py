@@ -25,6 +25,8 @@ def main(args: argparse.Namespace) -> int:
                 f"--position-columns {args.position_columns!r}: expected comma-separated column "
                 "indices or names, e.g. 0,1,2 or x,y,z"
             )
+    if args.tolerance is not None and not 0 <= args.tolerance <= 100_000:
+        raise HRIError(f"--tolerance {args.tolerance}: expected 0..100000 samples")
     path = segment_file(
         Path(args.demos),
         Path(args.out),
@@ -32,6 +34,7 @@ def main(args: argparse.Namespace) -> int:
         n_states=args.n_states,
         seed=args.seed,
         position_columns=columns,
+        tolerance=args.tolerance,
     )
     print(f"wrote {path}")
     return 0

@@ -879,3 +879,26 @@ def test_a_files_own_position_dims_are_checked(dims, tmp_path, capsys):
         r"key 'meta.position_dims' is .*; expected a list of distinct column indices 0..2",
     )
     assert "d.npz" in line
+
+
+def test_the_boundary_tolerance_of_the_scores_is_the_users(tmp_path, capsys):
+    """Fixed at 2 samples whatever the rate: a segmentation right within 0.25 s at 50 Hz was
+    scored 0.32 and the CLI could not say otherwise."""
+    from agents.imitation.demos import save_demos
+    from agents.imitation.synthetic import make_set
+
+    ds = make_set("pick_place", 4, 0)
+    path = save_demos(tmp_path / "pp.npz", ds.demos, phases=ds.phases)
+    scores = {}
+    for tol in (0, 2, 10):
+        out = tmp_path / f"t{tol}.json"
+        assert main(["segment", str(path), "--out", str(out), "--tolerance", str(tol)]) == 0
+        scores[tol] = json.loads(out.read_text())["scores_vs_phases"]
+    assert [scores[t]["tol"] for t in (0, 2, 10)] == [0, 2, 10]
+    assert scores[0]["f1"] < scores[2]["f1"] <= scores[10]["f1"]
+    capsys.readouterr()
+    one_error_line(
+        capsys,
+        main(["segment", str(path), "--out", str(tmp_path / "x.json"), "--tolerance", "-1"]),
+        r"--tolerance -1: expected 0\.\.100000 samples",
+    )
