@@ -38,6 +38,7 @@ __all__ = [
     "STYLE",
     "RunDir",
     "bootstrap_band",
+    "in_seed_order",
     "plot_learning_curve",
     "plot_metric",
     "scenario_digest",
@@ -283,15 +284,41 @@ class RunDir:
         )
 
 
+def _seed_order(row: dict[str, Any]) -> tuple[int, str, int]:
+    try:
+        seed = int(row.get("seed", 0))
+    except (TypeError, ValueError):
+        seed = 0
+    try:
+        episode = int(row.get("episode", 0))
+    except (TypeError, ValueError):
+        episode = 0
+    return seed, str(row.get("run_id", "")), episode
+
+
+def in_seed_order(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``rows`` by seed, run and episode: what is summed and resampled across runs must
+    not depend on the order the runs finished in (a resumed directory reads them back as
+    run.json sorts its keys: s0, s1, s10, ...), so the same rows give the same figures."""
+    return sorted(rows, key=_seed_order)
+
+
 def summarise(
     rows: list[dict[str, Any]], run_summaries: dict[str, dict], metric: Any = None
 ) -> dict[str, Any]:
     """Across seeds: mean final success, median episodes to criterion, and the scenario's
     figure of merit (``metric``, a :class:`hri.merit.Metric`; default: success) with its
-    references (``hri.merit.evaluate``)."""
+    references (``hri.merit.evaluate``). Runs are taken in seed order (:func:`in_seed_order`)."""
     from hri.merit import Metric, evaluate
     from hri.run_summary import EFFORT_UNITS, effort_of
 
+    rows = in_seed_order(rows)
+    rank = {}
+    for r in rows:
+        rank.setdefault(str(r.get("run_id", "")), len(rank))
+    run_summaries = dict(
+        sorted(run_summaries.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0]))
+    )
     per_run_rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         per_run_rows[str(r.get("run_id", ""))].append(r)

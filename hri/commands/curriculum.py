@@ -18,7 +18,7 @@ def main(args: argparse.Namespace) -> int:
     A seed whose stages are not all done reruns from the first stage (the same seed gives the
     same episodes), and only the missing stages' rows are added."""
     from hri.curriculum import load_curriculum, run_curriculum
-    from hri.results import RunDir, plot_metric, summarise
+    from hri.results import RunDir, in_seed_order, plot_metric, summarise
     from hri.run_summary import print_summary
     from hri.scenario import MAX_SEEDS
 
@@ -71,6 +71,6 @@ def main(args: argparse.Namespace) -> int:
             summary["scenario"] = st.scenario.name
             summary["seconds"] = round(time.perf_counter() - t0, 2)
             d.write_summary(summary)
-            plot_metric(d.rows, st.scenario.metric, d.out / "learning_curve.png")
+            plot_metric(in_seed_order(d.rows), st.scenario.metric, d.out / "learning_curve.png")
             print_summary(st.scenario, summary, d.out, d.rows)
     return 0

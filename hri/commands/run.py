@@ -15,7 +15,7 @@ from hri.errors import HRIError, interrupt_status
 def main(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from hri.results import RunDir, plot_metric, summarise
+    from hri.results import RunDir, in_seed_order, plot_metric, summarise
     from hri.run_summary import print_summary
     from hri.runner import run_scenario
     from hri.scenario import MAX_SEED, MAX_SEEDS, load_scenario, read_toml
@@ -92,8 +92,9 @@ def main(args: argparse.Namespace) -> int:
         summary["scenario"] = sc.name
         summary["seconds"] = round(time.perf_counter() - t0, 2)
         rundir.write_summary(summary)
-        plot_metric(rundir.rows, sc.metric, out / "learning_curve.png")
-    print_summary(sc, summary, out, rundir.rows)
+        rows = in_seed_order(rundir.rows)  # the same rows give the same figure
+        plot_metric(rows, sc.metric, out / "learning_curve.png")
+    print_summary(sc, summary, out, rows)
     return 0
 
 

@@ -138,3 +138,27 @@ def test_a_learner_that_needs_a_model_is_refused_before_anything_runs(tmp_path, 
         "learner.id: learner 'value_iteration' plans on an exact model" in capsys.readouterr().err
     )
     assert not (tmp_path / "out").exists()
+
+
+def test_the_same_rows_give_the_same_summary_and_plot_when_read_back(tmp_path, capsys):
+    # 12 seeds: run.json sorts its run ids as strings (s0, s1, s10, s11, s2, ...), so a
+    # directory read back gave the runs in another order than the fresh run, and the
+    # bootstrap interval and the float mean across runs moved although no row did
+    sc = tmp_path / "walk.toml"
+    sc.write_text(
+        'name = "walk"\n[scene]\nid = "classic/random-walk-v0"\n[learner]\nid = "td_prediction"\n'
+        'params = { algorithm = "td0", alpha = 0.1, gamma = 1.0, v_init = 0.5, '
+        "report_states = [1, 2, 3, 4, 5], true_values = [0.1667, 0.3333, 0.5, 0.6667, 0.8333] }\n"
+        '[budget]\npractice_episodes = 5\n[seeds]\nn = 12\n[metric]\nkind = "rms_error"\n'
+    )
+    out = tmp_path / "out"
+    assert _run(str(sc), "--out", str(out)) == 0
+    fresh = json.loads((out / "summary.json").read_text())
+    png = (out / "learning_curve.png").read_bytes()
+    low_high = (fresh["metric"]["low"], fresh["metric"]["high"])
+    assert low_high[0] < low_high[1]  # the runs differ: an order change would show
+    assert _run(str(sc), "--out", str(out)) == 0  # nothing to run: read back, summarised again
+    again = json.loads((out / "summary.json").read_text())
+    fresh.pop("seconds"), again.pop("seconds")
+    assert again == fresh
+    assert (out / "learning_curve.png").read_bytes() == png
