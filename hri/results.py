@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from hri.code_digest import changed_plugins, plugin_code, plugins_of_scenario
 from hri.errors import HRIError
 from hri.plots import STYLE, bootstrap_band, plot_learning_curve, plot_metric
 from hri.runner import COLUMNS
@@ -103,6 +104,8 @@ class RunDir:
         self.scenario = scenario
         self.force = force
         self.digest = scenario_digest(scenario)
+        #: the SHA-256 of each plugin's source file (hri.code_digest), recorded in run.json
+        self.code = plugin_code(plugins_of_scenario(scenario))
         self.rows: list[dict[str, Any]] = []
         self.per_run: dict[str, dict[str, Any]] = {}
         self.seeds: dict[str, int] = {}
@@ -196,6 +199,17 @@ class RunDir:
                 f"{data.get('name')!r} (from {data.get('source')}): the scene, tutors, learner "
                 "or budget differ; use --force to replace them or choose another --out"
             )
+        edited = changed_plugins(data.get("code"), self.code)
+        if edited and runs:
+            if self.force:
+                self.notes.append(f"--force: running again the runs of earlier code of {edited[0]}")
+                return
+            raise HRIError(
+                f"{self.out}: holds {len(runs)} run(s) made by other code of "
+                + ", ".join(edited)
+                + " (its source file changed since): use --force to run them again with "
+                "this code, or choose another --out"
+            )
         by_run: dict[str, list[dict[str, Any]]] = defaultdict(list)
         path = self.out / "episodes.csv"
         recorded = data.get("csv_bytes")
@@ -270,6 +284,7 @@ class RunDir:
             "name": self.scenario.name,
             "source": self.scenario.source,
             "scenario_digest": self.digest,
+            "code": self.code,
             "csv_bytes": self.csv_bytes,
             "runs": {
                 rid: {"seed": self.seeds[rid], "episodes": self.counts[rid], "summary": s}

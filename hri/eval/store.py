@@ -91,6 +91,10 @@ CREATE TABLE IF NOT EXISTS episode_columns (
     position INTEGER PRIMARY KEY,
     name TEXT NOT NULL UNIQUE
 );
+CREATE TABLE IF NOT EXISTS run_code (
+    run_id TEXT PRIMARY KEY,
+    code_json TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS episodes (
     run_id TEXT NOT NULL,
     episode INTEGER NOT NULL,
@@ -339,9 +343,16 @@ class Store:
         return head + named
 
     def record(
-        self, conn: sqlite3.Connection, outcome: dict[str, Any], cell: Cell, seed: int
+        self,
+        conn: sqlite3.Connection,
+        outcome: dict[str, Any],
+        cell: Cell,
+        seed: int,
+        code: dict[str, str] | None = None,
     ) -> None:
-        """Write one finished run (its ``runs`` row and every episode) in one transaction."""
+        """Write one finished run (its ``runs`` row and every episode) in one transaction;
+        ``code``: the digest of its plugins' files (:mod:`hri.code_digest`), kept in
+        ``run_code``."""
         rows: list[dict[str, Any]] = outcome["rows"] if outcome["status"] == "done" else []
         run_id = outcome["run_id"]
         with self.transaction(conn):
@@ -384,6 +395,9 @@ class Store:
                     outcome["pid"],
                 ),
             )
+            conn.execute("DELETE FROM run_code WHERE run_id = ?", (run_id,))
+            if code:
+                conn.execute("INSERT INTO run_code VALUES (?, ?)", (run_id, _json(code)))
             for i, row in enumerate(rows):
                 values = dict(row)
                 values["run_id"] = run_id
@@ -404,6 +418,19 @@ class Store:
             "LEFT JOIN episodes e USING (run_id) WHERE r.status = 'done' GROUP BY r.run_id "
             "HAVING COUNT(e.episode) != r.n_episodes ORDER BY r.run_id"
         ).fetchall()
+
+    def run_code(self, conn: sqlite3.Connection) -> dict[str, dict[str, str]]:
+        """Run id -> the digest of its plugins' files when it ran (runs from before this
+        record, or with a damaged entry, are left out)."""
+        out = {}
+        for run_id, text in conn.execute("SELECT run_id, code_json FROM run_code"):
+            try:
+                code = json.loads(text)
+            except (TypeError, ValueError):
+                continue
+            if isinstance(code, dict):
+                out[run_id] = code
+        return out
 
     def finished(self, conn: sqlite3.Connection) -> dict[str, str]:
         """Planned run id -> status, for every planned run that has finished."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+import warnings
 from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,7 @@ from typing import Any
 from tqdm import tqdm
 
 from hri import registry
+from hri.code_digest import changed_plugins, plugin_code
 from hri.errors import OptionError, ScenarioError
 from hri.eval import warm
 from hri.eval.backends import check_backend, run_tasks
@@ -187,6 +189,15 @@ def _run(
             print(_size_line(study, workers), file=sys.stderr)
         todo = [r for r in study.runs if finished.get(r.run_id) != "done"]
         reused = len(study.runs) - len(todo)
+        code = _CodeOf()
+        if reused:
+            _say_stale(
+                store,
+                conn,
+                [r for r in study.runs if finished.get(r.run_id) == "done"],
+                code,
+                progress,
+            )
         retried = sum(finished.get(r.run_id) == "failed" for r in todo)
         if progress and (reused or retried):
             print(
@@ -223,7 +234,7 @@ def _run(
         try:
             # closing: an interrupt (Ctrl-C, SIGTERM) shuts the pool or Ray down at once
             with closing(outcomes):
-                _record_all(outcomes, by_id, store, conn, bar, counts)
+                _record_all(outcomes, by_id, store, conn, bar, counts, code)
         finally:
             bar.close()
         logged = counts["log"]
@@ -256,10 +267,51 @@ def _import_in_background(modules: tuple[str, ...]) -> threading.Thread:
     return thread
 
 
-def _record_all(outcomes, by_id, store, conn, bar, counts: dict[str, int]) -> None:
+class _CodeOf:
+    """The digest of a resolved scenario's plugin files, read once per set of plugins."""
+
+    def __init__(self) -> None:
+        self._memo: dict[tuple, dict[str, str]] = {}
+
+    def __call__(self, scenario: dict[str, Any]) -> dict[str, str]:
+        try:
+            plugins = [("hri.scenes", scenario["scene"]["id"])]
+            plugins.append(("hri.learners", scenario.get("learner", {}).get("id", "random")))
+            plugins += [("hri.tutors", t["id"]) for t in scenario.get("tutors", [])]
+            key = tuple(sorted(set(plugins)))
+        except (KeyError, TypeError, AttributeError):  # a custom scenario function's dict
+            return {}
+        if key not in self._memo:
+            self._memo[key] = plugin_code(key)
+        return self._memo[key]
+
+
+def _say_stale(store, conn, reused: list[RunSpec], code: _CodeOf, progress: bool) -> None:
+    """Say which reused runs were made by other code of a plugin (its file changed since)."""
+    recorded = store.run_code(conn)
+    stale: dict[str, int] = {}
+    for run in reused:
+        for plugin in changed_plugins(recorded.get(run.run_id), code(run.scenario)):
+            stale[plugin] = stale.get(plugin, 0) + 1
+    if not stale:
+        return
+    what = ", ".join(f"{n} by earlier code of {plugin}" for plugin, n in sorted(stale.items()))
+    message = (
+        f"{store.out_dir}: of the finished runs it reuses, {what} (its source file changed "
+        "since); they are kept as they are: for results of this code, run the study into "
+        "another --out"
+    )
+    if progress:
+        print(message, file=sys.stderr)
+    else:
+        warnings.warn(message, stacklevel=3)
+
+
+def _record_all(outcomes, by_id, store, conn, bar, counts: dict[str, int], code=None) -> None:
     for outcome in outcomes:
         spec = by_id[outcome["run_id"]]
-        store.record(conn, outcome, spec.cell, spec.seed)
+        run_code = code(spec.scenario) if code is not None and outcome["status"] == "done" else None
+        store.record(conn, outcome, spec.cell, spec.seed, run_code)
         counts["failed"] += outcome["status"] != "done"
         counts["log"] += bool(outcome.get("log"))
         bar.update(1)
