@@ -69,6 +69,7 @@ def main(args: argparse.Namespace) -> int:
             bar = tqdm(
                 total=len(todo) * n_eps, unit="ep", disable=args.quiet or None, file=sys.stderr
             )
+            failed: list[int] = []
             for seed in todo:
 
                 def tick(row: dict[str, Any]) -> None:
@@ -76,7 +77,17 @@ def main(args: argparse.Namespace) -> int:
                     bar.set_postfix(seed=row["seed"], success=row["success"])
 
                 run_id = f"{sc.name}-s{seed}"
-                result = run_scenario(sc, seed, run_id=run_id, on_episode=tick, step_log=step_log)
+                try:
+                    result = run_scenario(
+                        sc, seed, run_id=run_id, on_episode=tick, step_log=step_log
+                    )
+                except (HRIError, KeyboardInterrupt):
+                    raise
+                except Exception as exc:  # a plugin's (or our) bug: the other seeds still run
+                    bar.clear()
+                    print(run_failure(out, seed, exc), file=sys.stderr)
+                    failed.append(seed)
+                    continue
                 rundir.add(run_id, seed, result.rows, result.summary)
         except KeyboardInterrupt as exc:
             if bar is not None:
@@ -88,6 +99,11 @@ def main(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         bar.close()
+        if not rundir.per_run:  # every run failed: nothing to summarise
+            print(
+                f"error: all {len(failed)} run(s) failed; see {out / ERRORS_LOG}", file=sys.stderr
+            )
+            return 1
         summary = summarise(rundir.rows, rundir.per_run, sc.metric)
         summary["scenario"] = sc.name
         summary["seconds"] = round(time.perf_counter() - t0, 2)
@@ -95,7 +111,42 @@ def main(args: argparse.Namespace) -> int:
         rows = in_seed_order(rundir.rows)  # the same rows give the same figure
         plot_metric(rows, sc.metric, out / "learning_curve.png")
     print_summary(sc, summary, out, rows)
+    if failed:
+        print(
+            f"error: {len(failed)} of {len(todo)} run(s) failed (seed(s) "
+            f"{', '.join(map(str, failed))}): their tracebacks are in {out / ERRORS_LOG}; the "
+            f"{len(rundir.per_run)} finished run(s) are kept, and running the same command "
+            "again runs only the failed seeds",
+            file=sys.stderr,
+        )
+        return 1
     return 0
+
+
+#: where hri run appends the traceback of a run that raised
+ERRORS_LOG = "errors.log"
+
+
+def run_failure(out: Path, seed: int, exc: BaseException) -> str:
+    """Append ``exc``'s traceback to ``OUT/errors.log``; the one line that says what failed
+    and where (the innermost frame: in a plugin's bug, the plugin's own line)."""
+    import traceback
+
+    text = "".join(traceback.format_exception(exc))
+    try:
+        with (out / ERRORS_LOG).open("a", encoding="utf-8") as fh:
+            fh.write(f"--- seed {seed} ---\n{text}\n")
+    except OSError:
+        pass
+    where = ""
+    frames = traceback.extract_tb(exc.__traceback__)
+    if frames:
+        last = frames[-1]
+        where = f" (at {last.filename}:{last.lineno}, in {last.name})"
+    message = str(exc).splitlines()[0] if str(exc) else ""
+    if len(message) > 300:
+        message = message[:300] + "..."
+    return f"seed {seed} failed: {type(exc).__name__}: {message}{where}"
 
 
 def step_log_plan(args: argparse.Namespace, out: Path):

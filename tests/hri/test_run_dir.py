@@ -108,9 +108,55 @@ def test_rows_an_interrupt_left_beyond_run_json_are_dropped(tmp_path, capsys):
     assert manifest["csv_bytes"] == (out / "episodes.csv").stat().st_size
 
 
-def test_a_run_that_fails_at_once_leaves_no_directory(tmp_path, capsys):
-    import pytest
+def test_a_run_that_raises_is_one_line_and_the_other_seeds_still_run(tmp_path, capsys, monkeypatch):
+    from hri import registry
+    from hri.learner_api import Learner
 
+    class Broken(Learner):
+        """Fails on seed 1 only (a plugin's bug that one seed's draws reach)."""
+
+        def setup(self, observation_space, action_space, rng):
+            super().setup(observation_space, action_space, rng)
+            self.space = action_space
+            self.bad = seed_of[0] == 1
+
+        def act(self, observation):
+            if self.bad:
+                raise RuntimeError("broken learner")
+            return self.space.sample()
+
+    seed_of = [0]
+    registry.register("hri.learners", "test_broken", Broken)
+    import hri.runner
+
+    real = hri.runner.run_scenario
+
+    def run_scenario(sc, seed, **kw):
+        seed_of[0] = seed
+        return real(sc, seed, **kw)
+
+    monkeypatch.setattr(hri.runner, "run_scenario", run_scenario)
+    try:
+        sc = tmp_path / "b.toml"
+        sc.write_text(TINY.replace('id = "random"', 'id = "test_broken"').replace("n = 2", "n = 3"))
+        out = tmp_path / "a" / "b" / "out"
+        assert _run(str(sc), "--out", str(out)) == 1
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        assert "seed 1 failed: RuntimeError: broken learner (at " in err and ", in act)" in err
+        assert "1 of 3 run(s) failed (seed(s) 1)" in err and "errors.log" in err
+        log = (out / "errors.log").read_text()
+        assert "--- seed 1 ---" in log and "Traceback" in log and "broken learner" in log
+        assert sorted({r["run_id"] for r in _csv(out)}) == ["tiny-s0", "tiny-s2"]  # kept
+        # running again runs only the failed seed (and fails it again, saying so)
+        assert _run(str(sc), "--out", str(out)) == 1
+        err = capsys.readouterr().err
+        assert "resuming: 2 finished run(s) kept" in err and "1 seed(s) x 3 episodes" in err
+    finally:
+        registry.unregister("hri.learners", "test_broken")
+
+
+def test_when_every_run_raises_nothing_is_summarised(tmp_path, capsys):
     from hri import registry
     from hri.learner_api import Learner
 
@@ -122,10 +168,12 @@ def test_a_run_that_fails_at_once_leaves_no_directory(tmp_path, capsys):
     try:
         sc = tmp_path / "b.toml"
         sc.write_text(TINY.replace('id = "random"', 'id = "test_broken"'))
-        out = tmp_path / "a" / "b" / "out"
-        with pytest.raises(RuntimeError, match="broken learner"):
-            _run(str(sc), "--out", str(out))
-        assert not (tmp_path / "a").exists()  # what it made for nothing is gone again
+        out = tmp_path / "out"
+        assert _run(str(sc), "--out", str(out)) == 1
+        err = capsys.readouterr().err
+        assert "Traceback" not in err and "all 2 run(s) failed" in err
+        assert not (out / "summary.json").exists() and not (out / "run.json").exists()
+        assert (out / "errors.log").read_text().count("broken learner") >= 2
     finally:
         registry.unregister("hri.learners", "test_broken")
 
