@@ -239,12 +239,15 @@ class Scenario(_Strict):
         return "+".join(t.id for t in self.tutors) or "none"
 
 
-def _check_params(model: type, params: dict[str, Any], source: str, key: str) -> None:
+def _check_params(
+    model: type, params: dict[str, Any], source: str, key: str, word: str = "parameter"
+) -> None:
     try:
         model(**params)
     except ValidationError as exc:
         raise ScenarioError(
-            f"{source}: {validation_message(exc, list(model.model_fields), prefix=key + '.')}"
+            f"{source}: "
+            + validation_message(exc, list(model.model_fields), prefix=key + ".", word=word)
         ) from None
 
 
@@ -265,7 +268,11 @@ def _check_plugins(sc: Scenario) -> None:
                     f"{src}: scene.options.{managed}: set by the [[tutors]] list, do not give it"
                 )
         _check_params(
-            model(), {**factory.presets, **opts, "n_tutors": len(sc.tutors)}, src, "scene.options"
+            model(),
+            {**factory.presets, **opts, "n_tutors": len(sc.tutors)},
+            src,
+            "scene.options",
+            word="option",
         )
     for i, t in enumerate(sc.tutors):
         try:

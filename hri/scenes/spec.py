@@ -37,7 +37,10 @@ def validation_message(
         if err["type"] == "extra_forbidden":
             here = fields_at(model, err["loc"][:-1]) if model is not None else None
             keys = allowed if here is None else here
-            lines.append(f"{key}: unknown {word}; allowed: {', '.join(keys)}")
+            if keys:
+                lines.append(f"{key}: unknown {word}; allowed: {', '.join(keys)}")
+            else:  # a plugin that declares no Params
+                lines.append(f"{key}: unknown {word}; this takes no {word}s")
         elif err["type"] == "missing":  # the input is the whole table around it: not shown
             lines.append(f"{key}: missing (it is required)")
         elif loc:

@@ -137,6 +137,18 @@ SCENARIOS = {
         r"learner\.params\.x\.0\.0.*: nested more than 32 levels deep",
     ),
     "unknown key": (SCENE + "[budgett]\n", r"budgett: unknown key"),
+    "a learner param misspelt": (
+        SCENE + '[learner]\nid = "tabular"\nparams = { alhpa = 0.1 }\n',
+        r"learner\.params\.alhpa: unknown parameter; allowed: .*alpha",
+    ),
+    "a param of a learner that takes none": (
+        SCENE + '[learner]\nid = "random"\nparams = { eps = 0.1 }\n',
+        r"learner\.params\.eps: unknown parameter; this takes no parameters$",
+    ),
+    "a scene option misspelt": (
+        SCENE + "[scene.options]\nlayuot = 1\n",
+        r"scene\.options\.layuot: unknown option; allowed: ",
+    ),
 }
 
 
