@@ -58,7 +58,8 @@ def main(args: argparse.Namespace) -> int:
             if step_log is not None and len(todo) < len(seeds):
                 print(
                     f"--log-steps: {len(seeds) - len(todo)} finished run(s) are kept, not run "
-                    "again, so their steps are not logged (--force runs everything again)",
+                    f"again, so their steps are not logged (to log them, run into another --out, or "
+                    f"delete {out} first)",
                     file=sys.stderr,
                 )
             print(

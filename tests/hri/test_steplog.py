@@ -114,9 +114,10 @@ def test_hri_run_log_steps(scenario_file, tmp_path, capsys):
     assert log.episodes["episode"].tolist() == [2, 3]
     capsys.readouterr()
     assert main(["run", str(scenario_file), "--out", str(out), "-q", "--log-steps", "0"]) == 0
-    assert "finished run(s) are kept, not run again, so their steps are not logged" in (
-        capsys.readouterr().err
-    )  # it said "resuming" and wrote nothing
+    err = capsys.readouterr().err
+    assert "finished run(s) are kept, not run again, so their steps are not logged" in err
+    # it said "resuming" and wrote nothing; then it said --force would log them, which it did not
+    assert "run into another --out" in err and "--force" not in err
     assert main(["run", str(scenario_file), "--out", str(tmp_path / "o2"), "--log-steps", "x"]) == 2
     assert "--log-steps 'x': expected 'all' or episodes" in capsys.readouterr().err
     # episodes past the budget only: the log held its meta alone, refused later as corrupt
