@@ -249,7 +249,8 @@ def save_demos(
     phases
         Optional ``n`` arrays, each ``(n_steps_i,)`` int: ground-truth phases.
     meta
-        JSON-serialisable metadata (scene id, feature names, seed, ...).
+        JSON-serialisable metadata (scene id, feature names, seed, ...); for a
+        :class:`GridDemos` (what ``record_grid_demos`` returns), its own ``meta`` by default.
 
     Returns
     -------
@@ -258,7 +259,9 @@ def save_demos(
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_name(path.name + ".npz")
-    if isinstance(demos, GridDemos):  # what record_grid_demos returns: its features and phases
+    if isinstance(demos, GridDemos):  # what record_grid_demos returns: features, phases, meta
+        if meta is None:
+            meta = demos.meta
         demos, phases = demos.features, demos.phases if phases is None else phases
     demos = [np.asarray(d, dtype=float) for d in demos]
     if not demos:

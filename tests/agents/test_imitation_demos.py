@@ -92,6 +92,17 @@ def test_save_load_round_trip(tmp_path):
         )
 
 
+def test_a_recording_saved_whole_keeps_its_meta(tmp_path):
+    # save_demos(path, record_grid_demos(...)) wrote "meta": {}, so hri segment could not
+    # find the position columns the recording names ('x', 'y')
+    d = record_grid_demos("grid/fetch-v0", 2, seed=1)
+    feats, phases, meta = load_demos(save_demos(tmp_path / "whole", d))
+    assert meta == json.loads(json.dumps(d.meta)) and meta["feature_names"][:2] == ["x", "y"]
+    assert len(feats) == len(phases) == 2
+    _, _, told = load_demos(save_demos(tmp_path / "told", d, meta={"who": "me"}))
+    assert told == {"who": "me"}  # a meta given still wins
+
+
 def test_save_without_phases(tmp_path):
     path = save_demos(tmp_path / "x.npz", [np.zeros((4, 3)), np.ones((2, 3))])
     feats, phases, meta = load_demos(path)

@@ -97,3 +97,19 @@ def test_the_study_guide_shows_the_real_error(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(["eval", "scenarios/studies/x.toml"]) == 2
     assert capsys.readouterr().err.strip() == shown_error("studies.md", "hri eval: error:")
+
+
+def test_the_study_guides_spec_example_is_a_valid_study(tmp_path):
+    # it named a heatmap key that its own [grid] does not have, so it failed as copied
+    from hri.eval.expand import expand_study
+
+    text = (ROOT / "docs" / "studies.md").read_text()
+    block = text.split("## The spec file", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    studies = tmp_path / "scenarios" / "studies"
+    studies.mkdir(parents=True)
+    (tmp_path / "scenarios" / "default.toml").write_text(
+        (ROOT / "scenarios" / "default.toml").read_text()
+    )
+    (studies / "example.toml").write_text(block)
+    study = expand_study(studies / "example.toml")
+    assert len(study.cells) == 8 and len(study.runs) == 24  # 2 x 2 grid x 2 conditions x 3 seeds
