@@ -7,6 +7,7 @@ store; the caller writes each outcome as it arrives.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import signal
@@ -61,6 +62,10 @@ def run_tasks(
     return _pool(tasks, workers)
 
 
+#: what backend 'ray' says where Ray is not installed
+RAY_MISSING = "backend 'ray' needs Ray: pip install 'hri-sim[ray]'"
+
+
 def check_backend(*, workers: int, backend: str, address: str | None) -> None:
     """Raise :class:`OptionError` for a bad backend, worker count or Ray address."""
     if backend not in BACKENDS:
@@ -69,6 +74,8 @@ def check_backend(*, workers: int, backend: str, address: str | None) -> None:
         raise OptionError(f"workers must be a positive integer, got {workers!r}")
     if address is not None and backend != "ray":
         raise OptionError("an address is only used with backend 'ray'")
+    if backend == "ray" and importlib.util.find_spec("ray") is None:  # found, not imported
+        raise OptionError(RAY_MISSING)
     if address is not None:
         _check_address(address)
 
@@ -249,7 +256,7 @@ def _ray(
     try:
         import ray
     except ImportError:
-        raise OptionError("backend 'ray' needs Ray: pip install 'hri-sim[ray]'") from None
+        raise OptionError(RAY_MISSING) from None
     started = False
     if not ray.is_initialized():
         # ray.init installs its own SIGTERM handlers (sys.exit(15) while it connects, a crash

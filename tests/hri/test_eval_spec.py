@@ -197,3 +197,22 @@ def test_a_curriculum_named_as_a_study_scenario_is_refused_with_what_to_do(tmp_p
         ScenarioError, match=r"study\.toml: scenarios: .*tiny\.toml is a curriculum.*hri run"
     ):
         expand_study(write(tmp_path, spec, SCENARIO + stages))
+
+
+def test_backend_ray_without_ray_touches_no_directory(tmp_path, monkeypatch, capsys):
+    # it created DIR/study.sqlite with the plan and a lock, started the progress bar,
+    # and only then said Ray was missing
+    import importlib.util
+
+    from hri.cli import main
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "ray" else real(name, *a)
+    )
+    out = tmp_path / "study"
+    spec = Path(__file__).resolve().parents[2] / "scenarios" / "studies" / "small.toml"
+    assert main(["eval", str(spec), "--out", str(out), "--backend", "ray"]) == 2
+    err = capsys.readouterr().err
+    assert "backend 'ray' needs Ray: pip install 'hri-sim[ray]'" in err and "Traceback" not in err
+    assert not out.exists()
