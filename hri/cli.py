@@ -158,7 +158,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="examples:\n  hri segment demos.npz --out segments.json\n"
         "  hri segment recordings/ --out segments.json      # a directory: one table per demonstration\n"
         "  hri segment session.csv --out segments.json --n-states 4\n"
-        "  hri segment arm.csv --out segments.json --position-columns x,y,z   # gripper is not",
+        "  hri segment arm.csv --out segments.json --position-columns x,y,z   # gripper is not\n"
+        "  hri segment mocap/ --out segments.json --time-base   # 200 Hz motion capture",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     s.add_argument(
@@ -173,9 +174,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--n-states",
         type=int,
         default=None,
-        help="number of segments (default: chosen by ICL, a BIC with an assignment-entropy penalty)",
+        help="number of segments (default: chosen from the data: by the movement events on "
+        "continuous data, by ICL, a BIC with an assignment-entropy penalty, on a lattice)",
     )
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument(
+        "--seed", type=int, default=0, help="seed of the HMM's initialisation (default 0)"
+    )
+    s.add_argument(
+        "--time-base",
+        action="store_true",
+        help="resample every demonstration by one factor to a time base of the segmenter's own "
+        "(the median one 200 samples) before segmenting: try it on recordings at 100-500 Hz "
+        "or whose count looks wrong (docs/demonstrations.md, 'Rate')",
+    )
     s.add_argument(
         "--position-columns",
         metavar="COLS",

@@ -73,6 +73,7 @@ def segment_file(
     seed: int = 0,
     position_columns: list[str] | None = None,
     tolerance: int | None = None,
+    time_base: bool = False,
 ) -> Path:
     demos, out = Path(demos), Path(out)
     if not demos.exists():
@@ -95,10 +96,16 @@ def segment_file(
                 extra["position_columns"] = position_columns
             if tolerance is not None:
                 extra["tol"] = tolerance
+            if time_base:
+                extra["time_base"] = True
             try:
                 written = Path(fn(demos, tmp, n_states=n_states, seed=seed, **extra))
             except TypeError as exc:
-                flags = {"position_columns": "--position-columns", "tol": "--tolerance"}
+                flags = {
+                    "position_columns": "--position-columns",
+                    "tol": "--tolerance",
+                    "time_base": "--time-base",
+                }
                 for key, flag in flags.items():
                     if key in extra and key in str(exc):
                         raise HRIError(f"segmenter {method!r} does not take {flag}") from None

@@ -486,11 +486,16 @@ class HMMSegmenter(LeftRightEM, BaseEstimator):
         stacked = np.concatenate(Z)
         shortest = min(len(z) for z in Z)
         self.events_ = event_phases(self.features_, seqs) if self._auto() else None
+        #: where the count came from: "given" (n_states), "events" (the movement events of
+        #: continuous data) or the criterion that chose among candidates ("icl", "bic")
+        self.count_from_ = self.criterion
         if self.n_states is not None:
             candidates = [self.n_states]
+            self.count_from_ = "given"
         elif self.events_ is not None and self.order == "events" and self._events_informative():
             # the events' count, within max_states like any other choice
             candidates = [int(np.clip(self.events_.n_phases, 1, min(shortest, self.max_states)))]
+            self.count_from_ = "events"
         else:
             top = self.max_states if self.topology == "ergodic" else min(self.max_states, shortest)
             # a model with more free parameters than data points is degenerate: not a candidate

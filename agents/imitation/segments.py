@@ -130,6 +130,8 @@ def segments_json(
         "n_states": int(segmenter.n_states_),
         "topology": segmenter.topology,
         "criterion": segmenter.criterion if segmenter.n_states is None else None,
+        # what chose n_states: "given", "events" (continuous data's movements) or "icl"/"bic"
+        "count_from": getattr(segmenter, "count_from_", None),
         "scores": {str(k): float(v) for k, v in segmenter.scores_.items()},
         "transmat": np.round(segmenter.transmat_, 6).tolist(),
         "demos": [
@@ -160,6 +162,7 @@ def segment_file(
     seed: int = 0,
     position_columns: Sequence[str] | None = None,
     tol: int = 2,
+    time_base: bool = False,
 ) -> Path:
     """The ``hri.segmenters`` plugin ``hmm``: segment a demonstrations file, write JSON.
 
@@ -170,10 +173,11 @@ def segment_file(
     ``feature_names``), or else from the file's metadata when it gives them, or else
     :func:`~agents.imitation.columns.infer_position_dims` -- and writes
     :func:`segments_json` (with ``scores_vs_phases`` when the file has phases)
-    to ``out``. Returns ``out``.
+    to ``out``. ``time_base``: segment on a time base of the segmenter's own
+    (``HMMSegmenter(time_base=True)``, for recordings at 100-500 Hz). Returns ``out``.
     """
     features, phases, meta = read_demonstrations(demos)
-    params: dict[str, Any] = {"n_states": n_states, "random_state": seed}
+    params: dict[str, Any] = {"n_states": n_states, "random_state": seed, "time_base": time_base}
     if position_columns is not None:
         params["position_dims"] = position_dims_of(position_columns, meta, features[0].shape[1])
     elif "position_dims" in meta:

@@ -35,6 +35,7 @@ def main(args: argparse.Namespace) -> int:
         seed=args.seed,
         position_columns=columns,
         tolerance=args.tolerance,
+        time_base=args.time_base,
     )
     print(f"wrote {path}")
     return 0

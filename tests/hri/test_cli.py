@@ -255,3 +255,28 @@ def test_segment_writes_json_and_rejects_bad_files(tmp_path):
     bad.write_bytes(b"not an archive")
     r = hri("segment", str(bad), "--out", str(tmp_path / "x.json"))
     assert r.returncode == 2 and "bad.npz" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_segment_time_base_flag_is_the_segmenters_time_base(tmp_path, capsys):
+    # the docs told 100-200 Hz users to try time_base=True, which the CLI could not pass
+    import logging
+
+    from agents.imitation.demos import save_demos
+    from agents.imitation.segmentation import HMMSegmenter
+    from agents.imitation.synthetic import make_set
+
+    logging.getLogger("hmmlearn").setLevel(logging.ERROR)
+    st = make_set("via_points", 4, 0)
+    path = save_demos(tmp_path / "d.npz", st.demos, meta={"position_dims": st.position_dims})
+    out = {}
+    for flag in ([], ["--time-base"]):
+        dest = tmp_path / f"seg{len(flag)}.json"
+        assert main(["segment", str(path), "--out", str(dest), *flag]) == 0
+        out[bool(flag)] = json.loads(dest.read_text())
+    for time_base in (False, True):
+        seg = HMMSegmenter(random_state=0, position_dims=st.position_dims, time_base=time_base)
+        seg.fit(st.demos)
+        labels = [d["labels"] for d in out[time_base]["demos"]]
+        assert labels == [seg.predict(x).tolist() for x in st.demos]
+        assert out[time_base]["count_from"] == "events"
+    assert out[False]["demos"] != out[True]["demos"]  # the flag changed the segmentation
