@@ -119,6 +119,19 @@ SHORT_FRACTION = 0.1
 __all__ = ["HMMSegmenter", "derive_features", "feature_kinds"]
 
 
+def _numeric(demo, i: int) -> np.ndarray:
+    """Demonstration ``i`` as a float array; text or complex values are a ValueError naming it."""
+    arr = np.asarray(demo)
+    if arr.dtype.kind == "c":
+        raise ValueError(f"demonstration {i} holds complex numbers; expected real values")
+    try:
+        return arr.astype(float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"demonstration {i} is not numeric ({exc}); expected an array of numbers"
+        ) from None
+
+
 def _as_sequences(X, lengths) -> list[np.ndarray]:
     """A list of demonstrations from either a list or a stacked array plus lengths.
 
@@ -130,7 +143,7 @@ def _as_sequences(X, lengths) -> list[np.ndarray]:
         if isinstance(X, np.ndarray) and X.ndim == 2:
             seqs = [X]
         else:
-            seqs = [np.asarray(d, dtype=float) for d in X]
+            seqs = [_numeric(d, i) for i, d in enumerate(X)]
     else:
         X = np.asarray(X, dtype=float)
         lengths = np.asarray(lengths, dtype=int)
@@ -438,6 +451,13 @@ class HMMSegmenter(LeftRightEM, BaseEstimator):
             if self.position_dims is not None
             else infer_position_dims(seqs)  # the convention, unless the last column follows
         )
+        bad = [c for c in self.position_dims_ if not 0 <= c < self.n_features_in_]
+        if bad or len(set(self.position_dims_)) != len(self.position_dims_):
+            raise ValueError(
+                f"position_dims {list(self.position_dims)}: expected distinct column indices in "
+                f"0..{self.n_features_in_ - 1} (the demonstrations have {self.n_features_in_} "
+                "columns)"
+            )
         self.random_state_ = np.random.default_rng(self.random_state)
         self.discrete_cols_ = discrete_columns(np.concatenate(seqs))
         filled = [fill_missing(s, self.discrete_cols_, i) for i, s in enumerate(seqs)]

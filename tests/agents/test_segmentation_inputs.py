@@ -49,3 +49,19 @@ def test_an_empty_demonstration_at_predict_is_a_value_error(pick_place):
     seg = HMMSegmenter(n_states=4, random_state=0, position_dims=[0, 1, 2]).fit(pick_place.demos)
     with pytest.raises(ValueError, match=r"shape \(n_steps, 4\) with n_steps >= 1, got \(0, 4\)"):
         seg.predict(np.zeros((0, 4)))
+
+
+@pytest.mark.parametrize(
+    "demos, params, match",
+    [
+        ([np.zeros((50, 3))], {"position_dims": [0, 7]}, r"position_dims \[0, 7\]: .*0\.\.2"),
+        ([np.zeros((50, 3))], {"position_dims": [1, 1]}, r"expected distinct column indices"),
+        ([np.array([["a", "b"], ["c", "d"]])], {}, r"demonstration 0 is not numeric"),
+        ([np.zeros((9, 2)), np.ones((9, 2)) * 1j], {}, r"demonstration 1 holds complex numbers"),
+    ],
+)
+def test_bad_arrays_are_a_value_error_that_names_them(demos, params, match):
+    # an out-of-range column was an IndexError from deep inside the features, text was numpy's
+    # bare "could not convert string to float", complex values passed with a ComplexWarning
+    with pytest.raises(ValueError, match=match):
+        HMMSegmenter(**params).fit(demos)
