@@ -16,6 +16,9 @@ the arrays :func:`~agents.imitation.demos.load_demos` returns, so ``hri segment`
   uniform time base at the recording's median interval (the HMM's state durations count
   steps, so unevenly spaced samples would distort them); without one the rows are taken as
   evenly spaced;
+- **one** time column: two (``time`` and ``t``) are refused, and a feature that only
+  increases under a clock-like name (``elapsed_time``, ``frame``) is warned of: it is not
+  read as the time, so it would be segmented as a steadily moving position;
 - **a phase column** (``phase``) holds ground-truth labels (integers) for scoring; it is
   never a feature;
 - **empty cells** and ``nan`` are dropouts: filled by linear interpolation between the
@@ -39,6 +42,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -314,7 +318,14 @@ def load_csv_demos(
         header, rows, delimiter = _read_table(file)
         lower = [h.lower() for h in header]
         units = [time_unit(h) for h in header]
-        time_col = next((j for j, u in enumerate(units) if u is not None), None)
+        clocks = [j for j, u in enumerate(units) if u is not None]
+        if len(clocks) > 1:  # which one is the time? taking one left the other as a feature
+            raise _bad(
+                str(file),
+                f"two time columns, {header[clocks[0]]!r} and {header[clocks[1]]!r}; keep one "
+                "(or rename the other so it is not read as a time)",
+            )
+        time_col = clocks[0] if clocks else None
         phase_col = lower.index("phase") if "phase" in lower else None
         demo_col = lower.index("demo") if "demo" in lower else None
         special = {time_col, phase_col, demo_col} - {None}
@@ -334,6 +345,7 @@ def load_csv_demos(
         if not rows:
             raise _bad(str(file), "a header but no samples")
         table = _parse(file, header, rows, delimiter)
+        _warn_clock_features(file, header, feature_cols, table)
         for key, idx in _split(file, table, demo_col, header):
             where = f"{file}: demo {key}" if demo_col is not None else str(file)
             x = table[np.ix_(idx, feature_cols)]
@@ -364,6 +376,28 @@ def load_csv_demos(
     if sum(d.size for d in demos) > MAX_DEMO_VALUES:
         raise _bad(str(path), f"the demonstrations hold more than {MAX_DEMO_VALUES} values")
     return demos, (phases if has_phases else None), meta
+
+
+#: a feature whose name has one of these words and whose values only increase is a clock
+_CLOCK_WORDS = re.compile(r"(time|stamp|frame|sec|clock|tick)", re.IGNORECASE)
+
+
+def _warn_clock_features(
+    file: Path, header: list[str], feature_cols: list[int], table: np.ndarray
+) -> None:
+    """Warn of a feature that looks like a clock (``elapsed_time``, ``frame``): it is not read as
+    the time (its name is not one of TIME_COLUMNS with a unit), so it is segmented as a
+    position that moves steadily, which changes the result."""
+    for j in feature_cols:
+        col = table[:, j]
+        col = col[np.isfinite(col)]
+        if len(col) >= 10 and _CLOCK_WORDS.search(header[j]) and (np.diff(col) > 0).all():
+            warnings.warn(
+                f"{file}: column {header[j]!r} only increases, like a clock, but is not read as "
+                f"the time (a time column is named {', '.join(TIME_COLUMNS)}, with an optional "
+                "unit: time_ms, t [us]); it is a feature here: rename or drop it if it is a clock",
+                stacklevel=3,
+            )
 
 
 def _split(

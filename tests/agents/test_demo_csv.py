@@ -313,3 +313,29 @@ def test_a_headerless_export_and_a_missing_time_are_named_where_they_are(tmp_pat
     (tmp_path / "t.csv").write_text(text)
     with pytest.raises(DemoFileError, match=error):
         load_csv_demos(tmp_path / "t.csv")
+
+
+def test_two_time_columns_are_refused_and_a_clock_feature_is_warned_of(tmp_path):
+    # 'time' and 't' both: 't' became a position feature; 'elapsed_time' (a clock under a
+    # name that is not a time column's) too, silently, and it changed the segmentation
+    import warnings
+
+    clock = [f"{i * 0.1:.1f}" for i in range(40)]
+    x = [f"{np.sin(i / 5):.4f}" for i in range(40)]
+    (tmp_path / "two.csv").write_text(
+        "time,t,x\n" + "".join(f"{c},{c},{v}\n" for c, v in zip(clock, x, strict=True))
+    )
+    with pytest.raises(DemoFileError, match=r"two\.csv: two time columns, 'time' and 't'"):
+        load_csv_demos(tmp_path / "two.csv")
+    (tmp_path / "el.csv").write_text(
+        "elapsed_time,x\n" + "".join(f"{c},{v}\n" for c, v in zip(clock, x, strict=True))
+    )
+    with pytest.warns(UserWarning, match=r"column 'elapsed_time' only increases, like a clock"):
+        _, _, meta = load_csv_demos(tmp_path / "el.csv")
+    assert meta["feature_names"] == ["elapsed_time", "x"]  # still read, as before
+    (tmp_path / "ok.csv").write_text(
+        "time,x\n" + "".join(f"{c},{v}\n" for c, v in zip(clock, x, strict=True))
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_csv_demos(tmp_path / "ok.csv")  # a real time column: no warning
