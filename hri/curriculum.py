@@ -24,6 +24,7 @@ writes each stage's results to ``OUT/STAGE/``.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -113,9 +114,11 @@ def run_curriculum(stages: list[Stage], seed: int) -> list[RunResult]:
                 "first stage's (keep the layout, n_objects and n_tutors the same across stages)"
             )
         stage_seed = seed + STAGE_SEED_STRIDE * k
+        t0 = time.perf_counter()
         res = run_scenario(
             stage.scenario, stage_seed, run_id=f"{stage.scenario.name}-s{seed}", learner=learner
         )
+        res.seconds = time.perf_counter() - t0  # this stage's own time, for hri run's summary
         for (
             row
         ) in res.rows:  # rows name the curriculum's seed; the stage's own scene seed beside it

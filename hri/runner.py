@@ -60,6 +60,8 @@ class RunResult:
     rows: list[dict[str, Any]]
     summary: dict[str, Any]
     demos: list[dict[str, np.ndarray]] = field(default_factory=list)
+    #: wall seconds of the run, where its caller timed it (a curriculum's stage), else None
+    seconds: float | None = None
 
 
 def episodes_to_criterion(

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-import time
 from pathlib import Path
 
 from hri.commands.preflight import preflight
@@ -45,7 +44,7 @@ def main(args: argparse.Namespace) -> int:
         f"learner {first.learner.id}, {len(seeds)} seed(s) -> {out}/",
         file=sys.stderr,
     )
-    t0 = time.perf_counter()
+    stage_seconds = dict.fromkeys((st.name for st in stages), 0.0)  # each stage's own time
     with contextlib.ExitStack() as stack:
         for d in dirs:
             stack.enter_context(d.lock())
@@ -56,9 +55,10 @@ def main(args: argparse.Namespace) -> int:
                 if all(d.done(i) for d, i in zip(dirs, ids, strict=True)):
                     continue
                 results = run_curriculum(stages, seed)
-                for d, i, res in zip(dirs, ids, results, strict=True):
+                for d, i, res, st in zip(dirs, ids, results, stages, strict=True):
                     if not d.done(i):
                         d.add(i, seed, res.rows, res.summary)
+                        stage_seconds[st.name] += res.seconds or 0.0
                 print(f"seed {seed}: done", file=sys.stderr)
         except KeyboardInterrupt as exc:
             print(
@@ -69,7 +69,7 @@ def main(args: argparse.Namespace) -> int:
         for st, d in zip(stages, dirs, strict=True):
             summary = summarise(d.rows, d.per_run, st.scenario.metric)
             summary["scenario"] = st.scenario.name
-            summary["seconds"] = round(time.perf_counter() - t0, 2)
+            summary["seconds"] = round(stage_seconds[st.name], 2)
             d.write_summary(summary)
             plot_metric(in_seed_order(d.rows), st.scenario.metric, d.out / "learning_curve.png")
             print_summary(st.scenario, summary, d.out, d.rows)

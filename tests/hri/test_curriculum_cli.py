@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import json
+import time
 
 from hri.cli import main
 
@@ -40,7 +42,14 @@ def test_hri_run_writes_each_stage_and_resumes(tmp_path, capsys):
     spec = tmp_path / "cur.toml"
     spec.write_text(CURRICULUM)
     out = tmp_path / "out"
+    t0 = time.perf_counter()
     assert main(["run", str(spec), "--out", str(out), "--quiet"]) == 0
+    wall = time.perf_counter() - t0
+    # each stage's own time: both were the time since the curriculum began (a sum of ~2 walls)
+    own = [
+        json.loads((out / st / "summary.json").read_text())["seconds"] for st in ("fetch", "put")
+    ]
+    assert all(s > 0 for s in own) and sum(own) <= wall
     fetch, put = rows(out / "fetch" / "episodes.csv"), rows(out / "put" / "episodes.csv")
     assert len(fetch) == 2 * 6 and len(put) == 2 * 4
     assert {r["seed"] for r in put} == {"0", "1"}
