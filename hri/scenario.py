@@ -9,6 +9,7 @@ key path and what was expected.
 
 from __future__ import annotations
 
+import logging
 import re
 import string
 import tomllib
@@ -292,6 +293,37 @@ def _check_plugins(sc: Scenario) -> None:
     except HRIError as exc:
         raise ScenarioError(f"{src}: learner.id: {exc}") from None
     _check_params(lcls.Params, sc.learner.params, src, "learner.params")
+    if sc.budget.demo_episodes and not any(
+        _demonstrates(t, registry.load("hri.tutors", t.id, allow_import=imports), sc)
+        for t in sc.tutors
+    ):
+        _warn_once(
+            f"{src}: budget.demo_episodes = {sc.budget.demo_episodes}, but no tutor can "
+            "demonstrate in them (a tutor with the demo channel, present in demonstration "
+            "episodes): the robot acts on its own in those episodes, which are still labelled "
+            "'demo'"
+        )
+
+
+def _demonstrates(t: TutorSpec, cls: Any, sc: Scenario) -> bool:
+    """Whether tutor ``t`` (of class ``cls``) may drive the robot in a demonstration episode."""
+    if "demo" not in set(getattr(cls, "channels", ())) or t.when == "practice":
+        return False
+    if t.demo_channels is not None and "demo" not in t.demo_channels:
+        return False
+    return t.from_episode < sc.budget.demo_episodes and (
+        t.until_episode is None or t.until_episode > 0
+    )
+
+
+_warned: set[str] = set()
+
+
+def _warn_once(message: str) -> None:
+    """A warning per process (a study validates each scenario for every run)."""
+    if message not in _warned:
+        _warned.add(message)
+        logging.getLogger(__name__).warning(message)
 
 
 def scenario_from_dict(

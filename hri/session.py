@@ -370,8 +370,9 @@ def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) ->
         if own and key in options:  # the user's scene option: say where it does not apply
             _warn_once(
                 f"scene option {key} = {options[key]!r} is not used for "
-                f"{', '.join(own)}: a tutor whose body has its own {key} uses that; set it in "
-                "the tutor's params instead"
+                f"{', '.join(own)}: a tutor whose body has its own {key} (its body_options) "
+                "uses that; change it there (the human model's is its own point_noise / "
+                "gaze_noise parameter)"
             )
         if own:
             base = defaults.get(key, factory.options_model().model_fields[key].default)

@@ -126,3 +126,51 @@ def test_a_typo_inside_the_file_is_reported_against_the_file(scenario_dir):
     (scenario_dir / "s.toml").write_text(SCENARIO)
     with pytest.raises(ScenarioError, match=r"fitted/human\.toml: params\.consistensy: unknown"):
         load_scenario(scenario_dir / "s.toml")
+
+
+def test_demonstration_episodes_without_a_demonstrator_are_warned_of(tmp_path, caplog):
+    # the robot acted alone in them, labelled 'demo', without a word
+    import logging
+
+    from hri import scenario as scenario_module
+    from hri.scenario import load_scenario
+
+    base = (
+        'name = "d"\n[scene]\nid = "grid/fetch-v0"\n[budget]\ndemo_episodes = 2\n'
+        "practice_episodes = 1\n"
+    )
+    cases = {
+        "pointer": ('[[tutors]]\nid = "pointer"\n', True),
+        "demonstrator": ('[[tutors]]\nid = "demonstrator"\n', False),
+        "human in practice only": ('[[tutors]]\nid = "human"\nwhen = "practice"\n', True),
+        "human without its demo channel": (
+            '[[tutors]]\nid = "human"\ndemo_channels = ["point"]\n',
+            True,
+        ),
+        "human": ('[[tutors]]\nid = "human"\n', False),
+    }
+    for name, (tutors, warned) in cases.items():
+        scenario_module._warned.clear()
+        path = tmp_path / f"{name.replace(' ', '_')}.toml"
+        path.write_text(base + tutors)
+        caplog.clear()
+        with caplog.at_level(logging.WARNING, logger="hri.scenario"):
+            load_scenario(path)
+        said = any("no tutor can demonstrate" in r.getMessage() for r in caplog.records)
+        assert said == warned, name
+
+
+def test_no_shipped_scenario_has_demonstration_episodes_without_a_demonstrator(caplog):
+    import logging
+
+    from hri import scenario as scenario_module
+    from hri.scenario import load_scenario, read_toml
+
+    scenario_module._warned.clear()
+    root = Path(__file__).resolve().parents[2] / "scenarios"
+    with caplog.at_level(logging.WARNING, logger="hri.scenario"):
+        for path in sorted(root.rglob("*.toml")):
+            data = read_toml(path)
+            if "scene" in data and "curriculum" not in data:
+                load_scenario(path)
+    assert not [r.getMessage() for r in caplog.records if "no tutor can" in r.getMessage()]
