@@ -5,8 +5,9 @@ of sight, and every skill and walk is bound to a referent in view: with the targ
 the robot could only act in place. ``search`` walks to the nearest cell it has not yet had
 in view this episode (breadth-first over the learned wall map) and ends as soon as the
 objects in view change, so that the values choose again with what it now sees. It is
-offered only while some object is out of view and some reachable cell has not been seen,
-so with a full view nothing changes.
+offered only while some object is out of view, so with a full view nothing changes. Once
+every reachable cell has been in view and an object is still out of sight (it was seen and
+left behind), the sweep begins again from the cells in view.
 
 How far the robot sees is not given: the search reads it from its own observations, as
 the farthest distance at which it has seen an object (a lower bound of the true radius, so
@@ -41,10 +42,15 @@ class ViewSearch:
         self.seen: set[tuple[int, int]] = set()
         self._offsets: list[tuple[int, int]] = [(0, 0)]
         self._goal: tuple[int, int] | None = None
+        self._in_view: set[tuple[int, int]] = set()  # the cells in view at the last look
+        #: sweeps begun again this episode (every reachable cell seen, an object still unseen)
+        self.sweeps = 0
 
     def start_episode(self) -> None:
         self.seen = set()
         self._goal = None
+        self._in_view = set()
+        self.sweeps = 0
 
     def see(self, cell: tuple[int, int], refs: list[Referent]) -> None:
         """The robot at ``cell`` sees ``refs``: widen the radius and mark what is in view."""
@@ -66,14 +72,24 @@ class ViewSearch:
                 for dy in range(-n, n + 1)
                 if dx * dx + dy * dy <= far * far + 1e-9
             ]
-        self.seen.update((x + dx, y + dy) for dx, dy in self._offsets)
+        self._in_view = {(x + dx, y + dy) for dx, dy in self._offsets}
+        self.seen.update(self._in_view)
         if self._goal in self.seen:
             self._goal = None
 
     def goal(self, cell: tuple[int, int], walls: WallMap) -> tuple[int, int] | None:
-        """The nearest reachable cell not seen this episode (None: every one has been)."""
+        """The nearest reachable cell not seen this sweep (None: nothing left to look at).
+
+        Every reachable cell seen, yet an object still out of sight: it was seen and left
+        behind (sort: the third object, passed on the way to the first two), so the sweep
+        begins again from what is in view now. Without it the search was no longer offered
+        and the robot waited and placed in turn on a bin until the step limit."""
         if self._goal is None:
             self._goal = walls.nearest_outside(cell, self.seen)
+            if self._goal is None and self.seen - self._in_view:
+                self.seen = set(self._in_view)
+                self.sweeps += 1
+                self._goal = walls.nearest_outside(cell, self.seen)
         return self._goal
 
     def step(self, cell: tuple[int, int], walls: WallMap) -> int | None:

@@ -56,5 +56,31 @@ def test_the_search_walks_to_the_nearest_cell_not_yet_in_view():
     search.seen.update((x, y) for x in range(6) for y in range(6))
     search.start_episode()
     assert not search.seen  # objects are placed anew: every episode looks afresh
-    search.seen.update((x, y) for x in range(6) for y in range(6))
+    search.see((0, 0), [cup, hidden])
+    everything = {(x, y) for x in range(6) for y in range(6)}
+    search.seen.update(everything)
+    # every cell seen, an object still out of sight: it was left behind, so the sweep begins
+    # again from what is in view now (it was no longer offered: the robot waited and placed
+    # on a bin until the step limit, sort at view radius 3: 0 of 5 seeds)
+    goal = search.goal((0, 0), walls)
+    assert search.sweeps == 1 and goal is not None and abs(goal[0]) + abs(goal[1]) == 3
+    assert search.seen & everything == {c for c in everything if c[0] ** 2 + c[1] ** 2 <= 4}
+    far = Referent(("object", 1, 1), "object", 0, (5, 5))
+    search.see((0, 0), [far, hidden])  # a view that covers the whole floor
+    search.seen.update(everything)
+    search._goal = None
     assert search.step((0, 0), walls) is None  # nothing left to look at
+
+
+def test_an_object_left_behind_is_found_again_when_sorting_with_a_limited_view():
+    """Sort at view radius 3 on two_rooms (the shipped sort_random with view_radius 3): once
+    every cell had been seen, the search was no longer offered, and a robot that had passed
+    the third object on its way to the first two waited and placed in turn on a bin until
+    the step limit: 0 of 5 seeds reached the criterion (final success 0.26). With the
+    sweep begun again: 5 of 5, final 0.93 (60 practice episodes)."""
+    data = tomllib.loads((SCENARIOS / "grid" / "sort_random.toml").read_text())
+    data["scene"]["options"]["view_radius"] = 3
+    data["budget"]["practice_episodes"] = 40
+    sc = scenario_from_dict(data, "test")
+    finals = [np.mean([r["success"] for r in run_scenario(sc, seed).rows][-20:]) for seed in (2, 3)]
+    assert min(finals) >= 0.8, finals
