@@ -95,7 +95,7 @@ def _seat(spec: TutorLike) -> Seat:
     (a :class:`Seat` already built is taken as it is)."""
     if isinstance(spec, Seat):
         return spec
-    if isinstance(spec, str):
+    if isinstance(spec, (str, type)):
         tid, params, protocol = spec, {}, {}
     elif isinstance(spec, tuple):
         tid, params, protocol = spec[0], dict(spec[1]), {}
@@ -103,7 +103,13 @@ def _seat(spec: TutorLike) -> Seat:
         tid, params = spec.id, dict(spec.params)
         keys = ("when", "from_episode", "until_episode", "demo_channels", "practice_channels")
         protocol = {k: getattr(spec, k) for k in keys}
-    cls = registry.load("hri.tutors", tid)
+    if isinstance(tid, type):  # a Tutor class itself (a notebook's, not registered)
+        from hri.tutor_api import validate_tutor_class
+
+        cls, tid = tid, f"{tid.__module__}:{tid.__qualname__}"
+        validate_tutor_class(cls, tid)
+    else:
+        cls = registry.load("hri.tutors", tid)
     try:
         tutor = cls(**params)
     except ValidationError as exc:
@@ -150,8 +156,8 @@ class TutorSession:
         max_steps: int | None = None,
         **scene_options: Any,
     ) -> TutorSession:
-        """A session of scene ``scene_id`` with ``tutors`` (ids, ``(id, params)`` pairs or
-        scenario tutor specs); keyword arguments are scene options."""
+        """A session of scene ``scene_id`` with ``tutors`` (ids, Tutor classes, ``(id or
+        class, params)`` pairs or scenario tutor specs); keyword arguments are scene options."""
         if isinstance(tutors, str):  # one tutor id, not a sequence of one-letter ids
             tutors = [tutors]
         seats = [_seat(t) for t in tutors]
@@ -371,8 +377,7 @@ def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) ->
             _warn_once(
                 f"scene option {key} = {options[key]!r} is not used for "
                 f"{', '.join(own)}: a tutor whose body has its own {key} (its body_options) "
-                "uses that; change it there (the human model's is its own point_noise / "
-                "gaze_noise parameter)"
+                f"uses that; change it there (the human model's is its own {key} parameter)"
             )
         if own:
             base = defaults.get(key, factory.options_model().model_fields[key].default)

@@ -216,3 +216,28 @@ def test_a_scenario_built_in_python_with_bad_learner_params_is_an_hri_error():
     )
     with pytest.raises(ScenarioError, match=r"learner\.params\.alpha: expected a number"):
         run_scenario(sc, 0)
+
+
+def test_a_tutor_class_itself_takes_a_seat():
+    # only registered ids and "module:Class" strings did: a class from a notebook was
+    # "is not a plugin id"
+
+    import hri
+    from hri.errors import PluginLoadError
+    from hri.tutor_api import Tutor, no_cue
+
+    class Quiet(Tutor):
+        """Points at nothing."""
+
+        channels: ClassVar[frozenset[str]] = frozenset({"point"})
+        description: ClassVar[str] = "does nothing"
+
+        def act(self, observation):
+            return no_cue()
+
+    session = hri.Session.make("grid/fetch-v0", tutors=[Quiet, (Quiet, {})])
+    session.seed(0)
+    session.start_episode()
+    assert [s.name for s in session.seats] == [f"{__name__}:{Quiet.__qualname__}"] * 2
+    with pytest.raises(PluginLoadError, match="has no method act"):
+        hri.Session.make("grid/fetch-v0", tutors=[int])
