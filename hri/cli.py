@@ -76,7 +76,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="List the registered plugins, each with one line of description.",
     )
     s.add_argument(
-        "what", nargs="?", default="all", choices=["all", "scenes", "tutors", "learners"]
+        "what",
+        nargs="?",
+        default="all",
+        choices=["all", "scenes", "tutors", "learners"],
+        help="which plugins to list (default all)",
     )
     s.add_argument(
         "-v", "--verbose", action="store_true", help="also list every option with its default"
@@ -276,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the HTML/Markdown report of a study directory",
         description="Build DIR/report.html (self-contained) and DIR/report.md from a study's store.",
     )
-    s.add_argument("dir")
+    s.add_argument("dir", help="a study directory written by hri eval (holds study.sqlite)")
     s.set_defaults(func=_command("report"))
 
     s = sub.add_parser(
@@ -287,7 +291,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")
     s.add_argument("--id", required=True, help="dataset id, e.g. hri/fetch/teach-v0")
-    s.add_argument("--kind", choices=["all", "demo", "practice"], default="all")
+    s.add_argument(
+        "--kind",
+        choices=["all", "demo", "practice"],
+        default="all",
+        help="which episodes to export: demonstration, practice or all (default all)",
+    )
     s.set_defaults(func=_command("export-minari"))
 
     s = sub.add_parser(
@@ -295,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fit a tutor model's parameters to step logs (maximum likelihood)",
         description="Estimate a tutor model's parameters from step logs (hri teach, hri run "
         "--log-steps) and write them as a table a scenario uses with params_file (docs/teaching.md).",
-        epilog="example:\n  hri fit-tutor runs/teach/steps --model human --out params.toml --ppc ppc.png",
+        epilog="example:\n  hri fit-tutor runs/default-teach/steps --model human --out params.toml --ppc ppc.png",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     s.add_argument("logs", nargs="+", help="step log files (.npz) or directories of them")

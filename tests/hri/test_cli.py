@@ -280,3 +280,21 @@ def test_segment_time_base_flag_is_the_segmenters_time_base(tmp_path, capsys):
         assert labels == [seg.predict(x).tolist() for x in st.demos]
         assert out[time_base]["count_from"] == "events"
     assert out[False]["demos"] != out[True]["demos"]  # the flag changed the segmentation
+
+
+def test_every_option_of_every_command_says_what_it_is():
+    # hri list's positional, hri report's directory, segment --seed and export-minari --kind
+    # had no help text
+    import argparse
+
+    from hri.cli import build_parser
+
+    parser = build_parser()
+    subs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [
+        f"hri {name} {action.dest}"
+        for name, sub in subs.choices.items()
+        for action in sub._actions
+        if not isinstance(action, argparse._HelpAction) and not (action.help or "").strip()
+    ]
+    assert not missing, missing
