@@ -20,6 +20,7 @@ from typing import Any
 
 from hri import registry
 from hri.errors import HRIError, PluginLoadError
+from hri.out_guard import check_out, starts_with
 
 __all__ = ["fit_tutor", "plot_predictive_check", "toml_table", "validate_fitter"]
 
@@ -73,6 +74,15 @@ def fit_tutor(
         raise HRIError(f"--max-delay {max_delay}: expected 1..30 steps")
     if Path(out).is_dir():
         raise HRIError(f"--out {out}: is a directory; expected the path of the .toml to write")
+    check_out(
+        out,
+        log_paths,
+        read_suffixes=(".npz",),
+        ours=starts_with(b"# hri fit-tutor"),
+        what="hri fit-tutor",
+    )
+    if ppc is not None:
+        check_out(ppc, log_paths, flag="--ppc", read_suffixes=(".npz",))
     ppc = None if ppc is None else _ppc_path(ppc)  # before the fit: its plot must be writable
     fitter = registry.load("hri.tutor_fitters", model)
     logs = read_step_logs(log_paths)

@@ -26,6 +26,7 @@ from typing import Any
 
 from hri import registry
 from hri.errors import HRIError
+from hri.out_guard import check_out, starts_with
 
 __all__ = ["MAX_STATES", "segment_file"]
 
@@ -83,6 +84,13 @@ def segment_file(
         )
     if out.is_dir():
         raise HRIError(f"{out}: is a directory; --out names the JSON file to write")
+    check_out(
+        out,
+        [demos],
+        read_suffixes=(".npz", ".csv", ".tsv", ".txt"),
+        ours=starts_with(b"{"),
+        what="a segmenter (it is not JSON)",
+    )
     fn = registry.load("hri.segmenters", method, allow_import=registry.imports_allowed())
     try:
         out.parent.mkdir(parents=True, exist_ok=True)

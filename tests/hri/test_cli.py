@@ -298,3 +298,26 @@ def test_every_option_of_every_command_says_what_it_is():
         if not isinstance(action, argparse._HelpAction) and not (action.help or "").strip()
     ]
     assert not missing, missing
+
+
+def test_segment_never_writes_over_its_input_or_a_file_it_did_not_write(tmp_path, capsys):
+    # --out DEMOS replaced the recordings with their segments (exit status 0)
+    from agents.imitation.demos import record_grid_demos, save_demos
+
+    (tmp_path / "rec").mkdir()
+    demos = save_demos(tmp_path / "rec" / "demos.npz", record_grid_demos("grid/fetch-v0", 2, 0))
+    before = demos.read_bytes()
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text('name = "mine"\n')
+    cases = [
+        (demos, demos, "is the input"),
+        (demos.parent, demos.parent / "more.csv", "lies in the input directory"),
+        (demos, scenario, "exists and was not written by a segmenter"),
+    ]
+    for given, out, message in cases:
+        assert main(["segment", str(given), "--out", str(out)]) == 2
+        assert message in capsys.readouterr().err
+    assert demos.read_bytes() == before and scenario.read_text() == 'name = "mine"\n'
+    out = tmp_path / "segments.json"
+    assert main(["segment", str(demos), "--out", str(out)]) == 0
+    assert main(["segment", str(demos), "--out", str(out)]) == 0  # its own JSON: replaced

@@ -3,6 +3,8 @@ table used by a scenario as is, the predictive check, errors."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -240,3 +242,24 @@ def test_a_log_without_labels_does_not_invent_the_feedback_parameters(tmp_path, 
     assert table["params"]["consistency"] == 0.8  # as logged (the simulated tutor's own)
     assert table["params"]["positive_bias"] == HumanParams().positive_bias
     assert "consistency" in table["fit"]["not_estimated"]
+
+
+def test_cli_never_writes_over_its_input_or_a_file_it_did_not_write(tmp_path, capsys):
+    # --out LOG.npz replaced the step log with the fitted table, and --out scenario.toml a
+    # scenario, both with exit status 0
+    log = _log_file(tmp_path, dict(consistency=0.8, likelihood=0.5), episodes=4)
+    before = log.read_bytes()
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text('name = "mine"\n')
+    cases = [
+        (log, log, r"is the input"),
+        (log.parent, log.parent / "fit.npz", r"lies in the input directory .*\.npz files are read"),
+        (log, scenario, r"exists and was not written by hri fit-tutor"),
+    ]
+    for given, out, pattern in cases:
+        assert main(["fit-tutor", str(given), "--out", str(out)]) == 2
+        assert re.search(pattern, capsys.readouterr().err), out
+    assert log.read_bytes() == before and scenario.read_text() == 'name = "mine"\n'
+    out = tmp_path / "fitted.toml"
+    assert main(["fit-tutor", str(log), "--out", str(out)]) == 0
+    assert main(["fit-tutor", str(log), "--out", str(out)]) == 0  # its own table: replaced
