@@ -25,6 +25,17 @@ class SmdpUpdates:
         holding = 0.5 if state[0] in self.carried_[state[3]] else 0.0
         return self.params.subgoal_bonus * (done + holding)
 
+    def _acted_on(self) -> int | None:
+        """The referent a bare pick or place just acted on: what is held now, else the place
+        the robot stands on (None: neither)."""
+        held = self._state[0]
+        for r in self._refs:
+            if (held is not None and r.key == held) or (
+                held is None and r.kind == "place" and r.cell == self._cell
+            ):
+                return r.index
+        return None
+
     def _update(self, state, okey, ret, tau, next_state, next_options, terminal) -> None:
         p = self.params
         target = ret
@@ -44,8 +55,16 @@ class SmdpUpdates:
         self._update(
             run.state, run.option.key, run.ret + shaping, run.tau, self._state, options, terminal
         )
-        if run.cued is not None and run.option.referent is not None and abs(run.ret) > 0.5:
-            self.grounding_.record(run.cued, run.option.referent.index, run.ret)
+        if run.cued is not None and abs(run.ret) > 0.5:
+            # did the cues point at what paid off? A bound option's referent; for a bare pick
+            # or place, what it acted on: without it a robot with no learned skill (no
+            # demonstrations) never judged the cues, kept its prior trust in them and followed
+            # a noisy or misleading pointer (final success 0.28 where silence gave 1.00)
+            referent = (
+                run.option.referent.index if run.option.referent is not None else self._acted_on()
+            )
+            if referent is not None:
+                self.grounding_.record(run.cued, referent, run.ret)
         # intra-option learning: a skill that walked and then acted also teaches the walk and the act
         opt = run.option
         if not interrupted and opt.skill.learned and run.arrival is not None:

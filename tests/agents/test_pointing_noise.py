@@ -163,7 +163,10 @@ def test_with_trust_noise_each_tutors_pointing_is_read_with_its_own_estimate():
     sigmas = learner.trust_.point_noise_for_cues()
     print("noise read", sigmas, "kappas", kappas)
     assert sigmas[0] == pytest.approx(0.08, abs=0.02) and sigmas[1] == pytest.approx(0.3, abs=0.05)
-    assert kappas == tuple(kappa_from_sigma(s) for s in sigmas)
+    # the rays are read with the estimates as they stood at the last step the robot saw (the
+    # episode's end may update them once more)
+    assert kappas == tuple(kappa_from_sigma(s) for s in learner._cue_sigmas)
+    assert learner._cue_sigmas == pytest.approx(sigmas, abs=0.02)
     # off (the default): one concentration for every tutor's pointing, point_noise's
     assert learner_after(sc, 2)[0].grounding_.cues.kappa_point_ == kappa_from_sigma(0.08)
 

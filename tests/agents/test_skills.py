@@ -367,3 +367,42 @@ def test_wall_map_keeps_only_the_distances_a_new_wall_leaves_unchanged():
             assert np.array_equal(walls.distances(g), fresh.distances(g)), (x, y, a, g)
     assert kept > 0  # some walls left every cached goal as it was
     assert set(MOVES) == {1, 2, 3, 4}
+
+
+def test_cues_are_judged_without_demonstrations_and_a_noisy_pointer_stops_misleading():
+    """With no demonstration there is no learned skill, and the cues were judged only when a
+    skill bound by them paid off: never. The robot kept its prior trust in a pointer whose
+    rays are 0.5 rad off (read as 0.08), followed them, and did worse than with no tutor
+    at all (final success 0.40 and 0.40 on these seeds; silence: 1.00). A bare pick or
+    place that pays off now judges the cues against what it acted on: 1.00 and 1.00
+    (reaching the criterion at 54 and 43 episodes)."""
+    from hri.runner import run_scenario
+    from hri.scenario import scenario_from_dict
+
+    sc = scenario_from_dict(
+        {
+            "name": "noisy_pointer",
+            "scene": {
+                "id": "grid/fetch-v0",
+                "options": {
+                    "layout": "two_rooms",
+                    "object_layout": "random",
+                    "random_start": True,
+                    "target": "blue cup",
+                    "point_noise": 0.5,
+                },
+            },
+            "tutors": [{"id": "pointer"}],
+            "learner": {
+                "id": "combined",
+                "params": {"feedback_lag": 3, "credit": "uniform", "epsilon_decay": 0.97},
+            },
+            "budget": {"demo_episodes": 0, "practice_episodes": 60, "max_steps": 100},
+        },
+        "test",
+    )
+    finals = []
+    for seed in (0, 1):
+        success = [r["success"] for r in run_scenario(sc, seed).rows]
+        finals.append(float(np.mean(success[-20:])))
+    assert min(finals) >= 0.9, finals
