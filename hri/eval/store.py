@@ -169,6 +169,9 @@ class Store:
             )
 
     # -- connection -------------------------------------------------------------------------
+    #: seconds to wait for another process's lock on the store before giving up
+    busy_timeout = 30.0
+
     def _unusable(self, why: str) -> ScenarioError:
         return ScenarioError(
             f"{self.path}: {why}; it is not a usable study store: move it away (or choose "
@@ -212,7 +215,7 @@ class Store:
         except OSError as err:
             raise ScenarioError(f"{self.out_dir}: cannot create it ({err.strerror})") from None
         try:
-            conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
+            conn = sqlite3.connect(self.path, isolation_level=None, timeout=self.busy_timeout)
             if existed:
                 check = conn.execute("PRAGMA quick_check").fetchone()
                 if check is None or check[0] != "ok":
@@ -222,9 +225,25 @@ class Store:
             conn.execute("PRAGMA journal_mode=WAL")
             conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across a kill
             conn.executescript(_SCHEMA)
+        except sqlite3.OperationalError as err:
+            raise self._unreachable(err) from None
         except sqlite3.DatabaseError as err:
             raise self._unusable(f"cannot be read ({err})") from None
         return conn
+
+    def _unreachable(self, err: sqlite3.OperationalError) -> ScenarioError:
+        """A healthy store this process cannot use now: busy, or not writable. Not 'start
+        over' (moving it away would throw the study away)."""
+        text = str(err)
+        if "locked" in text or "busy" in text:
+            why = "is locked by another process (an hri eval or report still running, or a "
+            why += "program holding it open); wait for it and run the command again"
+        elif "readonly" in text or "unable to open" in text:
+            why = f"cannot be opened for writing ({text}): is {self.out_dir} on a read-only "
+            why += "file system, or not yours? Copy the directory somewhere writable"
+        else:
+            return self._unusable(f"cannot be read ({text})")
+        return ScenarioError(f"{self.path}: {why}")
 
     @contextmanager
     def transaction(self, conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:

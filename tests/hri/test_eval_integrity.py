@@ -107,3 +107,37 @@ def test_a_store_with_damaged_json_is_refused_in_one_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert "runs.summary_json of run" in err and "not a usable study store" in err
         assert "Traceback" not in err
+
+
+def test_a_busy_or_read_only_store_is_not_called_unusable(tmp_path, monkeypatch, capsys):
+    # both said "it is not a usable study store: move it away ... to start the study over",
+    # which throws a healthy study away
+    import os
+    import sqlite3
+
+    from hri.eval.store import Store
+
+    out = tmp_path / "study"
+    spec = _spec(tmp_path)
+    assert main(["eval", str(spec), "--out", str(out), "--workers", "1", "--yes"]) == 0
+    capsys.readouterr()
+    monkeypatch.setattr(Store, "busy_timeout", 0.2)
+    holder = sqlite3.connect(out / "study.sqlite", isolation_level=None)
+    holder.execute("PRAGMA locking_mode=EXCLUSIVE")  # in WAL mode: readers are shut out too
+    holder.execute("BEGIN EXCLUSIVE")
+    holder.execute("CREATE TABLE IF NOT EXISTS held (x)")
+    try:
+        assert main(["report", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "is locked by another process" in err and "start the study over" not in err
+    finally:
+        holder.execute("ROLLBACK")
+        holder.close()
+    if os.geteuid() != 0:  # root writes anywhere: no read-only directory to test with
+        out.chmod(0o500)
+        try:
+            assert main(["eval", str(spec), "--out", str(out), "--workers", "1", "--yes"]) == 2
+            assert "start the study over" not in capsys.readouterr().err
+        finally:
+            out.chmod(0o700)
+    assert main(["report", str(out)]) == 0  # the study is intact
