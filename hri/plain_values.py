@@ -5,12 +5,14 @@ Pydantic's lax mode turns ``max_steps = true`` into 1 (every episode one step lo
 keeps the value as written, so two spellings of one number gave two digests. Its strict
 mode would also refuse a TOML list where a tuple is declared and a string where a path is,
 so the models here stay lax and :class:`PlainValues` refuses only what no one means: a
-true/false for a number, a string for a number or a flag, a number for a flag, and a
-float for a count (``n = 2.0``: TOML tells 2 from 2.0, as the study spec's strict mode does).
+true/false for a number, a string for a number or a flag, a number for a flag, a
+float for a count (``n = 2.0``: TOML tells 2 from 2.0, as the study spec's strict mode does),
+and nan or inf for a number.
 """
 
 from __future__ import annotations
 
+import math
 import types
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
@@ -61,6 +63,11 @@ def _scalar_problem(value: Any, kinds: set[Any]) -> str | None:
     elif isinstance(value, int | float):
         if bool in kinds and not kinds & (_NUMBER | {str}):
             return "true or false, not a number"
+        if isinstance(value, float) and not math.isfinite(value) and kinds & _NUMBER:
+            # nan passes every bound check (nan < 0 is false) and inf breaks the arithmetic
+            # later, inside the run (q_init = nan: "an action distribution must have
+            # positive finite mass")
+            return f"a finite number, not {value}"
         if isinstance(value, float) and int in kinds and not kinds & {float, str}:
             return "a whole number (written without a decimal point)"
     return None

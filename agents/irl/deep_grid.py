@@ -19,7 +19,7 @@ Weights are drawn from a ``torch.Generator`` seeded from the run's generator.
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import Annotated, ClassVar
 
 import numpy as np
 from gymnasium import spaces
@@ -58,7 +58,11 @@ def key_inputs(key: tuple) -> np.ndarray:
 
 class DeepGridMaxEntIRLParams(GridMaxEntIRLParams):
     lr: float = Field(0.05, gt=0.0, description="Adam step size of the reward network")
-    hidden: list[int] = Field([32, 32], description="hidden layer widths of the reward network")
+    hidden: list[Annotated[int, Field(ge=1, le=4096)]] = Field(
+        [32, 32],
+        max_length=8,
+        description="hidden layer widths of the reward network (1..4096 each)",
+    )
 
 
 class DeepGridMaxEntIRLLearner(GridMaxEntIRLLearner):

@@ -25,7 +25,7 @@ generator and ``torch_threads`` are those of :mod:`agents.rl.pg`.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
@@ -71,7 +71,9 @@ class ActorCriticParams(PolicyGradientParams):
     entropy_coef: float = Field(0.01, ge=0.0, description="weight of the policy-entropy bonus")
     grad_clip: float | None = Field(0.5, gt=0.0, description="max gradient norm per step")
     value_lr: float = Field(1e-3, gt=0.0, description="value (critic) step size")
-    value_hidden: list[int] = Field([64], description="hidden layer widths of the critic")
+    value_hidden: list[Annotated[int, Field(ge=1, le=4096)]] = Field(
+        [64], max_length=8, description="hidden layer widths of the critic (1..4096 each)"
+    )
     n_steps: int = Field(64, ge=1, le=100_000, description="environment steps per update")
     gae_lambda: float = Field(
         0.95, ge=0.0, le=1.0, description="GAE lambda (1: n-step returns, 0: one-step TD)"
@@ -83,7 +85,7 @@ class ActorCriticParams(PolicyGradientParams):
         None, gt=0.0, lt=1.0, description="PPO clip range epsilon (None: plain A2C)"
     )
     epochs: int = Field(4, ge=1, le=100, description="PPO: passes over each rollout")
-    minibatch_size: int = Field(32, ge=1, description="PPO: minibatch size")
+    minibatch_size: int = Field(32, ge=1, le=65_536, description="PPO: minibatch size")
 
 
 class ActorCriticLearner(PolicyGradientLearner):

@@ -21,7 +21,7 @@ Randomness: network initialisation and minibatch draws come from a
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
@@ -120,11 +120,15 @@ class ReplayBuffer:
 
 
 class DQNParams(LearnerParams):
-    hidden: list[int] = Field([64, 64], description="hidden layer widths of the Q network")
+    hidden: list[Annotated[int, Field(ge=1, le=4096)]] = Field(
+        [64, 64], max_length=8, description="hidden layer widths of the Q network (1..4096 each)"
+    )
     lr: float = Field(1e-3, gt=0.0, description="Adam learning rate")
     gamma: float = Field(0.99, ge=0.0, le=1.0, description="discount factor")
-    buffer_size: int = Field(10_000, ge=1, description="replay capacity (transitions)")
-    batch_size: int = Field(64, ge=1, description="minibatch size")
+    buffer_size: int = Field(
+        10_000, ge=1, le=10_000_000, description="replay capacity (transitions)"
+    )
+    batch_size: int = Field(64, ge=1, le=65_536, description="minibatch size")
     learning_starts: int = Field(
         200, ge=0, description="steps of experience before training starts"
     )

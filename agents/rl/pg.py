@@ -35,7 +35,7 @@ reductions add up in the same order on every run.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from gymnasium import spaces
@@ -142,7 +142,11 @@ def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
 
 
 class PolicyGradientParams(LearnerParams):
-    hidden: list[int] = Field([64], description="hidden layer widths of the policy ([]: linear)")
+    hidden: list[Annotated[int, Field(ge=1, le=4096)]] = Field(
+        [64],
+        max_length=8,
+        description="hidden layer widths of the policy ([]: linear; 1..4096 each)",
+    )
     lr: float = Field(1e-3, gt=0.0, description="policy step size (alpha)")
     optimizer: Literal["adam", "sgd"] = Field(
         "adam", description="Adam, or plain SGD (the book's update: alpha times the gradient)"
@@ -277,7 +281,9 @@ class ReinforceParams(PolicyGradientParams):
         "value", description="none: plain REINFORCE; value: a learned state value v(s, w)"
     )
     value_lr: float = Field(1e-3, gt=0.0, description="baseline step size (alpha_w)")
-    value_hidden: list[int] = Field([64], description="hidden layer widths of the value network")
+    value_hidden: list[Annotated[int, Field(ge=1, le=4096)]] = Field(
+        [64], max_length=8, description="hidden layer widths of the value network (1..4096 each)"
+    )
     update: Literal["episode", "step"] = Field(
         "episode",
         description="episode: one step on the episode's summed terms; step: the book's loop, "

@@ -42,7 +42,9 @@ class SceneOptions(PlainValues):
         description="the robot may look at a referent and ask for a demo, a point or a "
         "judgement beside its moves (hri.scenes.robot_signals; grid scenes only)",
     )
-    max_cycles: int = Field(200, ge=1, description="steps before the episode is truncated")
+    max_cycles: int = Field(
+        200, ge=1, le=1_000_000, description="steps before the episode is truncated"
+    )
     render_mode: Literal["rgb_array", "ansi", "human"] | None = Field(
         None, description="'rgb_array' (image), 'ansi' (text), 'human' (prints ansi)"
     )

@@ -145,6 +145,18 @@ SCENARIOS = {
         SCENE + '[learner]\nid = "random"\nparams = { eps = 0.1 }\n',
         r"learner\.params\.eps: unknown parameter; this takes no parameters$",
     ),
+    "q_init nan": (
+        SCENE + '[learner]\nid = "tabular"\nparams = { q_init = nan }\n',
+        r"learner\.params\.q_init: expected a finite number, not nan",
+    ),
+    "beta inf": (
+        SCENE + '[learner]\nid = "combined"\nparams = { beta = inf }\n',
+        r"learner\.params\.beta: expected a finite number, not inf",
+    ),
+    "point_noise -inf": (
+        SCENE + '[[tutors]]\nid = "human"\nparams = { point_noise = -inf }\n',
+        r"tutors\.0\.params\.point_noise: expected a finite number, not -inf",
+    ),
     "a scene option misspelt": (
         SCENE + "[scene.options]\nlayuot = 1\n",
         r"scene\.options\.layuot: unknown option; allowed: ",
@@ -914,3 +926,20 @@ def test_the_boundary_tolerance_of_the_scores_is_the_users(tmp_path, capsys):
         main(["segment", str(path), "--out", str(tmp_path / "x.json"), "--tolerance", "-1"]),
         r"--tolerance -1: expected 0\.\.100000 samples",
     )
+
+
+@pytest.mark.parametrize(
+    "params, key",
+    [
+        ("{ batch_size = 100000000 }", "batch_size"),  # killed by the OOM killer, no message
+        ("{ buffer_size = 100000000000000 }", "buffer_size"),
+        ("{ hidden = [100000000000] }", r"hidden\.0"),
+        ("{ hidden = [0] }", r"hidden\.0"),  # a RuntimeError inside the run
+    ],
+)
+def test_network_and_buffer_sizes_are_bounded(params, key, tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(SCENE + f'[learner]\nid = "dqn"\nparams = {params}\n')
+    rc = main(["run", str(path), "--out", str(tmp_path / "out"), "-q"])
+    one_error_line(capsys, rc, rf"learner\.params\.{key}: ")
+    assert not (tmp_path / "out").exists()
