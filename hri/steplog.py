@@ -290,6 +290,12 @@ def read_step_log(path: str | Path) -> StepLog:
         raise StepLogError(f"{where}: no such step log") from None
     except OSError as exc:
         raise StepLogError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    if not data.startswith((b"PK\x03\x04", b"PK\x05\x06")):
+        # numpy would try it as a pickle and advise allow_pickle=True: never for a log
+        raise StepLogError(
+            f"{where}: not a step log: not an .npz (zip) archive at all (expected a file "
+            "written by hri run --log-steps or hri teach)"
+        )
     try:
         with np.load(io.BytesIO(data), allow_pickle=False) as npz:
             files = list(npz.files)
