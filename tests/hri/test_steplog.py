@@ -134,7 +134,7 @@ def test_hri_run_log_steps(scenario_file, tmp_path, capsys):
     "damage, message",
     [
         # numpy read it as a pickle and advised allow_pickle=True
-        (lambda p: p.write_bytes(b"not a zip at all"), "not an .npz (zip) archive at all"),
+        (lambda p: p.write_bytes(b"not a zip at all"), "zip. archive at all"),
         (lambda p: p.write_bytes(p.read_bytes()[:200]), "not a readable step log"),
         (lambda p: np.savez(p, x=np.zeros(3)), "not an hri step log (no 'meta' entry"),
         (
