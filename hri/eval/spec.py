@@ -312,6 +312,12 @@ def load_study(path: str | Path) -> tuple[StudySpec, str]:
     path = Path(path)
     text = read_text(path, "study spec")
     data = parse_toml(text, path)
+    if "scenarios" not in data and ("scene" in data or "curriculum" in data):
+        raise ScenarioError(  # it listed the study's missing keys, four of them
+            f"{path}: a scenario file, not a study spec (it has [scene] and no scenarios "
+            f"list): run it with 'hri run {path}', or list it in a study's "
+            'scenarios = ["..."] (docs/studies.md)'
+        )
     spec = study_from_dict(data, str(path))
     if spec.n_cells() > MAX_CELLS:
         raise ScenarioError(

@@ -216,3 +216,14 @@ def test_backend_ray_without_ray_touches_no_directory(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err
     assert "backend 'ray' needs Ray: pip install 'hri-sim[ray]'" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_a_scenario_given_to_hri_eval_says_to_use_hri_run(tmp_path, capsys):
+    # it said "scenarios: required key is missing (and 4 more errors)"
+    from hri.cli import main
+
+    scenario = Path(__file__).resolve().parents[2] / "scenarios" / "default.toml"
+    assert main(["eval", str(scenario), "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err
+    assert "a scenario file, not a study spec" in err and "hri run" in err
+    assert not (tmp_path / "s").exists()
