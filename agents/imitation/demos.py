@@ -476,4 +476,15 @@ def _load_members(
     meta = header.get("meta", {})
     if not isinstance(meta, dict):
         raise bad(f"'meta.meta' is {type(meta).__name__}, expected a JSON object")
+    names = meta.get("feature_names")
+    width = demos[0].shape[1]
+    if names is not None and (
+        not isinstance(names, list)
+        or not all(isinstance(v, str) for v in names)
+        or len(names) != width
+    ):  # an int was a TypeError traceback in hri segment --position-columns
+        raise bad(
+            f"'meta.meta.feature_names' is {str(names)[:80]}, expected a list of {width} "
+            "column names (one per feature)"
+        )
     return demos, phases, dict(meta)

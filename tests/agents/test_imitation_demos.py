@@ -123,6 +123,12 @@ def _write_npz(path, **arrays):
     return path
 
 
+def _meta_names(path, names):
+    header = {"format": "hri-demonstrations", "version": 1, "n_demos": 1}
+    header["meta"] = {"feature_names": names}
+    return _write_npz(path, meta=np.array(json.dumps(header)), features_0=np.zeros((2, 3)))
+
+
 @pytest.mark.parametrize(
     ("make", "match"),
     [
@@ -171,6 +177,9 @@ def _write_npz(path, **arrays):
             "phases_0",
         ),
         (lambda p: _write_npz(p, meta=np.array([object()], dtype=object)), "cannot be read"),
+        # an int was a TypeError traceback in hri segment --position-columns
+        (lambda p: _meta_names(p, 5), r"feature_names' is 5, expected a list of 3"),
+        (lambda p: _meta_names(p, ["x"]), r"feature_names' is \['x'\], expected a list of 3"),
     ],
 )
 def test_corrupt_or_foreign_files_give_a_clear_error(tmp_path, make, match):
