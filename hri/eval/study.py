@@ -153,8 +153,28 @@ def run_study(
             f"{n_failed} failed, {result.seconds:.1f} s; episodes in {csv_path}"
         )
         if n_failed:
+            for line in _failure_lines(results.runs):
+                print(line)
             print(f"failed runs keep their traceback in {store.path} (table runs, column error)")
     return result
+
+
+def _failure_lines(runs: list[Any], most: int = 3) -> list[str]:
+    """What the failed runs died of: each distinct last line of their tracebacks, with how
+    many runs and one run id (the reason was only in the store's runs.error)."""
+    by_reason: dict[str, list[str]] = {}
+    for run in runs:
+        if run.status == "failed":
+            lines = [ln for ln in (run.error or "").strip().splitlines() if ln.strip()]
+            reason = lines[-1].strip() if lines else "no error recorded"
+            by_reason.setdefault(reason[:300], []).append(run.run_id)
+    out = [
+        f"  {len(ids)} run(s) failed with {reason} (e.g. {ids[0]})"
+        for reason, ids in list(by_reason.items())[:most]
+    ]
+    if len(by_reason) > most:
+        out.append(f"  ... and {len(by_reason) - most} other reason(s)")
+    return out
 
 
 def _run(
