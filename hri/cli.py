@@ -10,6 +10,7 @@ computed are written before the program stops, also on Ctrl-C or SIGTERM
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import signal
@@ -397,6 +398,11 @@ def os_error_message(exc: OSError) -> str:
     if len(name) > 120:
         name = f"{name[:60]}...{name[-40:]} ({len(name)} characters)"
     reason = exc.strerror or str(exc)
+    if exc.errno == errno.ENOSPC and not name:  # a write's error names no file
+        reason += (
+            " while writing (what had finished is kept: free some space and run the same "
+            "command again to resume)"
+        )
     return f"{name}: {reason}" if name else reason
 
 

@@ -62,3 +62,16 @@ def test_the_default_number_of_workers_stays_within_the_limit_on_a_big_machine(m
     assert args.workers == MAX_WORKERS
     monkeypatch.setattr(cli.os, "cpu_count", lambda: None)
     assert cli.build_parser().parse_args(["eval", "study.toml"]).workers == 1
+
+
+def test_a_full_disk_says_what_to_do():
+    # "error: No space left on device", with no file and no word of what was kept
+    import errno
+
+    from hri.cli import os_error_message
+
+    line = os_error_message(OSError(errno.ENOSPC, "No space left on device"))
+    assert line.startswith("No space left on device") and "run the same command again" in line
+    assert os_error_message(OSError(errno.EACCES, "Permission denied", "/x")) == (
+        "/x: Permission denied"
+    )
