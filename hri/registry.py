@@ -188,8 +188,12 @@ def load(group: str, name: str, *, allow_import: bool | None = None) -> Any:
     elif ":" in name:
         obj = load_object(name, what=kind)
     else:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise UnknownPluginError(
-            f"unknown {kind} {name!r}; known {kind}s: {', '.join(known) or '(none)'}"
+            f"unknown {kind} {name!r}{hint}; known {kind}s: {', '.join(known) or '(none)'}"
             f" (or give 'package.module:Attr' with --allow-import)"
         )
     validator = _validators.get(group)

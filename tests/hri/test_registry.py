@@ -98,3 +98,19 @@ def test_installed_entry_points_are_read_once_per_group_and_reader(monkeypatch):
     assert calls == ["hri.learners"]
     monkeypatch.setattr(registry.metadata, "entry_points", lambda group: [])
     assert "combined" not in registry.names("hri.learners")  # the new reader is asked
+
+
+def test_a_near_miss_id_gets_a_suggestion():
+    from hri import registry
+    from hri.errors import UnknownPluginError
+
+    for group, typo, meant in [
+        ("hri.tutors", "humen", "human"),
+        ("hri.learners", "combind", "combined"),
+        ("hri.scenes", "grid/fetch", "grid/fetch-v0"),
+    ]:
+        with pytest.raises(UnknownPluginError, match=rf"did you mean '{meant}'\?"):
+            registry.load(group, typo)
+    with pytest.raises(UnknownPluginError) as info:
+        registry.load("hri.tutors", "zzzz")
+    assert "did you mean" not in str(info.value)
