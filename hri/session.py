@@ -137,6 +137,9 @@ class TutorSession:
         self.demo_episodes = demo_episodes
         self._rest = scene.no_cue()
         self._names = frozenset(self._rest)
+        #: per tutor, the channels it does not declare (emptied once it was warned of a cue
+        #: on one of them)
+        self._undeclared: dict[str, frozenset[str]] = {}
         self._live: list[tuple[str, Seat, frozenset[str]]] = []
         #: how long each seat's tutor demonstrates when asked (Tutor.demo_answer)
         self._demo_answers = {id(s): demo_answer_of(s.tutor, s.name) for s in self.seats}
@@ -274,6 +277,11 @@ class TutorSession:
                     f"tutor {seat.name!r} ({agent}) returned {proposed!r}: expected a dict with "
                     f"keys among {sorted(self._names)} (start from hri.tutor_api.no_cue())"
                 )
+            undeclared = self._undeclared.get(agent)
+            if undeclared is None:
+                undeclared = self._undeclared[agent] = self._names - set(seat.tutor.channels)
+            if undeclared:
+                self._check_undeclared(agent, seat, proposed, undeclared)
             try:  # the rest values, then the allowed channels' (as {**rest, **chosen})
                 act = self._rest.copy()
                 for c in allowed:
@@ -288,6 +296,20 @@ class TutorSession:
                 self._answer_lasts(agent, seat, seen, int(proposed["demo"]) > 0)
             showing = showing or ("demo" in allowed and int(out[agent]["demo"]) > 0)
         return out
+
+    def _check_undeclared(
+        self, agent: str, seat: Seat, proposed: dict[str, Any], undeclared: frozenset[str]
+    ) -> None:
+        """Warn (once) of a cue on a channel the tutor does not declare: it is set back to
+        rest, which a plugin's author would otherwise never learn (check_tutor says it)."""
+        odd = sorted(c for c in undeclared if c in proposed and proposed[c] != self._rest[c])
+        if odd:
+            self._undeclared[agent] = frozenset()  # said once; no more checks for this seat
+            _warn_once(
+                f"tutor {seat.name!r} gives cues on {odd}, which its channels "
+                f"{sorted(seat.tutor.channels)} do not declare: they are set back to rest "
+                "(declare them in its channels to use them)"
+            )
 
     def _demo_requested(self, agent: str, seen: dict[str, Any]) -> bool:
         """Whether a request for a demonstration opens ``demo`` to this tutor now: on the

@@ -113,3 +113,27 @@ def test_the_study_guides_spec_example_is_a_valid_study(tmp_path):
     (studies / "example.toml").write_text(block)
     study = expand_study(studies / "example.toml")
     assert len(study.cells) == 8 and len(study.runs) == 24  # 2 x 2 grid x 2 conditions x 3 seeds
+
+
+def test_the_learner_plugin_guide_runs_as_written(tmp_path, monkeypatch, capsys):
+    # there was no guide: a plugin author had to read hri/learner_api.py
+    text = (ROOT / "docs" / "learner-plugins.md").read_text()
+    blocks = text.split("```")
+    python = [b.removeprefix("python\n") for b in blocks if b.startswith("python\n")]
+    scenario = next(b.removeprefix("toml\n") for b in blocks if b.startswith("toml\n# praise"))
+    package = tmp_path / "my_learners"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "praise.py").write_text(python[0])
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delenv("HRI_ALLOW_IMPORT", raising=False)  # --allow-import sets it: undone after
+    exec(compile(python[1], "check", "exec"), {})  # check_learner passes
+    (tmp_path / "praise.toml").write_text(scenario)
+    out = tmp_path / "out"
+    assert (
+        main(["run", str(tmp_path / "praise.toml"), "--allow-import", "--out", str(out), "-q"]) == 0
+    )
+    assert "cells_seen" in (out / "episodes.csv").read_text().splitlines()[0]
+    (tmp_path / "bad.toml").write_text(scenario.replace("epsilon = 0.1", "epsilon = 2"))
+    assert main(["run", str(tmp_path / "bad.toml"), "--allow-import", "--out", str(out)]) == 2
+    assert "learner.params.epsilon" in capsys.readouterr().err

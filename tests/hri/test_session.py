@@ -241,3 +241,35 @@ def test_a_tutor_class_itself_takes_a_seat():
     assert [s.name for s in session.seats] == [f"{__name__}:{Quiet.__qualname__}"] * 2
     with pytest.raises(PluginLoadError, match="has no method act"):
         hri.Session.make("grid/fetch-v0", tutors=[int])
+
+
+def test_a_cue_on_an_undeclared_channel_is_warned_of_once(caplog):
+    # it was set back to rest without a word: the plugin's author never learned why the
+    # robot saw no gaze
+    import logging
+    from typing import ClassVar
+
+    import hri
+    from hri import session as session_module
+    from hri.tutor_api import Tutor, no_cue
+
+    class Gazes(Tutor):
+        """Declares pointing, but looks."""
+
+        channels: ClassVar[frozenset[str]] = frozenset({"point"})
+        description: ClassVar[str] = "looks without declaring it"
+
+        def act(self, observation):
+            action = no_cue()
+            action["gaze"] = 1
+            return action
+
+    session_module._warned.clear()
+    session = hri.Session.make("grid/fetch-v0", tutors=[Gazes])
+    session.seed(0)
+    session.start_episode()
+    with caplog.at_level(logging.WARNING, logger="hri.session"):
+        for _ in range(3):
+            assert session.tutor_actions()["tutor_0"]["gaze"] == 0  # still masked
+    said = [r.getMessage() for r in caplog.records if "do not declare" in r.getMessage()]
+    assert len(said) == 1 and "['gaze']" in said[0]
