@@ -147,6 +147,8 @@ def _preload_in_server() -> None:
                 continue
     except Exception:  # pragma: no cover - the server must start whatever happens here
         pass
+    except KeyboardInterrupt:  # a Ctrl-C while it imports: stop preloading, quietly (the
+        pass  # parent ends the study; a worker would import what it needs on demand)
 
 
 _preload_in_server()
