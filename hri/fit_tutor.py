@@ -135,6 +135,13 @@ def _ppc_path(ppc: str | Path) -> Path:
     return path
 
 
+def _unfitted(estimates: dict[str, Any], key: str) -> str:
+    """`` (default: no rays in the logs)`` where the logs held none of these rays (the
+    value printed is then the default, not a fit)."""
+    est = estimates.get(key)
+    return " (default: no rays in the logs)" if isinstance(est, dict) and est.get("n") == 0 else ""
+
+
 def _flat_fit(result: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for part, value in result["loglik"]["fitted"].items():
@@ -233,7 +240,8 @@ def report_lines(result: dict[str, Any], out: Path) -> list[str]:
             ),
             f"  fatigue tau {p['fatigue_tau'] if p['fatigue_tau'] is not None else 'none'}   "
             f"attention floor {p['attention_floor']:.3f}",
-            f"  pointing noise {p['point_noise']:.4f} rad   gaze noise {p['gaze_noise']:.4f} rad   "
+            f"  pointing noise {p['point_noise']:.4f} rad{_unfitted(est, 'point_noise')}   "
+            f"gaze noise {p['gaze_noise']:.4f} rad{_unfitted(est, 'gaze_noise')}   "
             f"wrong referent {p['wrong_referent_rate']:.3f}",
         ]
     else:

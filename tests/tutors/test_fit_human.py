@@ -263,3 +263,17 @@ def test_cli_never_writes_over_its_input_or_a_file_it_did_not_write(tmp_path, ca
     out = tmp_path / "fitted.toml"
     assert main(["fit-tutor", str(log), "--out", str(out)]) == 0
     assert main(["fit-tutor", str(log), "--out", str(out)]) == 0  # its own table: replaced
+
+
+def test_a_noise_the_logs_have_no_rays_of_is_printed_as_the_default(tmp_path):
+    # "gaze noise 0.1500 rad" was printed as if fitted from a session without gaze
+    from hri.fit_tutor import fit_tutor, report_lines
+
+    log = _log_file(tmp_path, dict(consistency=0.8, likelihood=0.5), episodes=4)
+    result = fit_tutor([str(log)], tmp_path / "fit.toml")
+    lines = "\n".join(report_lines(result, tmp_path / "fit.toml"))
+    assert "default: no rays" not in lines  # the simulated teacher points and looks
+    result["estimates"]["gaze_noise"] = {"value": 0.15, "n": 0, "interval": None}
+    lines = "\n".join(report_lines(result, tmp_path / "fit.toml"))
+    assert re.search(r"gaze noise [0-9.]+ rad \(default: no rays in the logs\)", lines)
+    assert "pointing noise" in lines and "pointing noise 0" in lines
