@@ -82,15 +82,16 @@ def print_summary(sc: Any, summary: dict[str, Any], out: Path, rows: list[dict[s
     for r in rows:
         by_run.setdefault(str(r.get("run_id")), []).append(r)
     name = "largest |learned - ref.|" if metric["kind"] == "values" else metric["label"]
-    fig_head = "final success" if success else name[:24]
-    head = f"{'run':28s} {fig_head:>24s}"
+    fig_head = "final success" if success else name[:40]
+    width = max(24, len(fig_head))  # "online return per episode" was cut to "...per episod"
+    head = f"{'run':28s} {fig_head:>{width}s}"
     if success:
         head += f" {'episodes to criterion':>22s}"
     head += "".join(f" {_SHORT[k]:>10s}" for k in EFFORT_UNITS)
     print(head)
     items = list(summary["per_run"].items())
     for run_id, s in items[:MAX_LINES]:
-        line = f"{run_id:28s} {sig(metric['per_run'].get(run_id)):>24s}"
+        line = f"{run_id:28s} {sig(metric['per_run'].get(run_id)):>{width}s}"
         if success:
             etc = s["episodes_to_criterion"]
             line += f" {('not reached' if etc is None else str(etc)):>22s}"
@@ -112,6 +113,12 @@ def print_summary(sc: Any, summary: dict[str, Any], out: Path, rows: list[dict[s
             f"({summary['runs_reaching_criterion']}/{summary['runs']} runs reached it; "
             "the smallest possible is 20, the window)"
         )
+        budget = sc.budget.demo_episodes + sc.budget.practice_episodes
+        if budget < 20:
+            print(
+                f"warning: a run has {budget} episodes, fewer than the criterion's window of "
+                "20: no run can reach it (give budget.practice_episodes more)"
+            )
     for line in _reference_lines(metric):
         print(line)
     print(f"results: {out}/episodes.csv, {out}/summary.json, {out}/learning_curve.png (+ .svg)")

@@ -210,3 +210,16 @@ def test_the_same_rows_give_the_same_summary_and_plot_when_read_back(tmp_path, c
     fresh.pop("seconds"), again.pop("seconds")
     assert again == fresh
     assert (out / "learning_curve.png").read_bytes() == png
+
+
+def test_a_budget_shorter_than_the_criterion_window_is_warned_of(tmp_path, capsys):
+    # "not reached ... the smallest possible is 20" and nothing else, for 3-episode runs
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    assert _run(str(sc), "--out", str(tmp_path / "out")) == 0
+    assert "a run has 3 episodes, fewer than the criterion's window of 20" in (
+        capsys.readouterr().out
+    )
+    sc.write_text(TINY.replace("practice_episodes = 3", "practice_episodes = 20"))
+    assert _run(str(sc), "--out", str(tmp_path / "out20")) == 0
+    assert "fewer than the criterion's window" not in capsys.readouterr().out
