@@ -141,6 +141,10 @@ def load_object(target: str, *, what: str = "plugin") -> Any:
     module_name, _, attr = target.partition(":")
     try:
         obj: Any = importlib.import_module(module_name)
+    except SystemExit as exc:  # a module that exits on import ended hri without a word
+        raise PluginLoadError(
+            f"{what} {target!r}: importing module {module_name!r} called sys.exit({exc.code!r})"
+        ) from None
     except Exception as exc:  # a broken plugin must say which plugin it is
         raise PluginLoadError(
             f"{what} {target!r} failed to import module {module_name!r}: "

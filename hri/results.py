@@ -123,6 +123,11 @@ class RunDir:
             raise HRIError(f"{out!r}: an output directory cannot contain a NUL character")
         if out.exists() and not out.is_dir():
             raise HRIError(f"{out}: output directory is a file; choose another --out")
+        if (out / "study.sqlite").exists():  # --force replaced a study's episodes.csv
+            raise HRIError(
+                f"{out}: holds a study (study.sqlite, written by hri eval); hri run does not "
+                "write into a study's directory, even with --force: choose another --out"
+            )
         parent = next((p for p in [out, *out.parents] if p.exists()), Path("."))
         if not parent.is_dir():
             raise HRIError(f"{out}: {parent} is a file, not a directory; choose another --out")

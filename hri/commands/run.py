@@ -55,6 +55,8 @@ def main(args: argparse.Namespace) -> int:
             for note in rundir.notes:
                 print(note, file=sys.stderr)
             todo = [s for s in seeds if not rundir.done(f"{sc.name}-s{s}")]
+            if todo:  # errors.log tells of this attempt's failures, not of those fixed since
+                (out / ERRORS_LOG).unlink(missing_ok=True)
             if step_log is not None and len(todo) < len(seeds):
                 print(
                     f"--log-steps: {len(seeds) - len(todo)} finished run(s) are kept, not run "

@@ -152,6 +152,7 @@ def test_a_run_that_raises_is_one_line_and_the_other_seeds_still_run(tmp_path, c
         assert _run(str(sc), "--out", str(out)) == 1
         err = capsys.readouterr().err
         assert "resuming: 2 finished run(s) kept" in err and "1 seed(s) x 3 episodes" in err
+        assert (out / "errors.log").read_text().count("--- seed 1 ---") == 1  # this attempt's
     finally:
         registry.unregister("hri.learners", "test_broken")
 
@@ -223,3 +224,29 @@ def test_a_budget_shorter_than_the_criterion_window_is_warned_of(tmp_path, capsy
     sc.write_text(TINY.replace("practice_episodes = 3", "practice_episodes = 20"))
     assert _run(str(sc), "--out", str(tmp_path / "out20")) == 0
     assert "fewer than the criterion's window" not in capsys.readouterr().out
+
+
+def test_hri_run_never_writes_into_a_study_directory(tmp_path, capsys):
+    # with --force it replaced the study's episodes.csv
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    spec = tmp_path / "study.toml"
+    spec.write_text('name = "s"\nscenarios = ["tiny.toml"]\nseeds = { n = 1 }\n')
+    study = tmp_path / "study"
+    assert main(["eval", str(spec), "--out", str(study), "--workers", "1", "--yes"]) == 0
+    before = (study / "episodes.csv").read_bytes()
+    for extra in ([], ["--force"]):
+        assert _run(str(sc), "--out", str(study), *extra) == 2
+        assert "holds a study" in capsys.readouterr().err
+    assert (study / "episodes.csv").read_bytes() == before
+
+
+def test_a_plugin_module_that_exits_on_import_is_named(tmp_path, monkeypatch, capsys):
+    # sys.exit(3) in the module ended hri run with status 3 and no message
+    (tmp_path / "exits_plugin.py").write_text("import sys\nsys.exit(3)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delenv("HRI_ALLOW_IMPORT", raising=False)
+    sc = tmp_path / "s.toml"
+    sc.write_text(TINY.replace('id = "random"', 'id = "exits_plugin:Nope"'))
+    assert main(["run", str(sc), "--out", str(tmp_path / "o"), "--allow-import"]) == 2
+    assert "importing module 'exits_plugin' called sys.exit(3)" in capsys.readouterr().err
