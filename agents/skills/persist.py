@@ -169,6 +169,14 @@ class SavedLearner:
             n_demos = int(doc.get("n_demos", 0))
             agreement = [float(v) for v in doc.get("cue_agreement", (2.0, 1.0))]
             task = to_tuples(doc.get("task"))
+            if task is not None and not (
+                isinstance(task, tuple) and all(isinstance(r, tuple) and len(r) == 2 for r in task)
+            ):  # a dict failed later, on use, as unhashable; a string was taken as a task
+                raise ValueError(
+                    f"key 'task' is {str(doc.get('task'))[:80]}, expected null or a list of "
+                    "[object, place] pairs"
+                )
+            hash(task)
         except (TypeError, ValueError, IndexError) as exc:
             raise LearnerFileError(f"{path}: a malformed entry: {exc}") from None
         self.skills_, self.values_, self.advice_ = skills, values, advice

@@ -165,6 +165,9 @@ def test_a_malformed_table_entry_names_the_entry(tmp_path):
     [
         lambda doc: doc.update(cue_agreement=["x", 1.0]),
         lambda doc: doc["walls"]["blocked"].append([-1, 0, 1]),
+        # a dict loaded, then failed on use as unhashable; a string was taken as a task
+        lambda doc: doc.update(task={"a": [1, 2]}),
+        lambda doc: doc.update(task="zzz"),
     ],
 )
 def test_a_bad_entry_leaves_the_learner_as_it_was(tmp_path, damage):
