@@ -429,14 +429,19 @@ def read_params_files(data: dict[str, Any], path: Path) -> None:
             continue
         t = tutors[i] = dict(t)
         ref = t.pop("params_file")
-        if not isinstance(ref, str):
+        if not isinstance(ref, str) or not ref.strip():
             raise ScenarioError(f"{path}: tutors.{i}.params_file: expected a file name")
         target = path.parent / ref
         if not target.is_file():
+            if target.is_dir():
+                what = "is a directory"
+            elif target.exists():  # /dev/zero, a FIFO: read forever, or never
+                what = "is not a regular file"
+            else:
+                what = "does not exist"
             raise ScenarioError(
-                f"{path}: tutors.{i}.params_file: {target} "
-                + ("is a directory" if target.is_dir() else "does not exist")
-                + "; expected a table written by hri fit-tutor (relative to this file)"
+                f"{path}: tutors.{i}.params_file: {target} {what}; expected a table written "
+                "by hri fit-tutor (relative to this file)"
             )
         table = read_toml(target).get("params")
         if not isinstance(table, dict):

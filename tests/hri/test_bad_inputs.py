@@ -157,6 +157,14 @@ SCENARIOS = {
         SCENE + '[[tutors]]\nid = "human"\nparams = { point_noise = -inf }\n',
         r"tutors\.0\.params\.point_noise: expected a finite number, not -inf",
     ),
+    "params_file /dev/zero": (
+        SCENE + '[[tutors]]\nid = "human"\nparams_file = "/dev/zero"\n',
+        r"tutors\.0\.params_file: /dev/zero is not a regular file",  # it said 'does not exist'
+    ),
+    "params_file empty": (
+        SCENE + '[[tutors]]\nid = "human"\nparams_file = ""\n',
+        r"tutors\.0\.params_file: expected a file name$",  # it said '.../s is a directory'
+    ),
     "a scene option misspelt": (
         SCENE + "[scene.options]\nlayuot = 1\n",
         r"scene\.options\.layuot: unknown option; allowed: ",
