@@ -19,7 +19,7 @@ from typing import Annotated, Any, Literal, Union, get_args, get_origin
 from pydantic import BaseModel, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
-__all__ = ["PlainValues", "value_problem"]
+__all__ = ["ALLOW_INF", "PlainValues", "value_problem"]
 
 _NUMBER = frozenset({int, float})
 
@@ -51,7 +51,12 @@ def _kinds(annotation: Any) -> tuple[set[Any], set[Any]]:
     return {object}, set()
 
 
-def _scalar_problem(value: Any, kinds: set[Any]) -> str | None:
+#: put ``json_schema_extra=ALLOW_INF`` on a field where +inf means "unbounded" (a human
+#: tutor's ``fatigue_tau = inf``: no fatigue); nan is refused everywhere
+ALLOW_INF = {"allow_inf": True}
+
+
+def _scalar_problem(value: Any, kinds: set[Any], allow_inf: bool = False) -> str | None:
     if object in kinds:
         return None
     if isinstance(value, bool):
@@ -63,7 +68,12 @@ def _scalar_problem(value: Any, kinds: set[Any]) -> str | None:
     elif isinstance(value, int | float):
         if bool in kinds and not kinds & (_NUMBER | {str}):
             return "true or false, not a number"
-        if isinstance(value, float) and not math.isfinite(value) and kinds & _NUMBER:
+        if (
+            isinstance(value, float)
+            and not math.isfinite(value)
+            and kinds & _NUMBER
+            and not (allow_inf and value == math.inf)
+        ):
             # nan passes every bound check (nan < 0 is false) and inf breaks the arithmetic
             # later, inside the run (q_init = nan: "an action distribution must have
             # positive finite mass")
@@ -73,16 +83,17 @@ def _scalar_problem(value: Any, kinds: set[Any]) -> str | None:
     return None
 
 
-def value_problem(value: Any, annotation: Any) -> str | None:
-    """What is wrong with ``value`` for a field of ``annotation`` (None: nothing this checks)."""
+def value_problem(value: Any, annotation: Any, allow_inf: bool = False) -> str | None:
+    """What is wrong with ``value`` for a field of ``annotation`` (None: nothing this checks);
+    ``allow_inf``: +inf is a value of the field (:data:`ALLOW_INF`)."""
     scalars, elements = _kinds(annotation)
     if isinstance(value, list | tuple) and list in scalars:
         for k, item in enumerate(value):
-            why = _scalar_problem(item, elements)
+            why = _scalar_problem(item, elements, allow_inf)
             if why:
                 return f"{why} (item {k})"
         return None
-    return _scalar_problem(value, scalars)
+    return _scalar_problem(value, scalars, allow_inf)
 
 
 class PlainValues(BaseModel):
@@ -93,7 +104,9 @@ class PlainValues(BaseModel):
     def _as_written(cls, value: Any, info: ValidationInfo) -> Any:
         field = cls.model_fields.get(info.field_name or "")
         if field is not None:
-            why = value_problem(value, field.annotation)
+            extra = field.json_schema_extra
+            allow_inf = isinstance(extra, dict) and bool(extra.get("allow_inf"))
+            why = value_problem(value, field.annotation, allow_inf)
             if why:
                 raise PydanticCustomError("plain_value", "expected {why}", {"why": why})
         return value

@@ -112,6 +112,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from hri.plain_values import ALLOW_INF
 from hri.tutor_api import Tutor, TutorParams, no_cue
 from tutors.answering import Answering
 from tutors.demonstrator import PathFollower
@@ -245,6 +246,7 @@ class HumanParams(TutorParams):
         3000.0,
         gt=0.0,
         description="steps for attention to fall by 1/e over the session (inf or None: no fatigue)",
+        json_schema_extra=ALLOW_INF,
     )
     attention_floor: float = Field(0.3, **_P, description="attention never falls below this")
     # -- reference: gaze leads, pointing confirms -------------------------------

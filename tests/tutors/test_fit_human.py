@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hri.cli import main
+from hri.errors import ScenarioError
 from hri.scenario import load_scenario
 from hri.session import TutorSession
 from tutors.fit.data import feedback_data
@@ -277,3 +278,28 @@ def test_a_noise_the_logs_have_no_rays_of_is_printed_as_the_default(tmp_path):
     lines = "\n".join(report_lines(result, tmp_path / "fit.toml"))
     assert re.search(r"gaze noise [0-9.]+ rad \(default: no rays in the logs\)", lines)
     assert "pointing noise" in lines and "pointing noise 0" in lines
+
+
+def test_a_fit_that_finds_no_fatigue_writes_a_table_a_scenario_loads(tmp_path, capsys):
+    # fit-tutor writes "no fatigue" as fatigue_tau = inf, which the nan/inf check refused
+    log = tmp_path / "steps" / "tireless.npz"
+    simulate_log(
+        dict(consistency=0.8, likelihood=0.5, fatigue_tau=None), episodes=20, seed=1, path=str(log)
+    )
+    out = tmp_path / "fitted.toml"
+    assert main(["fit-tutor", str(log), "--out", str(out)]) == 0
+    fitted = out.read_text()
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(
+        'name = "s"\n[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "human"\n'
+        'params_file = "fitted.toml"\n[budget]\npractice_episodes = 1\nmax_steps = 5\n'
+    )
+    assert "fatigue_tau = inf" in fitted  # the fit found no fatigue
+    assert load_scenario(scenario).tutors[0].params["fatigue_tau"] == float("inf")
+    for bad in ("nan", "-inf"):
+        scenario.write_text(
+            'name = "s"\n[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "human"\n'
+            f"params = {{ fatigue_tau = {bad} }}\n"
+        )
+        with pytest.raises(ScenarioError, match="fatigue_tau: expected a finite number"):
+            load_scenario(scenario)
