@@ -6,7 +6,7 @@ from __future__ import annotations
 import csv
 
 from hri.cli import main
-from hri.code_digest import changed_plugins, module_file, plugin_code
+from hri.code_digest import changed_plugins, module_file, plugin_code, source_files
 
 PLUGIN = '''
 from typing import ClassVar
@@ -91,6 +91,10 @@ def test_the_file_of_a_plugin_is_found_without_importing_it(tmp_path, monkeypatc
         "tutors praise_plugin:Praise"
     ]
     assert changed_plugins(None, code) == []  # a record from before: nothing to compare
+    # a registered plugin's id names a package __init__ that only re-exports: its whole
+    # package is read (an edit to agents/skills/search.py changed the results of 'combined')
+    files = {p.name for p in source_files("agents.skills")}
+    assert {"learner.py", "search.py", "smdp.py"} <= files
 
 
 def test_hri_run_refuses_results_of_earlier_plugin_code(tmp_path, monkeypatch, capsys):
