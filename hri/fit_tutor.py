@@ -82,7 +82,7 @@ def fit_tutor(
         what="hri fit-tutor",
     )
     if ppc is not None:
-        check_out(ppc, log_paths, flag="--ppc", read_suffixes=(".npz",))
+        check_out(ppc, [*log_paths, out], flag="--ppc", read_suffixes=(".npz",))
     ppc = None if ppc is None else _ppc_path(ppc)  # before the fit: its plot must be writable
     fitter = registry.load("hri.tutor_fitters", model)
     logs = read_step_logs(log_paths)

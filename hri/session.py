@@ -140,6 +140,7 @@ class TutorSession:
         #: per tutor, the channels it does not declare (emptied once it was warned of a cue
         #: on one of them)
         self._undeclared: dict[str, frozenset[str]] = {}
+        self._undeclared_checks: dict[str, int] = {}
         self._live: list[tuple[str, Seat, frozenset[str]]] = []
         #: how long each seat's tutor demonstrates when asked (Tutor.demo_answer)
         self._demo_answers = {id(s): demo_answer_of(s.tutor, s.name) for s in self.seats}
@@ -161,7 +162,7 @@ class TutorSession:
     ) -> TutorSession:
         """A session of scene ``scene_id`` with ``tutors`` (ids, Tutor classes, ``(id or
         class, params)`` pairs or scenario tutor specs); keyword arguments are scene options."""
-        if isinstance(tutors, str):  # one tutor id, not a sequence of one-letter ids
+        if isinstance(tutors, (str, type)):  # one tutor id or class, not a sequence of them
             tutors = [tutors]
         seats = [_seat(t) for t in tutors]
         options = dict(scene_options)
@@ -280,6 +281,7 @@ class TutorSession:
             undeclared = self._undeclared.get(agent)
             if undeclared is None:
                 undeclared = self._undeclared[agent] = self._names - set(seat.tutor.channels)
+                self._undeclared_checks[agent] = UNDECLARED_CHECKS
             if undeclared:
                 self._check_undeclared(agent, seat, proposed, undeclared)
             try:  # the rest values, then the allowed channels' (as {**rest, **chosen})
@@ -303,6 +305,9 @@ class TutorSession:
         """Warn (once) of a cue on a channel the tutor does not declare: it is set back to
         rest, which a plugin's author would otherwise never learn (check_tutor says it)."""
         odd = sorted(c for c in undeclared if c in proposed and proposed[c] != self._rest[c])
+        left = self._undeclared_checks[agent] = self._undeclared_checks[agent] - 1
+        if not odd and left <= 0:  # a tutor that has kept to its channels this long: trusted
+            self._undeclared[agent] = frozenset()  # (the check costs ~1 us a step)
         if odd:
             self._undeclared[agent] = frozenset()  # said once; no more checks for this seat
             _warn_once(
@@ -379,6 +384,10 @@ class TutorSession:
 
 
 _warned: set[str] = set()
+
+
+#: steps a tutor's cues are checked against the channels it declares (then it is trusted)
+UNDECLARED_CHECKS = 2000
 
 
 def _warn_once(message: str) -> None:

@@ -345,9 +345,11 @@ def load_csv_demos(
         if not rows:
             raise _bad(str(file), "a header but no samples")
         table = _parse(file, header, rows, delimiter)
-        _warn_clock_features(file, header, feature_cols, table)
+        clock_warned = False
         for key, idx in _split(file, table, demo_col, header):
             where = f"{file}: demo {key}" if demo_col is not None else str(file)
+            if not clock_warned:  # per demonstration: a clock may restart in each
+                clock_warned = _warn_clock_features(file, header, feature_cols, table[idx])
             x = table[np.ix_(idx, feature_cols)]
             ph = None
             if phase_col is not None:
@@ -379,12 +381,14 @@ def load_csv_demos(
 
 
 #: a feature whose name has one of these words and whose values only increase is a clock
-_CLOCK_WORDS = re.compile(r"(time|stamp|frame|sec|clock|tick)", re.IGNORECASE)
+_CLOCK_WORDS = re.compile(
+    r"(?:^|[^a-z])(?:time|timestamp|stamp|frames?|secs?|clock|ticks?)(?:$|[^a-z])", re.IGNORECASE
+)
 
 
 def _warn_clock_features(
     file: Path, header: list[str], feature_cols: list[int], table: np.ndarray
-) -> None:
+) -> bool:
     """Warn of a feature that looks like a clock (``elapsed_time``, ``frame``): it is not read as
     the time (its name is not one of TIME_COLUMNS with a unit), so it is segmented as a
     position that moves steadily, which changes the result."""
@@ -398,6 +402,8 @@ def _warn_clock_features(
                 "unit: time_ms, t [us]); it is a feature here: rename or drop it if it is a clock",
                 stacklevel=3,
             )
+            return True
+    return False
 
 
 def _split(

@@ -84,9 +84,9 @@ def main(args: argparse.Namespace) -> int:
                     result = run_scenario(
                         sc, seed, run_id=run_id, on_episode=tick, step_log=step_log
                     )
-                except (HRIError, KeyboardInterrupt):
-                    raise
-                except Exception as exc:  # a plugin's (or our) bug: the other seeds still run
+                except (HRIError, KeyboardInterrupt, OSError, MemoryError):
+                    raise  # ours to report, or the machine's (a full disk fails every seed)
+                except (Exception, SystemExit) as exc:  # a plugin's (or our) bug: the rest run
                     bar.clear()
                     print(run_failure(out, seed, exc), file=sys.stderr)
                     failed.append(seed)

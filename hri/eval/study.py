@@ -8,6 +8,7 @@ traceback) and retried on the next start; the study goes on without them.
 
 from __future__ import annotations
 
+import re
 import sys
 import threading
 import time
@@ -159,14 +160,20 @@ def run_study(
     return result
 
 
+#: a traceback's line that names its exception: ``pkg.mod.SomeError: why``
+_EXCEPTION_LINE = re.compile(r"^[A-Za-z_][\w.]*(Error|Exception|Exit|Interrupt)\b")
+
+
 def _failure_lines(runs: list[Any], most: int = 3) -> list[str]:
     """What the failed runs died of: each distinct last line of their tracebacks, with how
     many runs and one run id (the reason was only in the store's runs.error)."""
     by_reason: dict[str, list[str]] = {}
     for run in runs:
         if run.status == "failed":
-            lines = [ln for ln in (run.error or "").strip().splitlines() if ln.strip()]
-            reason = lines[-1].strip() if lines else "no error recorded"
+            lines = [ln.strip() for ln in (run.error or "").strip().splitlines() if ln.strip()]
+            # the exception's own line (a pydantic error ends with a link, not the reason)
+            named = [ln for ln in lines if _EXCEPTION_LINE.match(ln)]
+            reason = (named or lines or ["no error recorded"])[-1]
             by_reason.setdefault(reason[:300], []).append(run.run_id)
     out = [
         f"  {len(ids)} run(s) failed with {reason} (e.g. {ids[0]})"

@@ -250,3 +250,24 @@ def test_a_plugin_module_that_exits_on_import_is_named(tmp_path, monkeypatch, ca
     sc.write_text(TINY.replace('id = "random"', 'id = "exits_plugin:Nope"'))
     assert main(["run", str(sc), "--out", str(tmp_path / "o"), "--allow-import"]) == 2
     assert "importing module 'exits_plugin' called sys.exit(3)" in capsys.readouterr().err
+
+
+def test_a_full_disk_stops_hri_run_at_once(tmp_path, capsys, monkeypatch):
+    # caught as a plugin's bug per seed, every later seed ran and failed the same way, and
+    # the full-disk advice was never shown
+    import errno
+
+    import hri.runner
+
+    calls = []
+
+    def full(sc, seed, **kw):
+        calls.append(seed)
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(hri.runner, "run_scenario", full)
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(TINY)
+    assert _run(str(sc), "--out", str(tmp_path / "out")) == 2
+    err = capsys.readouterr().err
+    assert calls == [0] and "No space left on device" in err and "run the same command" in err

@@ -235,6 +235,7 @@ def test_a_tutor_class_itself_takes_a_seat():
         def act(self, observation):
             return no_cue()
 
+    assert len(hri.Session.make("grid/fetch-v0", tutors=Quiet).seats) == 1  # one, unwrapped
     session = hri.Session.make("grid/fetch-v0", tutors=[Quiet, (Quiet, {})])
     session.seed(0)
     session.start_episode()

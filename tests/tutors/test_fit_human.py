@@ -262,6 +262,8 @@ def test_cli_never_writes_over_its_input_or_a_file_it_did_not_write(tmp_path, ca
         assert re.search(pattern, capsys.readouterr().err), out
     assert log.read_bytes() == before and scenario.read_text() == 'name = "mine"\n'
     out = tmp_path / "fitted.toml"
+    assert main(["fit-tutor", str(log), "--out", str(out), "--ppc", str(out)]) == 2  # the plot
+    assert "--ppc" in capsys.readouterr().err  # would have overwritten the table just written
     assert main(["fit-tutor", str(log), "--out", str(out)]) == 0
     assert main(["fit-tutor", str(log), "--out", str(out)]) == 0  # its own table: replaced
 
