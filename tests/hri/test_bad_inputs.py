@@ -165,6 +165,12 @@ SCENARIOS = {
         SCENE + '[[tutors]]\nid = "human"\nparams_file = ""\n',
         r"tutors\.0\.params_file: expected a file name$",  # it said '.../s is a directory'
     ),
+    "max_cycles 1e9": (
+        SCENE.replace("\n", '\noptions = { max_cycles = 1000000000 }\n', 1).replace(
+            '"grid/fetch-v0"\n', '"grid/fetch-v0"', 1
+        ),
+        r"scene\.options\.max_cycles: .*1000000",  # it planned ~138,889 hours without --yes
+    ),
     "a scene option misspelt": (
         SCENE + "[scene.options]\nlayuot = 1\n",
         r"scene\.options\.layuot: unknown option; allowed: ",

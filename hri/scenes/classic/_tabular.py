@@ -63,6 +63,7 @@ class TabularOptions(SceneOptions):
     max_cycles: int = Field(
         10_000,
         ge=1,
+        le=1_000_000,
         description="steps before the episode is truncated (the book's episodes are unbounded)",
     )
 

@@ -65,7 +65,9 @@ class GridOptions(SceneOptions):
     view_radius: float | None = Field(
         None, gt=0, description="robot sees objects within this many cells (None: all)"
     )
-    max_cycles: int = Field(100, ge=1, description="steps before the episode is truncated")
+    max_cycles: int = Field(
+        100, ge=1, le=1_000_000, description="steps before the episode is truncated"
+    )
 
 
 class GridScene(GridOracle, SocialScene):

@@ -61,7 +61,9 @@ class TabletopOptions(SceneOptions):
     )
     render_width: int = Field(320, ge=32, le=1920, description="rgb_array image width (px)")
     render_height: int = Field(240, ge=32, le=1080, description="rgb_array image height (px)")
-    max_cycles: int = Field(40, ge=1, description="steps before the episode is truncated")
+    max_cycles: int = Field(
+        40, ge=1, le=1_000_000, description="steps before the episode is truncated"
+    )
 
 
 class TabletopScene(SocialScene):
