@@ -307,7 +307,8 @@ def test_tutor_point_noise_values_are_checked(bad):
 
     from agents.skills.params import SkillParams
 
-    with pytest.raises(ValidationError, match="tutor_point_noise.0"):
+    # nan is refused before the bounds (which it would pass: nan < 0 is false), as item 0
+    with pytest.raises(ValidationError, match=r"tutor_point_noise(\.0|\n.*\(item 0\))"):
         SkillParams(tutor_point_noise=bad)
 
 

@@ -168,7 +168,8 @@ BAD = {
     ),
     "unknown scene": (
         '[scene]\nid = "grid/fly-v0"\n',
-        r"s.toml: scene.id: unknown scene 'grid/fly-v0'; known scenes: .*grid/fetch-v0",
+        r"s.toml: scene.id: unknown scene 'grid/fly-v0'( \(did you mean .*\?\))?; known "
+        r"scenes: .*grid/fetch-v0",
     ),
     "unknown tutor": (
         '[scene]\nid = "grid/fetch-v0"\n[[tutors]]\nid = "nobody"\n',

@@ -248,7 +248,6 @@ def test_a_cue_on_an_undeclared_channel_is_warned_of_once(caplog):
     # it was set back to rest without a word: the plugin's author never learned why the
     # robot saw no gaze
     import logging
-    from typing import ClassVar
 
     import hri
     from hri import session as session_module
