@@ -110,8 +110,10 @@ def _check_address(address: str) -> None:
 
 
 def _init_worker() -> None:
-    """A pool worker: one BLAS thread, and Ctrl-C left to the parent (which stops the pool)."""
+    """A pool worker: one BLAS thread, Ctrl-C left to the parent (which stops the pool),
+    and gone when the process that forked it is (a SIGKILL of hri eval left it running)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm.die_with_parent()
     limit_threads()
 
 

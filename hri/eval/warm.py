@@ -22,6 +22,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import sys
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -126,10 +127,35 @@ def start(plugins: list[tuple[str, str]]) -> bool:
     return True
 
 
+def die_with_parent() -> None:
+    """Linux: be sent SIGTERM when the process that started this one dies, whatever kills
+    it. A SIGKILL of ``hri eval`` left its forkserver and workers running for good, holding
+    memory and cores; its own Ctrl-C and SIGTERM stop the pool as before. A no-op
+    elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        parent = os.getppid()
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+            return
+        if os.getppid() != parent:  # the parent died before the request: go too
+            os.kill(os.getpid(), signal.SIGTERM)
+    except (OSError, AttributeError):  # pragma: no cover - no libc prctl: nothing to do
+        pass
+
+
+#: prctl's request number (linux/prctl.h)
+_PR_SET_PDEATHSIG = 1
+
+
 def _preload_in_server() -> None:
     """What the server imports (this module is its preload); never raises."""
     if multiprocessing.current_process().name != "MainProcess" or PLUGINS_ENV not in os.environ:
         return  # imported by a worker or by the parent: nothing to do
+    die_with_parent()  # the study's process: its workers die with this server in turn
     import importlib
 
     try:

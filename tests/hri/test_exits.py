@@ -137,6 +137,34 @@ def test_a_signal_stops_the_pool_releases_the_lock_and_leaves_no_orphan(
     assert lock_is_free(out / "study.lock")
 
 
+def test_a_sigkill_of_hri_eval_leaves_no_worker_running(tmp_path):
+    # nothing can be done in the killed process itself; its forkserver and workers stayed
+    # up for good (PPID 1, ~50 MB each, the cores busy): they now die with their parent
+    (tmp_path / "long.toml").write_text(LONG)
+    spec = tmp_path / "study.toml"
+    spec.write_text('name = "s"\nscenarios = ["long.toml"]\nseeds = { n = 2 }\n')
+    proc, log = start(
+        ["eval", str(spec), "--out", str(tmp_path / "out"), "--workers", "2"], tmp_path
+    )
+    try:
+        wait_for(lambda: len(descendants(proc.pid)) >= 3, proc, log)
+        time.sleep(1.0)  # the workers are inside their runs
+        below = descendants(proc.pid)
+        os.kill(proc.pid, signal.SIGKILL)  # the parent alone, as the OOM killer would
+        proc.wait(timeout=30)
+        left = all_gone(below)
+    finally:
+        for pid in descendants(proc.pid) | (below if "below" in locals() else set()):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert left == set(), f"left running: {[_cmdline(p) for p in left]}"
+
+
 def _cmdline(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
