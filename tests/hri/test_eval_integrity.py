@@ -155,3 +155,20 @@ def test_what_failed_runs_died_of_is_printed(tmp_path, capsys):
     assert main(["eval", str(spec), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
     out = capsys.readouterr().out
     assert "2 run(s) failed with" in out and "purple unicorn" in out
+
+
+def test_an_emptied_plan_is_written_again_and_finished_runs_are_kept(tmp_path, capsys):
+    # with the plan table emptied, every hri eval ran every run again, exported nothing
+    # ("0/3 runs done") and exited 1, forever; --check said nothing was wrong
+    spec = _spec(tmp_path)
+    out = tmp_path / "out"
+    assert main(["eval", str(spec), "--out", str(out), "--workers", "1", "--yes"]) == 0
+    rows = _rows(out)
+    conn = sqlite3.connect(out / DB_NAME)
+    conn.execute("DELETE FROM plan")
+    conn.commit()
+    conn.close()
+    capsys.readouterr()
+    assert main(["eval", str(spec), "--out", str(out), "--workers", "1", "--yes"]) == 0
+    assert "3/3 runs done (3 reused, 0 run now)" in capsys.readouterr().out
+    assert _rows(out) == rows
