@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from hri.commands.preflight import preflight
+from hri.commands.run import ERRORS_LOG, run_failure
 from hri.errors import HRIError, interrupt_status
 
 
@@ -45,16 +46,26 @@ def main(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     stage_seconds = dict.fromkeys((st.name for st in stages), 0.0)  # each stage's own time
+    failed: list[int] = []
     with contextlib.ExitStack() as stack:
         for d in dirs:
             stack.enter_context(d.lock())
             d.open()
+        out.mkdir(parents=True, exist_ok=True)
+        (out / ERRORS_LOG).unlink(missing_ok=True)  # this attempt's failures only
         try:
             for seed in seeds:
                 ids = [f"{st.scenario.name}-s{seed}" for st in stages]
                 if all(d.done(i) for d, i in zip(dirs, ids, strict=True)):
                     continue
-                results = run_curriculum(stages, seed)
+                try:
+                    results = run_curriculum(stages, seed)
+                except (HRIError, KeyboardInterrupt, OSError, MemoryError):
+                    raise
+                except (Exception, SystemExit) as exc:  # a plugin's bug: the other seeds run
+                    print(run_failure(out, seed, exc), file=sys.stderr)
+                    failed.append(seed)
+                    continue
                 for d, i, res, st in zip(dirs, ids, results, stages, strict=True):
                     if not d.done(i):
                         d.add(i, seed, res.rows, res.summary)
@@ -67,10 +78,20 @@ def main(args: argparse.Namespace) -> int:
             )
             return interrupt_status(exc)
         for st, d in zip(stages, dirs, strict=True):
+            if not d.per_run:  # every seed failed: nothing to summarise
+                continue
             summary = summarise(d.rows, d.per_run, st.scenario.metric)
             summary["scenario"] = st.scenario.name
             summary["seconds"] = round(stage_seconds[st.name], 2)
             d.write_summary(summary)
             plot_metric(in_seed_order(d.rows), st.scenario.metric, d.out / "learning_curve.png")
             print_summary(st.scenario, summary, d.out, d.rows)
+    if failed:
+        print(
+            f"error: {len(failed)} seed(s) failed ({', '.join(map(str, failed))}): their "
+            f"tracebacks are in {out / ERRORS_LOG}; finished seeds are kept, and running the "
+            "same command again runs only the failed ones",
+            file=sys.stderr,
+        )
+        return 1
     return 0

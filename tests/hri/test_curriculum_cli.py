@@ -78,3 +78,27 @@ def test_two_stages_of_one_name_are_refused_by_name(tmp_path, capsys):
     assert main(["run", str(spec), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "curriculum[1].name: 'fetch' is used by an earlier stage already" in err
+
+
+def test_a_seed_whose_curriculum_raises_is_one_line_and_the_others_run(
+    tmp_path, capsys, monkeypatch
+):
+    # a plugin's exception ended the whole curriculum with a traceback
+    import hri.curriculum
+
+    real = hri.curriculum.run_curriculum
+
+    def flaky(stages, seed):
+        if seed == 0:
+            raise RuntimeError("broken tutor")
+        return real(stages, seed)
+
+    monkeypatch.setattr(hri.curriculum, "run_curriculum", flaky)
+    spec = tmp_path / "cur.toml"
+    spec.write_text(CURRICULUM)
+    out = tmp_path / "out"
+    assert main(["run", str(spec), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "seed 0 failed: RuntimeError: broken tutor" in err and "Traceback" not in err
+    assert "broken tutor" in (out / "errors.log").read_text()
+    assert {r["seed"] for r in rows(out / "put" / "episodes.csv")} == {"1"}  # seed 1 ran
