@@ -99,9 +99,13 @@ def plugin_code(plugins: Iterable[tuple[str, str]]) -> dict[str, str]:
 
 
 def plugins_of_scenario(scenario: Any) -> list[tuple[str, str]]:
-    """``(group, id)`` of the scene, every tutor and the learner of a validated scenario."""
-    found = [("hri.scenes", scenario.scene.id), ("hri.learners", scenario.learner.id)]
-    found += [("hri.tutors", t.id) for t in scenario.tutors]
+    """``(group, id)`` of the scene, every tutor and the learner of a scenario: a validated
+    :class:`~hri.scenario.Scenario`, or the resolved dict a study stores for each run.
+    A KeyError/TypeError for a dict of another shape (a custom scenario function's)."""
+    data = scenario if isinstance(scenario, dict) else scenario.model_dump()
+    found = [("hri.scenes", data["scene"]["id"])]
+    found.append(("hri.learners", (data.get("learner") or {}).get("id", "random")))
+    found += [("hri.tutors", t["id"]) for t in data.get("tutors") or []]
     return sorted(set(found))
 
 

@@ -8,6 +8,8 @@ with :attr:`HRIError.exit_code`.
 
 from __future__ import annotations
 
+import logging
+
 __all__ = [
     "HRIError",
     "OptionError",
@@ -16,6 +18,7 @@ __all__ = [
     "Terminated",
     "UnknownPluginError",
     "interrupt_status",
+    "warn_once",
 ]
 
 
@@ -62,3 +65,15 @@ def interrupt_status(exc: BaseException) -> int:
     """The exit status for an interrupt: 128 + the signal (SIGTERM 143, else SIGINT 130)."""
     signum = getattr(exc, "signum", None) or Terminated.last_signum or 2
     return 128 + signum
+
+
+#: the warnings given so far in this process, as (logger, message)
+_warned: set[tuple[str, str]] = set()
+
+
+def warn_once(logger: str, message: str) -> None:
+    """Log ``message`` as a warning of ``logger``, once per process: a study validates its
+    scenario and builds a session for every run, and would repeat it for every seed."""
+    if (logger, message) not in _warned:
+        _warned.add((logger, message))
+        logging.getLogger(logger).warning(message)

@@ -104,7 +104,7 @@ class RunDir:
         self.scenario = scenario
         self.force = force
         self.digest = scenario_digest(scenario)
-        #: the SHA-256 of each plugin's source file (hri.code_digest), recorded in run.json
+        #: the SHA-256 of each plugin's source (hri.code_digest), recorded in run.json
         self.code = plugin_code(plugins_of_scenario(scenario))
         self.rows: list[dict[str, Any]] = []
         self.per_run: dict[str, dict[str, Any]] = {}
@@ -207,12 +207,14 @@ class RunDir:
         edited = changed_plugins(data.get("code"), self.code)
         if edited and runs:
             if self.force:
-                self.notes.append(f"--force: running again the runs of earlier code of {edited[0]}")
+                self.notes.append(
+                    f"--force: running again the runs of earlier code of {', '.join(edited)}"
+                )
                 return
             raise HRIError(
                 f"{self.out}: holds {len(runs)} run(s) made by other code of "
                 + ", ".join(edited)
-                + " (its source file changed since): use --force to run them again with "
+                + " (its source changed since): use --force to run them again with "
                 "this code, or choose another --out"
             )
         by_run: dict[str, list[dict[str, Any]]] = defaultdict(list)

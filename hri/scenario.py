@@ -9,7 +9,6 @@ key path and what was expected.
 
 from __future__ import annotations
 
-import logging
 import re
 import string
 import tomllib
@@ -26,7 +25,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from hri import registry
-from hri.errors import HRIError, ScenarioError
+from hri.errors import HRIError, ScenarioError, warn_once
 from hri.merit import Metric
 from hri.model_paths import keys_of
 from hri.plain_values import PlainValues
@@ -275,11 +274,13 @@ def _check_plugins(sc: Scenario) -> None:
             "scene.options",
             word="option",
         )
+    classes = []
     for i, t in enumerate(sc.tutors):
         try:
             cls = registry.load("hri.tutors", t.id, allow_import=imports)
         except HRIError as exc:
             raise ScenarioError(f"{src}: tutors.{i}.id: {exc}") from None
+        classes.append(cls)
         _check_params(cls.Params, t.params, src, f"tutors.{i}.params")
         declared = set(getattr(cls, "channels", ()))
         for key in ("demo_channels", "practice_channels"):
@@ -294,14 +295,14 @@ def _check_plugins(sc: Scenario) -> None:
         raise ScenarioError(f"{src}: learner.id: {exc}") from None
     _check_params(lcls.Params, sc.learner.params, src, "learner.params")
     if sc.budget.demo_episodes and not any(
-        _demonstrates(t, registry.load("hri.tutors", t.id, allow_import=imports), sc)
-        for t in sc.tutors
+        _demonstrates(t, cls, sc) for t, cls in zip(sc.tutors, classes, strict=True)
     ):
-        _warn_once(
+        warn_once(
+            __name__,
             f"{src}: budget.demo_episodes = {sc.budget.demo_episodes}, but no tutor can "
             "demonstrate in them (a tutor with the demo channel, present in demonstration "
             "episodes): the robot acts on its own in those episodes, which are still labelled "
-            "'demo'"
+            "'demo'",
         )
 
 
@@ -311,19 +312,7 @@ def _demonstrates(t: TutorSpec, cls: Any, sc: Scenario) -> bool:
         return False
     if t.demo_channels is not None and "demo" not in t.demo_channels:
         return False
-    return t.from_episode < sc.budget.demo_episodes and (
-        t.until_episode is None or t.until_episode > 0
-    )
-
-
-_warned: set[str] = set()
-
-
-def _warn_once(message: str) -> None:
-    """A warning per process (a study validates each scenario for every run)."""
-    if message not in _warned:
-        _warned.add(message)
-        logging.getLogger(__name__).warning(message)
+    return t.from_episode < sc.budget.demo_episodes  # until_episode is at least 1
 
 
 def scenario_from_dict(

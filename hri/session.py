@@ -30,7 +30,6 @@ One object does, for every entry point alike (``hri run``, :func:`hri.as_gymnasi
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -39,7 +38,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from hri import registry
-from hri.errors import OptionError
+from hri.errors import OptionError, warn_once
 from hri.learner_api import ROBOT_INFO_KEYS
 from hri.make import scene_factory
 from hri.scenes.actions import ActionError
@@ -137,10 +136,9 @@ class TutorSession:
         self.demo_episodes = demo_episodes
         self._rest = scene.no_cue()
         self._names = frozenset(self._rest)
-        #: per tutor, the channels it does not declare (emptied once it was warned of a cue
-        #: on one of them)
-        self._undeclared: dict[str, frozenset[str]] = {}
-        self._undeclared_checks: dict[str, int] = {}
+        #: per tutor, the channels it does not declare and the steps its cues are still
+        #: checked against them
+        self._unchecked: dict[str, tuple[frozenset[str], int]] = {}
         self._live: list[tuple[str, Seat, frozenset[str]]] = []
         #: how long each seat's tutor demonstrates when asked (Tutor.demo_answer)
         self._demo_answers = {id(s): demo_answer_of(s.tutor, s.name) for s in self.seats}
@@ -278,12 +276,12 @@ class TutorSession:
                     f"tutor {seat.name!r} ({agent}) returned {proposed!r}: expected a dict with "
                     f"keys among {sorted(self._names)} (start from hri.tutor_api.no_cue())"
                 )
-            undeclared = self._undeclared.get(agent)
-            if undeclared is None:
-                undeclared = self._undeclared[agent] = self._names - set(seat.tutor.channels)
-                self._undeclared_checks[agent] = UNDECLARED_CHECKS
-            if undeclared:
-                self._check_undeclared(agent, seat, proposed, undeclared)
+            check = self._unchecked.get(agent)
+            if check is None:  # its undeclared channels, and the steps left to check them
+                undeclared = self._names - set(seat.tutor.channels)
+                check = self._unchecked[agent] = (undeclared, UNDECLARED_CHECKS)
+            if check[0] and check[1] > 0:
+                self._check_undeclared(agent, seat, proposed, *check)
             try:  # the rest values, then the allowed channels' (as {**rest, **chosen})
                 act = self._rest.copy()
                 for c in allowed:
@@ -300,20 +298,20 @@ class TutorSession:
         return out
 
     def _check_undeclared(
-        self, agent: str, seat: Seat, proposed: dict[str, Any], undeclared: frozenset[str]
+        self, agent: str, seat: Seat, proposed: dict[str, Any], undeclared: frozenset, left: int
     ) -> None:
         """Warn (once) of a cue on a channel the tutor does not declare: it is set back to
-        rest, which a plugin's author would otherwise never learn (check_tutor says it)."""
+        rest, which a plugin's author would otherwise never learn (check_tutor says it).
+        Checked for the first UNDECLARED_CHECKS steps of a seat (~1 us a step), or until
+        it has been said."""
         odd = sorted(c for c in undeclared if c in proposed and proposed[c] != self._rest[c])
-        left = self._undeclared_checks[agent] = self._undeclared_checks[agent] - 1
-        if not odd and left <= 0:  # a tutor that has kept to its channels this long: trusted
-            self._undeclared[agent] = frozenset()  # (the check costs ~1 us a step)
+        self._unchecked[agent] = (undeclared, 0 if odd else left - 1)
         if odd:
-            self._undeclared[agent] = frozenset()  # said once; no more checks for this seat
-            _warn_once(
+            warn_once(
+                __name__,
                 f"tutor {seat.name!r} gives cues on {odd}, which its channels "
                 f"{sorted(seat.tutor.channels)} do not declare: they are set back to rest "
-                "(declare them in its channels to use them)"
+                "(declare them in its channels to use them)",
             )
 
     def _demo_requested(self, agent: str, seen: dict[str, Any]) -> bool:
@@ -383,18 +381,8 @@ class TutorSession:
         self.scene.close()
 
 
-_warned: set[str] = set()
-
-
 #: steps a tutor's cues are checked against the channels it declares (then it is trusted)
 UNDECLARED_CHECKS = 2000
-
-
-def _warn_once(message: str) -> None:
-    """A warning per process (a study's runs would repeat it for every seed)."""
-    if message not in _warned:
-        _warned.add(message)
-        logging.getLogger(__name__).warning(message)
 
 
 def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) -> dict[str, Any]:
@@ -405,10 +393,11 @@ def _body_noise(factory: Any, options: dict[str, Any], seats: Sequence[Seat]) ->
     for key in ("point_noise", "gaze_noise"):
         own = [f"{s.name} ({key} {b[key]})" for s, b in zip(seats, bodies, strict=True) if key in b]
         if own and key in options:  # the user's scene option: say where it does not apply
-            _warn_once(
+            warn_once(
+                __name__,
                 f"scene option {key} = {options[key]!r} is not used for "
                 f"{', '.join(own)}: a tutor whose body has its own {key} (its body_options) "
-                f"uses that; change it there (the human model's is its own {key} parameter)"
+                f"uses that; change it there (the human model's is its own {key} parameter)",
             )
         if own:
             base = defaults.get(key, factory.options_model().model_fields[key].default)

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from hri.commands.preflight import preflight
-from hri.commands.run import ERRORS_LOG, run_failure
+from hri.commands.run import ERRORS_LOG, STOPS, run_failure
 from hri.errors import HRIError, interrupt_status
 
 
@@ -60,7 +60,7 @@ def main(args: argparse.Namespace) -> int:
                     continue
                 try:
                     results = run_curriculum(stages, seed)
-                except (HRIError, KeyboardInterrupt, OSError, MemoryError):
+                except STOPS:
                     raise
                 except (Exception, SystemExit) as exc:  # a plugin's bug: the other seeds run
                     print(run_failure(out, seed, exc), file=sys.stderr)

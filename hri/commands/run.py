@@ -84,8 +84,8 @@ def main(args: argparse.Namespace) -> int:
                     result = run_scenario(
                         sc, seed, run_id=run_id, on_episode=tick, step_log=step_log
                     )
-                except (HRIError, KeyboardInterrupt, OSError, MemoryError):
-                    raise  # ours to report, or the machine's (a full disk fails every seed)
+                except STOPS:
+                    raise
                 except (Exception, SystemExit) as exc:  # a plugin's (or our) bug: the rest run
                     bar.clear()
                     print(run_failure(out, seed, exc), file=sys.stderr)
@@ -128,6 +128,9 @@ def main(args: argparse.Namespace) -> int:
 
 #: where hri run appends the traceback of a run that raised
 ERRORS_LOG = "errors.log"
+#: what stops hri run rather than fail one seed: our own errors (one line), an interrupt,
+#: and the machine's (a full disk or no memory would fail every seed alike)
+STOPS = (HRIError, KeyboardInterrupt, OSError, MemoryError)
 
 
 def run_failure(out: Path, seed: int, exc: BaseException) -> str:

@@ -304,8 +304,9 @@ class Store:
         row = conn.execute("SELECT name, spec_path, spec_hash, created FROM study").fetchone()
         new_hash = study.plan_hash
         planned = {r[0] for r in conn.execute("SELECT run_id FROM plan")}
-        intact = planned == {r.run_id for r in study.runs}  # rows deleted behind our back:
-        if row is not None and row[2] == new_hash and intact:  # the plan is written again
+        new = {r.run_id for r in study.runs}
+        same_spec = row is not None and row[2] == new_hash
+        if same_spec and planned == new:  # (plan rows deleted behind our back: written again)
             # the same runs; the description or report settings may have changed
             with self.transaction(conn):
                 conn.execute(
@@ -313,11 +314,9 @@ class Store:
                     (str(study.path), study.text, _spec_json(study)),
                 )
             return
-        new = {r.run_id for r in study.runs}
         # Run ids digest each run's resolved scenario and seed: the same set of ids is the
         # same set of runs (only labels or cell order changed), so it needs no --force; the
         # same spec (hash) with a damaged plan is the same study too
-        same_spec = row is not None and row[2] == new_hash
         if row is not None and not force and planned != new and not same_spec:
             raise ScenarioError(
                 f"{self.out_dir}: holds study '{row[0]}' from {row[1]} with a different spec "

@@ -21,7 +21,7 @@ from typing import Any
 from tqdm import tqdm
 
 from hri import registry
-from hri.code_digest import changed_plugins, plugin_code
+from hri.code_digest import changed_plugins, plugin_code, plugins_of_scenario
 from hri.errors import OptionError, ScenarioError
 from hri.eval import warm
 from hri.eval.backends import check_backend, run_tasks
@@ -302,10 +302,7 @@ class _CodeOf:
 
     def __call__(self, scenario: dict[str, Any]) -> dict[str, str]:
         try:
-            plugins = [("hri.scenes", scenario["scene"]["id"])]
-            plugins.append(("hri.learners", scenario.get("learner", {}).get("id", "random")))
-            plugins += [("hri.tutors", t["id"]) for t in scenario.get("tutors", [])]
-            key = tuple(sorted(set(plugins)))
+            key = tuple(plugins_of_scenario(scenario))
         except (KeyError, TypeError, AttributeError):  # a custom scenario function's dict
             return {}
         if key not in self._memo:
@@ -314,7 +311,7 @@ class _CodeOf:
 
 
 def _say_stale(store, conn, reused: list[RunSpec], code: _CodeOf, progress: bool) -> None:
-    """Say which reused runs were made by other code of a plugin (its file changed since)."""
+    """Say which reused runs were made by other code of a plugin (its source changed since)."""
     recorded = store.run_code(conn)
     stale: dict[str, int] = {}
     for run in reused:
@@ -324,7 +321,7 @@ def _say_stale(store, conn, reused: list[RunSpec], code: _CodeOf, progress: bool
         return
     what = ", ".join(f"{n} by earlier code of {plugin}" for plugin, n in sorted(stale.items()))
     message = (
-        f"{store.out_dir}: of the finished runs it reuses, {what} (its source file changed "
+        f"{store.out_dir}: of the finished runs it reuses, {what} (its source changed "
         "since); they are kept as they are: for results of this code, run the study into "
         "another --out"
     )

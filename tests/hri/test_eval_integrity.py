@@ -21,10 +21,10 @@ max_steps = 8
 """
 
 
-def _spec(tmp_path):
+def _spec(tmp_path, seeds=3, more=""):
     (tmp_path / "tiny.toml").write_text(SCENARIO)
     spec = tmp_path / "study.toml"
-    spec.write_text('name = "t"\nscenarios = ["tiny.toml"]\nseeds = { n = 3 }\n')
+    spec.write_text(f'name = "t"\nscenarios = ["tiny.toml"]\nseeds = {{ n = {seeds} }}\n{more}')
     return spec
 
 
@@ -146,12 +146,7 @@ def test_a_busy_or_read_only_store_is_not_called_unusable(tmp_path, monkeypatch,
 def test_what_failed_runs_died_of_is_printed(tmp_path, capsys):
     # only "failed runs keep their traceback in study.sqlite" was said: the reason (a target
     # that is not one of the scene's objects) was in the store's runs.error alone
-    (tmp_path / "tiny.toml").write_text(SCENARIO)
-    spec = tmp_path / "study.toml"
-    spec.write_text(
-        'name = "t"\nscenarios = ["tiny.toml"]\nseeds = { n = 2 }\n'
-        '[grid]\n"scene.options.target" = ["blue cup", "purple unicorn"]\n'
-    )
+    spec = _spec(tmp_path, 2, '[grid]\n"scene.options.target" = ["blue cup", "purple unicorn"]\n')
     assert main(["eval", str(spec), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
     out = capsys.readouterr().out
     assert "2 run(s) failed with" in out and "purple unicorn" in out

@@ -132,7 +132,7 @@ def test_demonstration_episodes_without_a_demonstrator_are_warned_of(tmp_path, c
     # the robot acted alone in them, labelled 'demo', without a word
     import logging
 
-    from hri import scenario as scenario_module
+    from hri import errors as errors_module
     from hri.scenario import load_scenario
 
     base = (
@@ -150,7 +150,7 @@ def test_demonstration_episodes_without_a_demonstrator_are_warned_of(tmp_path, c
         "human": ('[[tutors]]\nid = "human"\n', False),
     }
     for name, (tutors, warned) in cases.items():
-        scenario_module._warned.clear()
+        errors_module._warned.clear()
         path = tmp_path / f"{name.replace(' ', '_')}.toml"
         path.write_text(base + tutors)
         caplog.clear()
@@ -163,10 +163,10 @@ def test_demonstration_episodes_without_a_demonstrator_are_warned_of(tmp_path, c
 def test_no_shipped_scenario_has_demonstration_episodes_without_a_demonstrator(caplog):
     import logging
 
-    from hri import scenario as scenario_module
+    from hri import errors as errors_module
     from hri.scenario import load_scenario, read_toml
 
-    scenario_module._warned.clear()
+    errors_module._warned.clear()
     root = Path(__file__).resolve().parents[2] / "scenarios"
     with caplog.at_level(logging.WARNING, logger="hri.scenario"):
         for path in sorted(root.rglob("*.toml")):

@@ -107,7 +107,7 @@ def test_a_scene_noise_a_tutors_body_overrides_is_not_silently_dropped(caplog):
     to the defaults and no word about it (the body's own noise wins)."""
     import hri.session
 
-    hri.session._warned.clear()
+    hri.errors._warned.clear()
     with caplog.at_level("WARNING", logger="hri.session"):
         env = hri.as_gymnasium("grid/fetch-v0", tutors=["human", "pointer"], point_noise=3.0)
     human = registry.load("hri.tutors", "human").Params().point_noise
@@ -250,7 +250,7 @@ def test_a_cue_on_an_undeclared_channel_is_warned_of_once(caplog):
     import logging
 
     import hri
-    from hri import session as session_module
+    from hri import errors as errors_module
     from hri.tutor_api import Tutor, no_cue
 
     class Gazes(Tutor):
@@ -264,7 +264,7 @@ def test_a_cue_on_an_undeclared_channel_is_warned_of_once(caplog):
             action["gaze"] = 1
             return action
 
-    session_module._warned.clear()
+    errors_module._warned.clear()
     session = hri.Session.make("grid/fetch-v0", tutors=[Gazes])
     session.seed(0)
     session.start_episode()
