@@ -244,7 +244,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
                 if skill.end_action is None and r.cell == cell:
                     continue  # a walk to where the robot already is would take no step
                 out.append(Option(skill, r))
-        if out_of_view(refs) and self.search_.goal(cell, self.walls_) is not None:
+        hidden = self._hidden if refs is self._refs else out_of_view(refs)  # once a step
+        if hidden and self.search_.goal(cell, self.walls_) is not None:
             out.append(Option(SEARCH, None))
         return out
 
@@ -407,7 +408,8 @@ class SkillLearner(SocialLearning, SmdpUpdates, DemoLearning, SavedLearner, Lear
                 self.walls_ = WallMap(extent)
         self._refs, state, self._cell = seen
         self._state = state + (self.task_,)
-        if out_of_view(self._refs):
+        self._hidden = out_of_view(self._refs)  # some object out of sight (a limited view)
+        if self._hidden:
             self.search_.see(self._cell, self._refs)
         point, gaze = observation.get("point"), observation.get("gaze")
         if self.trust_ is not None:  # note whom each ray came from; drop distrusted tutors'
